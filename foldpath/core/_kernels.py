@@ -1,0 +1,567 @@
+"""Every numba kernel of the core (private).
+
+Kernels take arrays and scalars only; the public wrappers in ``geometry``, ``potential`` and
+``integrate`` validate their input. All lengths are Å, all angles radians, except γ, which the
+thesis (and SPEC §2) measures in squared degrees.
+
+Nothing here is compiled at import time: ``numba.njit`` compiles lazily on first call and caches
+the machine code on disk (``cache=True``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+
+DEG = 180.0 / math.pi
+LOG1000 = math.log(1000.0)
+
+# status codes shared by the drivers (mirrored in integrate.STATUS)
+CONVERGED = 0
+MAX_STEPS = 1
+STUCK = 2
+STALLED = 3
+NUMERICAL = 4
+
+# escape strategies
+ESCAPE_NONE = 0
+ESCAPE_RANDOM_WALK = 1
+ESCAPE_FLIP = 2
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+@jit
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@jit
+def nerf(lengths, theta, phi, out):
+    """Forward kinematics in the local frame B2 (eqs. 3.3-3.6, built the NeRF way).
+
+    Bead 0 at the origin, bead 1 on +x, bead 2 in the xy plane with y > 0.
+    lengths (p-1,), theta (p-2,), phi (p-3,), out (p, 3).
+    """
+    p = lengths.shape[0] + 1
+    for c in range(3):
+        out[0, c] = 0.0
+        out[1, c] = 0.0
+    out[1, 0] = lengths[0]
+    if p > 2:
+        out[2, 0] = lengths[0] - lengths[1] * math.cos(theta[0])
+        out[2, 1] = lengths[1] * math.sin(theta[0])
+        out[2, 2] = 0.0
+    for i in range(3, p):
+        bx = out[i - 1, 0] - out[i - 2, 0]
+        by = out[i - 1, 1] - out[i - 2, 1]
+        bz = out[i - 1, 2] - out[i - 2, 2]
+        nb = math.sqrt(bx * bx + by * by + bz * bz)
+        bx /= nb
+        by /= nb
+        bz /= nb
+        ax = out[i - 2, 0] - out[i - 3, 0]
+        ay = out[i - 2, 1] - out[i - 3, 1]
+        az = out[i - 2, 2] - out[i - 3, 2]
+        nx, ny, nz = _cross(ax, ay, az, bx, by, bz)
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn < 1e-12:  # collinear predecessor: any normal will do, pick one deterministically
+            if abs(bx) < 0.9:
+                nx, ny, nz = _cross(1.0, 0.0, 0.0, bx, by, bz)
+            else:
+                nx, ny, nz = _cross(0.0, 1.0, 0.0, bx, by, bz)
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        nx /= nn
+        ny /= nn
+        nz /= nn
+        mx, my, mz = _cross(nx, ny, nz, bx, by, bz)
+        length = lengths[i - 1]
+        th = theta[i - 2]
+        ph = phi[i - 3]
+        d0 = -length * math.cos(th)
+        d1 = length * math.sin(th) * math.cos(ph)
+        d2 = length * math.sin(th) * math.sin(ph)
+        out[i, 0] = out[i - 1, 0] + d0 * bx + d1 * mx + d2 * nx
+        out[i, 1] = out[i - 1, 1] + d0 * by + d1 * my + d2 * ny
+        out[i, 2] = out[i - 1, 2] + d0 * bz + d1 * mz + d2 * nz
+
+
+@jit
+def place(local, rot, origin, out):
+    """World coordinates out = local @ rot.T + origin (eq. 3.7)."""
+    p = local.shape[0]
+    for i in range(p):
+        for r in range(3):
+            out[i, r] = (
+                rot[r, 0] * local[i, 0] + rot[r, 1] * local[i, 1] + rot[r, 2] * local[i, 2]
+            ) + origin[r]
+
+
+# --------------------------------------------------------------------------- pair term
+
+
+@jit
+def pair_barrier(x, radii, min_sep, forces):
+    """Repulsive tier: S = Σ log(δ² − ρ²) over pairs with j − m ≥ min_sep.
+
+    Fills forces[m] = ∂S/∂x_m and returns (S, smallest δ² − ρ²). S is meaningful only when the
+    smallest excess is > 0 (no overlap). O(p²); one pass serves the value, the gradient and the
+    collision guard.
+    """
+    p = x.shape[0]
+    for m in range(p):
+        forces[m, 0] = 0.0
+        forces[m, 1] = 0.0
+        forces[m, 2] = 0.0
+    total = 0.0
+    least = np.inf
+    for m in range(p):
+        xm0 = x[m, 0]
+        xm1 = x[m, 1]
+        xm2 = x[m, 2]
+        rm = radii[m]
+        f0 = 0.0
+        f1 = 0.0
+        f2 = 0.0
+        for j in range(m + min_sep, p):
+            d0 = xm0 - x[j, 0]
+            d1 = xm1 - x[j, 1]
+            d2 = xm2 - x[j, 2]
+            r = rm + radii[j]
+            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+            if e < least:
+                least = e
+            if e > 0.0:
+                total += math.log(e)
+                c = 2.0 / e
+                f0 += c * d0
+                f1 += c * d1
+                f2 += c * d2
+                forces[j, 0] -= c * d0
+                forces[j, 1] -= c * d1
+                forces[j, 2] -= c * d2
+        forces[m, 0] += f0
+        forces[m, 1] += f1
+        forces[m, 2] += f2
+    return total, least
+
+
+@jit
+def angle_gradient(x, forces, n_theta, out):
+    """Map Cartesian gradients to torsion-angle gradients in O(p).
+
+    ∂/∂α = â · Σ_{moved beads b} (b − c) × F_b, with axis â through pivot c, using suffix sums
+    of F and b × F along the chain. θ_t (bead t+1) moves beads t+2…; φ_t (bond t+1 → t+2) moves
+    beads t+3….
+    """
+    p = x.shape[0]
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    h0 = 0.0
+    h1 = 0.0
+    h2 = 0.0
+    for s in range(p - 1, 1, -1):
+        f0 = forces[s, 0]
+        f1 = forces[s, 1]
+        f2 = forces[s, 2]
+        g0 += f0
+        g1 += f1
+        g2 += f2
+        c0, c1, c2 = _cross(x[s, 0], x[s, 1], x[s, 2], f0, f1, f2)
+        h0 += c0
+        h1 += c1
+        h2 += c2
+        # θ_t, t = s − 2, pivot bead t+1, axis ⟂ plane (t, t+1, t+2)
+        t = s - 2
+        px = x[t + 1, 0]
+        py = x[t + 1, 1]
+        pz = x[t + 1, 2]
+        ux = x[t, 0] - px
+        uy = x[t, 1] - py
+        uz = x[t, 2] - pz
+        vx = x[t + 2, 0] - px
+        vy = x[t + 2, 1] - py
+        vz = x[t + 2, 2] - pz
+        ax, ay, az = _cross(ux, uy, uz, vx, vy, vz)
+        na = math.sqrt(ax * ax + ay * ay + az * az)
+        k0, k1, k2 = _cross(px, py, pz, g0, g1, g2)
+        if na > 1e-300:
+            out[t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na
+        else:
+            out[t] = 0.0
+        if s >= 3:
+            t = s - 3
+            px = x[t + 1, 0]
+            py = x[t + 1, 1]
+            pz = x[t + 1, 2]
+            ax = x[t + 2, 0] - px
+            ay = x[t + 2, 1] - py
+            az = x[t + 2, 2] - pz
+            na = math.sqrt(ax * ax + ay * ay + az * az)
+            k0, k1, k2 = _cross(px, py, pz, g0, g1, g2)
+            out[n_theta + t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na
+
+
+# --------------------------------------------------------------------------- attractive tier
+
+
+@jit
+def goal_offsets(w, w_goal, n_theta, wrap_phi, out):
+    """w − w_goal in radians; φ differences optionally taken on the shortest arc."""
+    n = w.shape[0]
+    for i in range(n):
+        d = w[i] - w_goal[i]
+        if wrap_phi and i >= n_theta:
+            d = (d + math.pi) % (2.0 * math.pi) - math.pi
+        out[i] = d
+
+
+@jit
+def gamma_deg2(diff):
+    """γ = Σ (w − w_g)² in squared degrees (SPEC §2)."""
+    g = 0.0
+    for i in range(diff.shape[0]):
+        g += diff[i] * diff[i]
+    return g * DEG * DEG
+
+
+@jit
+def log_phi_hat(gamma, k, log_beta):
+    """log φ̂ = log 1000 + k log γ − log β (eq. 3.12 in log domain)."""
+    return LOG1000 + k * math.log(gamma) - log_beta
+
+
+@jit
+def phi_check(log_phat, k):
+    """φ̌ = σ_d(σ(φ̂)) = σ^(1/k), computed from log φ̂ without forming φ̂."""
+    if log_phat > 0:
+        log_sigma = -math.log1p(math.exp(-log_phat))
+    else:
+        log_sigma = log_phat - math.log1p(math.exp(log_phat))
+    return math.exp(log_sigma / k), math.exp(log_sigma)
+
+
+@jit
+def adapt_k(gamma, k, log_beta, gamma_tol):
+    """Appendix A as SPEC §2 reads it: while φ̂ ≤ 1 and γ > 1 deg², double k."""
+    if gamma > gamma_tol:
+        while log_phi_hat(gamma, k, log_beta) <= 0.0:
+            k *= 2.0
+    return k
+
+
+@jit
+def log_potential_gradient(diff, gamma, k, angle_grad_S, out):
+    """∇ log φ̂ = k ∇γ/γ − ∇ log β (per radian), with ∇γ/γ = 2 Δ / Σ Δ² (unit free)."""
+    ss = gamma / (DEG * DEG)
+    for i in range(diff.shape[0]):
+        out[i] = k * 2.0 * diff[i] / ss - angle_grad_S[i]
+
+
+# --------------------------------------------------------------------------- step rule
+
+
+@jit
+def scaled_step(direction, cap, out):
+    """Scale direction so that max |out_i| = cap (SPEC §3 default rule). Returns False if zero."""
+    big = 0.0
+    for i in range(direction.shape[0]):
+        a = abs(direction[i])
+        if a > big:
+            big = a
+    if not (big > 0.0) or not math.isfinite(big):
+        return False
+    s = cap / big
+    for i in range(direction.shape[0]):
+        out[i] = direction[i] * s
+    return True
+
+
+@jit
+def clamp_theta(w, n_theta, lo, hi):
+    for i in range(n_theta):
+        if w[i] < lo:
+            w[i] = lo
+        elif w[i] > hi:
+            w[i] = hi
+
+
+# --------------------------------------------------------------------------- chain driver
+
+
+@jit
+def _chain_state(w, lengths, radii, min_sep, n_theta, local, forces):
+    n_phi = w.shape[0] - n_theta
+    nerf(lengths, w[:n_theta], w[n_theta : n_theta + n_phi], local)
+    return pair_barrier(local, radii, min_sep, forces)
+
+
+@jit
+def _track_contacts(x, ci, cj, cutoff2, step, first_step):
+    formed = 0
+    for c in range(ci.shape[0]):
+        a = ci[c]
+        b = cj[c]
+        d0 = x[a, 0] - x[b, 0]
+        d1 = x[a, 1] - x[b, 1]
+        d2 = x[a, 2] - x[b, 2]
+        if d0 * d0 + d1 * d1 + d2 * d2 < cutoff2:
+            formed += 1
+            if first_step[c] < 0:
+                first_step[c] = step
+    if ci.shape[0] == 0:
+        return 0.0
+    return formed / ci.shape[0]
+
+
+@jit
+def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
+    """Choose the φ most blocked by the repulsive tier: attraction and repulsion opposed."""
+    n = diff.shape[0]
+    score = np.full(n, np.inf)
+    for i in range(n_theta, n):
+        # attraction wants −diff; the repulsive tier pushes along +grad_S
+        a = -diff[i]
+        r = grad_S[i]
+        if a * r < 0.0:
+            score[i] = a * r / (abs(a) + 1e-12)
+    order = np.argsort(score)
+    m = 0
+    for q in range(n):
+        i = order[q]
+        if m >= n_flip or not math.isfinite(score[i]):
+            break
+        out_idx[m] = i
+        m += 1
+    return m
+
+
+@jit
+def run_chain(
+    w0, w_goal, lengths, radii, n_theta, min_sep, wrap_phi,
+    rule, step_cap, near_goal, dt, gamma_tol, max_steps, max_halvings,
+    contact_i, contact_j, cutoff,
+    pose0, pose_goal, pose_rate,
+    frame_stride,
+    stall_window, stall_fraction, escape, max_escapes, walk_steps, walk_sigma, n_flip, seed,
+    series, frames, frame_steps, frame_pose, first_step, esc_rec,
+):
+    """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
+
+    rule 0: SPEC §3 normalised step, max |Δw_i| = min(step_cap, near_goal·√γ °);
+    rule 1: literal first order, Δw = −dt ∇φ̌ (radians).
+    Every accepted step keeps all pairs with j − m ≥ min_sep apart (δ > ρ_m + ρ_j): a trial step
+    that overlaps is halved, at most max_halvings times, then the run stops as STUCK.
+
+    series (max_steps+1, 7): γ [deg²], log β, log φ̂, φ̌, k, Q, halvings — row s is the state after
+    s accepted steps. frames (F, n) angles every frame_stride steps and at the end.
+    esc_rec (max_escapes, 6): stall step, strategy, γ at stall, γ at next stall/end, accepted,
+    steps spent.
+    Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
+    """
+    np.random.seed(seed)
+    n = w0.shape[0]
+    p = lengths.shape[0] + 1
+    deg = math.pi / 180.0
+    cutoff2 = cutoff * cutoff
+    w = w0.copy()
+    goal = w_goal.copy()
+    trial = np.empty(n)
+    diff = np.empty(n)
+    grad_S = np.empty(n)
+    grad = np.empty(n)
+    step = np.empty(n)
+    local = np.empty((p, 3))
+    forces = np.empty((p, 3))
+    t_local = np.empty((p, 3))
+    t_forces = np.empty((p, 3))
+    pose = pose0.copy()
+    flips = np.empty(max(n_flip, 1), dtype=np.int64)
+    walk_dir = np.zeros(n)
+
+    # snapshot for escapes that are rolled back
+    s_w = w.copy()
+    s_goal = goal.copy()
+    s_first = first_step.copy()
+    s_pose = pose.copy()
+    s_k = 1.0
+    s_step = 0
+    s_frames = 0
+    s_gamma = np.inf
+
+    S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces)
+    if not least > 0.0:
+        return STUCK, 0, 0, 0, 0, np.nan
+    k = 1.0
+    s = 0
+    n_frames = 0
+    n_esc = 0
+    work = 0
+    window_start = 0
+    walk_left = 0
+    pending = -1  # index of the escape awaiting its verdict
+    status = MAX_STEPS
+    halvings = 0
+    while True:
+        goal_offsets(w, goal, n_theta, wrap_phi, diff)
+        gamma = gamma_deg2(diff)
+        if not (math.isfinite(gamma) and math.isfinite(S)):
+            status = NUMERICAL
+            break
+        if walk_left == 0:
+            k = adapt_k(gamma, k, S, gamma_tol)
+        lph = log_phi_hat(gamma, k, S)
+        pc, sig = phi_check(lph, k)
+        q = _track_contacts(local, contact_i, contact_j, cutoff2, s, first_step)
+        series[s, 0] = gamma
+        series[s, 1] = S
+        series[s, 2] = lph
+        series[s, 3] = pc
+        series[s, 4] = k
+        series[s, 5] = q
+        series[s, 6] = halvings
+        if s % frame_stride == 0:
+            frames[n_frames, :] = w
+            frame_steps[n_frames] = s
+            frame_pose[n_frames, :] = pose
+            n_frames += 1
+        if gamma < gamma_tol:
+            status = CONVERGED
+            break
+        if s >= max_steps:
+            status = MAX_STEPS
+            break
+        # ---- stall detection and escapes
+        if walk_left == 0 and s - window_start >= stall_window:
+            g_then = series[s - stall_window, 0]
+            if gamma > (1.0 - stall_fraction) * g_then:
+                if pending >= 0:
+                    esc_rec[pending, 3] = gamma
+                    esc_rec[pending, 5] = work - esc_rec[pending, 5]
+                    if gamma < s_gamma:
+                        esc_rec[pending, 4] = 1.0
+                    else:  # roll back to the stall this escape started from
+                        esc_rec[pending, 4] = 0.0
+                        w[:] = s_w
+                        goal[:] = s_goal
+                        first_step[:] = s_first
+                        pose[:] = s_pose
+                        k = s_k
+                        s = s_step
+                        n_frames = s_frames
+                        goal_offsets(w, goal, n_theta, wrap_phi, diff)
+                        gamma = gamma_deg2(diff)
+                        S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces)
+                    pending = -1
+                if escape == ESCAPE_NONE or n_esc >= max_escapes:
+                    status = STALLED
+                    break
+                # take a snapshot at this stall, then start the escape
+                s_w[:] = w
+                s_goal[:] = goal
+                s_first[:] = first_step
+                s_pose[:] = pose
+                s_k = k
+                s_step = s
+                s_frames = n_frames
+                s_gamma = gamma
+                esc_rec[n_esc, 0] = s
+                esc_rec[n_esc, 1] = escape
+                esc_rec[n_esc, 2] = gamma
+                esc_rec[n_esc, 3] = np.nan
+                esc_rec[n_esc, 4] = 0.0
+                esc_rec[n_esc, 5] = work
+                pending = n_esc
+                n_esc += 1
+                if escape == ESCAPE_RANDOM_WALK:
+                    # one random direction, walked in guarded steps of at most walk_sigma
+                    for i in range(n):
+                        walk_dir[i] = np.random.standard_normal()
+                    walk_left = walk_steps
+                else:
+                    # turn the most blocked φ the other way round the circle (goal ± 2π)
+                    angle_gradient(local, forces, n_theta, grad_S)
+                    m = _pick_flips(diff, grad_S, n_theta, n_flip, flips)
+                    for q2 in range(m):
+                        i = flips[q2]
+                        if np.random.random() < 0.5 or q2 == 0:
+                            if diff[i] > 0:
+                                goal[i] += 2.0 * math.pi
+                            else:
+                                goal[i] -= 2.0 * math.pi
+                window_start = s
+                continue
+        # ---- direction
+        if walk_left > 0:
+            for i in range(n):
+                grad[i] = -walk_dir[i]
+            cap = walk_sigma
+        else:
+            angle_gradient(local, forces, n_theta, grad_S)
+            log_potential_gradient(diff, gamma, k, grad_S, grad)
+            cap = min(step_cap, near_goal * math.sqrt(gamma) * deg)
+        if rule == 0 or walk_left > 0:
+            ok = scaled_step(grad, cap, step)
+            if not ok:
+                status = STUCK
+                break
+            for i in range(n):
+                step[i] = -step[i]
+        else:
+            factor = dt * (pc / k) * (1.0 - sig)
+            for i in range(n):
+                step[i] = -factor * grad[i]
+        # ---- collision guard: halve until no pair overlaps
+        accepted = False
+        halvings = 0
+        for h in range(max_halvings + 1):
+            for i in range(n):
+                trial[i] = w[i] + step[i]
+            clamp_theta(trial, n_theta, 1e-4, math.pi - 1e-4)
+            S_t, least = _chain_state(trial, lengths, radii, min_sep, n_theta, t_local, t_forces)
+            if least > 0.0:
+                accepted = True
+                break
+            halvings += 1
+            for i in range(n):
+                step[i] *= 0.5
+        if not accepted:
+            if walk_left > 0:  # blocked: turn to a new random direction
+                for i in range(n):
+                    walk_dir[i] = np.random.standard_normal()
+                walk_left -= 1
+                work += 1
+                if walk_left == 0:
+                    window_start = s
+                continue
+            status = STUCK
+            break
+        w[:] = trial
+        local[:, :] = t_local
+        forces[:, :] = t_forces
+        S = S_t
+        for r in range(6):
+            pose[r] -= pose_rate * 2.0 * (pose[r] - pose_goal[r])  # eq. 3.13, plain descent
+        s += 1
+        work += 1
+        if walk_left > 0:
+            walk_left -= 1
+            if walk_left == 0:
+                window_start = s
+    if pending >= 0:
+        esc_rec[pending, 3] = gamma
+        esc_rec[pending, 5] = work - esc_rec[pending, 5]
+        esc_rec[pending, 4] = 1.0 if (status == CONVERGED or gamma < s_gamma) else 0.0
+    if n_frames == 0 or frame_steps[n_frames - 1] != s:
+        frames[n_frames, :] = w
+        frame_steps[n_frames] = s
+        frame_pose[n_frames, :] = pose
+        n_frames += 1
+    # rows past s belong to rolled-back attempts: they are not part of the path
+    return status, s, n_frames, n_esc, work, gamma

@@ -1,0 +1,209 @@
+"""The gradient-flow driver: step rule, collision guard, stall detection, escapes, records.
+
+One call runs the whole path inside numba (``_kernels.run_chain``); this module validates the
+input, allocates the records and returns a :class:`ChainRun`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from . import _kernels as K
+
+__all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "STATUS", "ESCAPES"]
+
+STATUS = {
+    K.CONVERGED: "converged",
+    K.MAX_STEPS: "max_steps",
+    K.STUCK: "stuck",
+    K.STALLED: "stalled",
+    K.NUMERICAL: "numerical_error",
+}
+ESCAPES = {"none": K.ESCAPE_NONE, "random-walk": K.ESCAPE_RANDOM_WALK, "flip": K.ESCAPE_FLIP}
+SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings")
+
+
+@dataclass(frozen=True)
+class StepRule:
+    """How a step is taken (SPEC §3).
+
+    rule : "normalized" (default: max |Δw_i| = min(step_deg, near_goal·√γ) degrees along
+        −∇ log φ̂) or "fixed" (the literal first-order rule Δw = −dt ∇φ̌, radians).
+    gamma_tol : convergence when γ < gamma_tol (deg²).
+    max_halvings : the collision guard halves an overlapping step at most this often.
+    """
+
+    rule: str = "normalized"
+    step_deg: float = 1.0
+    near_goal: float = 0.2
+    dt: float = 1.0
+    gamma_tol: float = 1.0
+    max_steps: int = 5000
+    max_halvings: int = 30
+
+    def __post_init__(self):
+        if self.rule not in ("normalized", "fixed"):
+            raise ValueError(f"unknown step rule {self.rule!r} (normalized or fixed)")
+        if not (self.step_deg > 0 and self.near_goal > 0 and self.dt > 0 and self.gamma_tol > 0):
+            raise ValueError("step sizes and tolerances must be positive")
+        if self.max_steps < 0 or self.max_halvings < 0:
+            raise ValueError("max_steps and max_halvings must be ≥ 0")
+
+
+@dataclass(frozen=True)
+class EscapePolicy:
+    """Stall detection and local-minimum escape.
+
+    A run is stalled when γ fell by less than ``stall_fraction`` over the last ``stall_window``
+    steps. Then, unless ``strategy`` is "none": "random-walk" walks ``walk_steps`` guarded steps
+    of at most ``walk_step_deg`` per angle along one random direction (Barraquand & Latombe), then
+    descends again; "flip" aims the ``n_flip`` φ most blocked by the repulsive tier at their goal
+    ± 360°, i.e. round the other side of the circle. An escape is kept when the next stall lies
+    lower than the one it left, else the path is rolled back to the stall and another is tried.
+    """
+
+    strategy: str = "random-walk"
+    stall_window: int = 100
+    stall_fraction: float = 0.01
+    max_escapes: int = 40
+    walk_steps: int = 25
+    walk_step_deg: float = 1.0
+    n_flip: int = 3
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.strategy not in ESCAPES:
+            raise ValueError(f"unknown escape strategy {self.strategy!r}: {', '.join(ESCAPES)}")
+        if self.stall_window < 1 or not (0 <= self.stall_fraction < 1):
+            raise ValueError("stall_window must be ≥ 1 and stall_fraction in [0, 1)")
+
+
+@dataclass
+class ChainRun:
+    """Everything a run recorded.
+
+    series : dict of arrays, shape (steps + 1,) each: gamma (deg²), log_beta, log_phi_hat,
+        phi_check, k, Q (fraction of tracked contacts within the cutoff), halvings.
+    frames : ndarray (F, n) torsion states (radians) at ``frame_steps``; poses (F, 6).
+    first_step : ndarray (n_contacts,), first step each tracked contact was within the cutoff,
+        −1 if never.
+    escapes : list of dicts (step, strategy, gamma_before, gamma_after, accepted, work_steps).
+    """
+
+    status: str
+    steps: int
+    work_steps: int
+    final_gamma: float
+    series: dict
+    frames: np.ndarray
+    frame_steps: np.ndarray
+    poses: np.ndarray
+    first_step: np.ndarray
+    escapes: list = field(default_factory=list)
+
+    @property
+    def final_w(self) -> np.ndarray:
+        return self.frames[-1]
+
+    @property
+    def k_final(self) -> float:
+        return float(self.series["k"][-1])
+
+
+def run_chain(
+    start: np.ndarray,
+    goal: np.ndarray,
+    lengths: np.ndarray,
+    radii: np.ndarray,
+    *,
+    contacts: np.ndarray | None = None,
+    cutoff: float = 7.0,
+    min_separation: int = 2,
+    wrap_phi: bool = False,
+    rule: StepRule = StepRule(),
+    escape: EscapePolicy = EscapePolicy(strategy="none"),
+    frame_stride: int = 1,
+    start_pose: np.ndarray | None = None,
+    goal_pose: np.ndarray | None = None,
+    pose_rate: float = 0.05,
+) -> ChainRun:
+    """Drive a chain from ``start`` to ``goal`` torsions on the APF, all steps in one numba call.
+
+    Parameters
+    ----------
+    start, goal : ndarray, shape (2p − 5,), radians, [θ…, φ…]
+    lengths : ndarray, shape (p − 1,), Å
+    radii : ndarray, shape (p,), Å
+    contacts : ndarray, shape (c, 2), int, optional
+        Bead pairs whose first approach within ``cutoff`` (Å) is recorded, with Q(t).
+    min_separation : pairs j − m ≥ this enter β and the collision guard.
+    frame_stride : keep the torsion state every this many steps (and the last one).
+    start_pose, goal_pose : ndarray (6,), extrinsic pose (b_1 Å, κ rad) for eq. 3.13.
+    """
+    start = np.ascontiguousarray(start, dtype=float)
+    goal = np.ascontiguousarray(goal, dtype=float)
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    radii = np.ascontiguousarray(radii, dtype=float)
+    p = lengths.shape[0] + 1
+    n = 2 * p - 5
+    if p < 5:
+        raise ValueError(f"a chain needs at least 5 beads, got {p}")
+    if start.shape != (n,) or goal.shape != (n,):
+        raise ValueError(f"start and goal must have 2p−5 = {n} angles")
+    if not (np.all(np.isfinite(start)) and np.all(np.isfinite(goal))):
+        raise ValueError("start and goal angles must be finite")
+    if contacts is None:
+        contacts = np.zeros((0, 2), dtype=np.int64)
+    contacts = np.ascontiguousarray(contacts, dtype=np.int64).reshape(-1, 2)
+    frame_stride = max(1, int(frame_stride))
+    max_steps = int(rule.max_steps)
+    series = np.full((max_steps + 1, len(SERIES_COLUMNS)), np.nan)
+    n_frames_max = max_steps // frame_stride + 2
+    frames = np.empty((n_frames_max, n))
+    frame_steps = np.empty(n_frames_max, dtype=np.int64)
+    frame_pose = np.empty((n_frames_max, 6))
+    first = np.full(contacts.shape[0], -1, dtype=np.int64)
+    max_esc = max(1, int(escape.max_escapes))
+    esc_rec = np.full((max_esc, 6), np.nan)
+    pose0 = np.zeros(6) if start_pose is None else np.asarray(start_pose, float)
+    poseg = pose0.copy() if goal_pose is None else np.asarray(goal_pose, float)
+    status, steps, nf, n_esc, work, final_gamma = K.run_chain(
+        start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
+        0 if rule.rule == "normalized" else 1, math.radians(rule.step_deg), rule.near_goal,
+        rule.dt, rule.gamma_tol, max_steps, int(rule.max_halvings),
+        contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff),
+        np.ascontiguousarray(pose0), np.ascontiguousarray(poseg), float(pose_rate),
+        frame_stride,
+        int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
+        int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
+        int(escape.n_flip), int(escape.seed) % (2**32),
+        series, frames, frame_steps, frame_pose, first, esc_rec,
+    )
+    names = {v: k for k, v in ESCAPES.items()}
+    escapes = [
+        dict(
+            step=int(r[0]), strategy=names[int(r[1])], gamma_before=float(r[2]),
+            gamma_after=float(r[3]), accepted=bool(r[4] > 0.5), work_steps=int(r[5]),
+        )
+        for r in esc_rec[:n_esc]
+    ]
+    rows = series[: steps + 1]
+    return ChainRun(
+        status=STATUS[int(status)],
+        steps=int(steps),
+        work_steps=int(work),
+        final_gamma=float(final_gamma),
+        series={name: rows[:, i].copy() for i, name in enumerate(SERIES_COLUMNS)},
+        frames=frames[:nf].copy(),
+        frame_steps=frame_steps[:nf].copy(),
+        poses=frame_pose[:nf].copy(),
+        first_step=first,
+        escapes=escapes,
+    )
+
+
+def rule_dict(rule: StepRule) -> dict:
+    return asdict(rule)
