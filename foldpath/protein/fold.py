@@ -1,0 +1,233 @@
+"""Fold a chain on the APF from a start conformation to its native structure."""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..core import geometry as G
+from ..core.integrate import ChainRun, EscapePolicy, StepRule, run_chain
+from ..errors import ParameterError, SelectionError
+from .contacts import formation_sequence, formation_table, native_contacts
+from .structure import Chain, closest_nonbonded
+
+__all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
+
+
+@dataclass(frozen=True)
+class FoldParams:
+    """Every parameter of a fold; recorded in ``summary.json`` so a run can be redone.
+
+    radius : C-alpha radius ρ (Å); pairs may not come closer than 2ρ. Shrunk (with a note) when
+        the native itself has a closer non-bonded pair.
+    cutoff, min_separation : native-contact definition (Å, residues).
+    beta_separation : pairs ≥ this far apart along the chain enter β and the collision guard.
+    start_theta_deg, start_phi_deg : the extended start.
+    """
+
+    max_steps: int = 5000
+    cutoff: float = 7.0
+    min_separation: int = 3
+    radius: float = 1.5
+    beta_separation: int = 2
+    wrap_phi: bool = False
+    rule: str = "normalized"
+    step_deg: float = 1.0
+    near_goal: float = 0.2
+    dt: float = 1.0
+    gamma_tol: float = 1.0
+    max_halvings: int = 30
+    start_theta_deg: float = 170.0
+    start_phi_deg: float = 180.0
+    escape: str = "random-walk"
+    stall_window: int = 100
+    stall_fraction: float = 0.01
+    max_escapes: int = 40
+    walk_steps: int = 25
+    walk_step_deg: float = 1.0
+    n_flip: int = 3
+    seed: int = 0
+    frame_stride: int = 1
+
+    def __post_init__(self):
+        checks = [
+            (self.max_steps >= 0, "max_steps must be ≥ 0"),
+            (self.cutoff > 0, "cutoff must be > 0 Å"),
+            (self.min_separation >= 1, "min_separation must be ≥ 1"),
+            (self.radius >= 0, "radius must be ≥ 0 Å"),
+            (self.beta_separation >= 2, "beta_separation must be ≥ 2"),
+            (0 < self.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
+            (self.frame_stride >= 1, "frame stride must be ≥ 1"),
+        ]
+        for ok, msg in checks:
+            if not ok:
+                raise ParameterError(msg)
+        try:
+            self.step_rule()
+            self.escape_policy()
+        except ValueError as e:
+            raise ParameterError(str(e))
+
+    def step_rule(self) -> StepRule:
+        return StepRule(self.rule, self.step_deg, self.near_goal, self.dt, self.gamma_tol,
+                        self.max_steps, self.max_halvings)
+
+    def escape_policy(self) -> EscapePolicy:
+        return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,
+                            self.walk_steps, self.walk_step_deg, self.n_flip, self.seed)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class FoldResult:
+    """A fold: the chain, the run records and the formation-order analysis."""
+
+    chain: Chain
+    params: FoldParams
+    run: ChainRun
+    start: np.ndarray
+    contacts: np.ndarray
+    native_distance: np.ndarray
+    table: np.ndarray
+    table_count: np.ndarray
+    sequence: list
+    final_rmsd: float
+    run_seconds: float
+    radius: float
+    start_label: str
+    notes: list = field(default_factory=list)
+
+    @property
+    def status(self) -> str:
+        return self.run.status
+
+    @property
+    def steps(self) -> int:
+        return self.run.steps
+
+    def frame_coords(self, frame: int | None = None) -> np.ndarray:
+        """C-alpha coordinates (p, 3), Å, of a stored frame, superposed on the native."""
+        w = self.run.frames[-1 if frame is None else frame]
+        nt = self.chain.n_residues - 2
+        x = G.local_coords(self.chain.lengths, w[:nt], w[nt:])
+        return G.superpose(x, self.chain.coords)
+
+    def trajectory(self) -> np.ndarray:
+        """All stored frames (F, p, 3), Å, each superposed on the native."""
+        return np.stack([self.frame_coords(f) for f in range(len(self.run.frames))])
+
+    def table_dict(self) -> dict:
+        """{"a1": mean, "a1-a3": mean or None, …} over every element pair."""
+        names = [s.name for s in self.chain.sses]
+        out = {}
+        for a in range(len(names)):
+            for b in range(a, len(names)):
+                key = names[a] if a == b else f"{names[a]}-{names[b]}"
+                v = self.table[a, b]
+                out[key] = None if not math.isfinite(v) else round(float(v), 3)
+        return out
+
+
+def extended_start(chain: Chain, theta_deg: float = 170.0, phi_deg: float = 180.0) -> np.ndarray:
+    """The extended start: every θ = theta_deg, every φ = phi_deg (SPEC §3), radians."""
+    p = chain.n_residues
+    return np.concatenate([np.full(p - 2, math.radians(theta_deg)),
+                           np.full(p - 3, math.radians(phi_deg) % (2 * math.pi))])
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Load (or compile) the run kernel once, so ``run_seconds`` measures the run alone."""
+    global _WARM
+    if _WARM:
+        return
+    p = 8
+    lengths = np.full(p - 1, 3.8)
+    start = np.concatenate([np.full(p - 2, math.radians(170)), np.full(p - 3, math.pi)])
+    goal = np.concatenate([np.full(p - 2, math.radians(100)), np.full(p - 3, 1.0)])
+    for strategy in ("none",):
+        run_chain(start, goal, lengths, np.full(p, 1.5), contacts=np.array([[0, 4]]),
+                  rule=StepRule(max_steps=3), escape=EscapePolicy(strategy=strategy))
+    _WARM = True
+
+
+def choose_radius(chain: Chain, radius: float, beta_separation: int) -> tuple[float, str | None]:
+    """ρ, shrunk below half the native's closest non-bonded pair when needed (SPEC §2)."""
+    closest = closest_nonbonded(chain.coords, beta_separation)
+    if 2 * radius < closest:
+        return radius, None
+    new = math.floor(0.45 * closest * 1000) / 1000
+    return new, (
+        f"the native has C-alpha atoms {closest:.2f} Å apart; radius shrunk from {radius} to {new} Å"
+    )
+
+
+def fold(
+    chain: Chain,
+    params: FoldParams = FoldParams(),
+    start: np.ndarray | Chain | None = None,
+    start_label: str | None = None,
+) -> FoldResult:
+    """Fold ``chain`` from ``start`` (extended by default) to its native torsions.
+
+    Parameters
+    ----------
+    chain : the native chain (its SSEs define the formation table).
+    params : :class:`FoldParams`.
+    start : torsions (2p − 5,) radians, or a :class:`Chain` of the same residues.
+    """
+    notes = list(chain.notes)
+    p = chain.n_residues
+    if start is None:
+        w0 = extended_start(chain, params.start_theta_deg, params.start_phi_deg)
+        label = start_label or "extended"
+    elif isinstance(start, Chain):
+        if start.n_residues != p:
+            raise SelectionError(
+                f"start has {start.n_residues} residues, the native {p}; select the same range",
+                start.source,
+            )
+        if start.residue_names != chain.residue_names:
+            notes.append("the start's residue names differ from the native's")
+        w0 = start.torsions
+        label = start_label or f"pdb:{start.source}"
+    else:
+        w0 = np.asarray(start, dtype=float)
+        if w0.shape != (2 * p - 5,):
+            raise ParameterError(f"start must have 2p−5 = {2 * p - 5} angles")
+        label = start_label or "custom"
+    radius, note = choose_radius(chain, params.radius, params.beta_separation)
+    if note:
+        notes.append(note)
+        warnings.warn(note, stacklevel=2)
+    contacts = native_contacts(chain.coords, params.cutoff, params.min_separation)
+    nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
+    radii = np.full(p, radius)
+    warm_up()
+    t0 = time.perf_counter()
+    run = run_chain(
+        w0, chain.torsions, chain.lengths, radii,
+        contacts=contacts, cutoff=params.cutoff, min_separation=params.beta_separation,
+        wrap_phi=params.wrap_phi, rule=params.step_rule(), escape=params.escape_policy(),
+        frame_stride=params.frame_stride,
+    )
+    seconds = time.perf_counter() - t0
+    if run.status == "stuck" and run.steps == 0:
+        notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
+    table, count, _ = formation_table(contacts, run.first_step, chain.sses, p)
+    seq = formation_sequence(table, chain.sses)
+    nt = p - 2
+    xf = G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:])
+    return FoldResult(
+        chain=chain, params=params, run=run, start=w0, contacts=contacts, native_distance=nd,
+        table=table, table_count=count, sequence=seq, final_rmsd=G.rmsd(xf, chain.coords),
+        run_seconds=seconds, radius=radius, start_label=label, notes=notes,
+    )

@@ -1,0 +1,192 @@
+"""Files a fold writes, and its printed tables. Everything lands atomically: files are written
+into a hidden temporary folder beside the target and moved into place at the end."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .contacts import element_of, pretty, sse_label
+from .fold import FoldResult
+
+__all__ = ["atomic_dir", "summary_dict", "write_fold", "format_table", "versions", "fold_line"]
+
+
+def versions() -> dict:
+    import numba
+
+    from .. import __version__
+
+    return {"foldpath": __version__, "numba": numba.__version__, "numpy": np.__version__}
+
+
+@contextlib.contextmanager
+def atomic_dir(target: str | Path):
+    """Yield a temporary folder; on success it replaces ``target``, on error it vanishes."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    old = None
+    if target.exists():
+        old = target.parent / f".{target.name}.old-{os.getpid()}"
+        os.replace(target, old)
+    os.replace(tmp, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _num(v):
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def summary_dict(res: FoldResult) -> dict:
+    ch = res.chain
+    run = res.run
+    return {
+        "pdb": ch.pdb_id,
+        "source": ch.source,
+        "chain": ch.chain_id,
+        "model": ch.model,
+        "residues": f"{ch.residue_ids[0]}-{ch.residue_ids[-1]}",
+        "n_residues": ch.n_residues,
+        "n_dof": ch.n_dof,
+        "start": res.start_label,
+        "status": run.status,
+        "steps": run.steps,
+        "work_steps": run.work_steps,
+        "final_gamma_deg2": _num(run.final_gamma),
+        "final_rmsd": round(res.final_rmsd, 4),
+        "final_k": run.k_final,
+        "final_Q": _num(run.series["Q"][-1]),
+        "run_seconds": round(res.run_seconds, 6),
+        "n_contacts": int(len(res.contacts)),
+        "contacts_formed": int((run.first_step >= 0).sum()),
+        "sequence": list(res.sequence),
+        "sequence_pretty": [pretty(s) for s in res.sequence],
+        "table": res.table_dict(),
+        "elements": {s.name: [ch.residue_ids[s.start], ch.residue_ids[s.end]] for s in ch.sses},
+        "elements_source": ch.sse_source,
+        "escapes": run.escapes,
+        "n_escapes": sum(e["accepted"] for e in run.escapes),
+        "n_escape_attempts": len(run.escapes),
+        "radius": res.radius,
+        "parameters": res.params.as_dict(),
+        "seed": res.params.seed,
+        "notes": list(res.notes),
+        "versions": versions(),
+    }
+
+
+def format_table(res: FoldResult, missing: str = "N/A") -> str:
+    """The formation table in the layout of Table 4.1 (mean first-formation step)."""
+    ch = res.chain
+    labels = [sse_label(s, ch.residue_ids) for s in ch.sses]
+    if not labels:
+        return "(no secondary-structure elements: give --regions)"
+    head = ["Names (Regions)"] + labels
+    rows = []
+    for a, lab in enumerate(labels):
+        cells = [lab]
+        for b in range(len(labels)):
+            v = res.table[a, b]
+            cells.append(missing if not math.isfinite(v) else f"{v:.1f}")
+        rows.append(cells)
+    widths = [max(len(r[c]) for r in [head] + rows) for c in range(len(head))]
+    fmt = lambda r: "  ".join(x.ljust(widths[0]) if i == 0 else x.rjust(widths[i]) for i, x in enumerate(r))  # noqa: E731
+    return "\n".join([fmt(head)] + [fmt(r) for r in rows])
+
+
+def fold_line(res: FoldResult) -> str:
+    esc = sum(e["accepted"] for e in res.run.escapes)
+    extra = f", {esc} escape{'s' if esc != 1 else ''}" if res.run.escapes else ""
+    return (
+        f"{res.chain.pdb_id} chain {res.chain.chain_id}: {res.run.steps} steps, {res.run.status}"
+        f"{extra}, final RMSD {res.final_rmsd:.2f} Å, γ {res.run.final_gamma:.3g} deg², "
+        f"run {res.run_seconds * 1000:.1f} ms"
+    )
+
+
+def _write_csv_table(res: FoldResult, path: Path) -> None:
+    ch = res.chain
+    names = [s.name for s in ch.sses]
+    with open(path, "w") as fh:
+        fh.write("element,region," + ",".join(names) + "\n")
+        for a, s in enumerate(ch.sses):
+            cells = [
+                "N/A" if not math.isfinite(res.table[a, b]) else f"{res.table[a, b]:.3f}"
+                for b in range(len(names))
+            ]
+            fh.write(f"{s.name},{ch.residue_ids[s.start]}-{ch.residue_ids[s.end]}," + ",".join(cells) + "\n")
+
+
+def _write_contacts(res: FoldResult, path: Path) -> None:
+    ch = res.chain
+    el = element_of(ch.n_residues, ch.sses)
+    names = [s.name for s in ch.sses]
+    with open(path, "w") as fh:
+        fh.write("i,j,res_i,res_j,element_i,element_j,native_distance,first_step\n")
+        for (i, j), d, f in zip(res.contacts, res.native_distance, res.run.first_step):
+            ei = names[el[i]] if el[i] >= 0 else ""
+            ej = names[el[j]] if el[j] >= 0 else ""
+            fs = "" if f < 0 else str(int(f))
+            fh.write(f"{i + 1},{j + 1},{ch.residue_ids[i]},{ch.residue_ids[j]},{ei},{ej},{d:.3f},{fs}\n")
+
+
+def _write_series(res: FoldResult, path: Path) -> None:
+    s = res.run.series
+    started = {e["step"]: e["strategy"] for e in res.run.escapes if e["accepted"]}
+    with open(path, "w") as fh:
+        fh.write("step,gamma,log_beta,log_phi_hat,phi_check,k,Q,halvings,escape\n")
+        for t in range(len(s["gamma"])):
+            fh.write(
+                f"{t},{s['gamma'][t]:.10g},{s['log_beta'][t]:.10g},{s['log_phi_hat'][t]:.10g},"
+                f"{s['phi_check'][t]:.10g},{s['k'][t]:.10g},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
+                f"{started.get(t, '')}\n"
+            )
+
+
+def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
+    """Multi-model C-alpha PDB, each frame superposed on the native (PyMOL, VMD, MDAnalysis)."""
+    ch = res.chain
+    traj = res.trajectory()
+    with open(path, "w") as fh:
+        fh.write(f"REMARK   1 FOLDPATH TRAJECTORY {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA ONLY\n")
+        for m, (x, step) in enumerate(zip(traj, res.run.frame_steps), start=1):
+            fh.write(f"MODEL     {m:4d}\n")
+            fh.write(f"REMARK   2 STEP {int(step)}\n")
+            for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
+                num = rid.rstrip("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
+                icode = rid[len(num):] or " "
+                fh.write(
+                    f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}{int(num) % 10000:4d}{icode[:1]}   "
+                    f"{x[i, 0]:8.3f}{x[i, 1]:8.3f}{x[i, 2]:8.3f}  1.00  0.00           C\n"
+                )
+            fh.write("TER\nENDMDL\n")
+        fh.write("END\n")
+
+
+def write_fold(res: FoldResult, out_dir: str | Path) -> Path:
+    """Write summary.json, formation_table.csv, contacts.csv, series.csv, trajectory.pdb."""
+    out_dir = Path(out_dir)
+    with atomic_dir(out_dir) as tmp:
+        (tmp / "summary.json").write_text(json.dumps(summary_dict(res), indent=2) + "\n")
+        _write_csv_table(res, tmp / "formation_table.csv")
+        _write_contacts(res, tmp / "contacts.csv")
+        _write_series(res, tmp / "series.csv")
+        write_trajectory_pdb(res, tmp / "trajectory.pdb")
+    return out_dir

@@ -1,0 +1,80 @@
+"""Secondary-structure regions: from the file, from ``--regions``, or from the thesis preset."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+from ..errors import SelectionError
+from .structure import SSE, Chain, _rkey
+
+__all__ = ["parse_regions", "apply_regions", "thesis_preset", "data_dir", "PRESETS"]
+
+PRESETS = ("thesis",)
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+def data_dir() -> Path:
+    """The shipped ``data/`` folder (``FOLDPATH_DATA`` overrides)."""
+    import os
+
+    env = os.environ.get("FOLDPATH_DATA")
+    return Path(env) if env else Path(__file__).resolve().parents[2] / "data"
+
+
+def parse_regions(text: str, chain: Chain) -> list[SSE]:
+    """``"a1=9-18,a2=24-38"`` (PDB residue numbers, inclusive) → SSEs of ``chain``."""
+    out = []
+    seen = set()
+    for item in filter(None, (t.strip() for t in (text or "").split(","))):
+        if "=" not in item:
+            raise SelectionError(f"region {item!r} is not NAME=START-END (e.g. a1=9-18)")
+        name, rng = (t.strip() for t in item.split("=", 1))
+        if not _NAME.match(name) or "-" in name:
+            raise SelectionError(f"region name {name!r}: letters, digits and _ only (a1, b2, …)")
+        if name in seen:
+            raise SelectionError(f"region {name!r} given twice")
+        seen.add(name)
+        m = re.fullmatch(r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)", rng)
+        if not m:
+            raise SelectionError(f"region {item!r}: range must be START-END")
+        lo, hi = _rkey(m.group(1)), _rkey(m.group(2))
+        idx = [i for i, r in enumerate(chain.residue_ids) if lo <= _rkey(r) <= hi]
+        if not idx:
+            raise SelectionError(f"region {item!r} holds no residue of the chain", chain.source)
+        out.append(SSE(name, idx[0], idx[-1]))
+    if not out:
+        raise SelectionError("--regions is empty")
+    return out  # the user's order names the table's rows
+
+
+def thesis_preset() -> dict:
+    return json.loads((data_dir() / "presets" / "thesis.json").read_text())
+
+
+def apply_regions(chain: Chain, regions: str | None = None, preset: str | None = None) -> Chain:
+    """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
+    if regions:
+        return chain.with_sses(parse_regions(regions, chain), "--regions")
+    if preset is None:
+        return chain
+    if preset not in PRESETS:
+        raise SelectionError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
+    table = thesis_preset()
+    entry = table.get(chain.pdb_id.upper())
+    if entry is None:
+        return chain.with_sses(
+            chain.sses,
+            "file records",
+            f"the thesis gives no regions for {chain.pdb_id}; using the file's HELIX/SHEET records",
+        )
+    sses = []
+    for name, (a, b) in entry.items():
+        if not (1 <= a <= b <= chain.n_residues):
+            raise SelectionError(
+                f"thesis region {name}={a}-{b} does not fit the {chain.n_residues}-residue chain",
+                chain.source,
+            )
+        sses.append(SSE(name, a - 1, b - 1))
+    return chain.with_sses(sses, "thesis preset")  # the thesis's own order (α first)

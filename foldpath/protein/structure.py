@@ -1,0 +1,478 @@
+"""PDB / mmCIF → one frozen :class:`Chain` of C-alpha atoms (the only Biopython importer).
+
+Rules (issue 2, SPEC §1):
+- model 1 and the first chain holding amino acids, unless ``model`` / ``chain`` say otherwise;
+- standard amino acids and common modified ones (MSE, SEP, …: Biopython's extended table);
+- alternate locations: the highest occupancy wins (ties: the first listed, Biopython's rule);
+- residues keep their PDB numbers and insertion codes;
+- consecutive C-alpha atoms more than 4.2 Å apart are a chain break, an error naming both
+  residues, unless ``residues`` restricts the range to one side of it;
+- gzip-compressed files are read transparently.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import math
+import re
+import warnings
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..core.geometry import bond_lengths, torsions_from_coords
+from ..errors import SelectionError, StructureError
+
+__all__ = ["Chain", "SSE", "load_chain", "read_structure_text", "BREAK_DISTANCE", "MIN_RESIDUES"]
+
+BREAK_DISTANCE = 4.2  # Å, consecutive C-alpha farther apart = chain break
+MIN_BOND = 2.5  # Å, consecutive C-alpha closer than this is not a peptide bond
+MIN_RESIDUES = 5
+MAX_COORD = 9999.0  # Å; PDB columns hold at most 8 characters
+
+
+@dataclass(frozen=True)
+class SSE:
+    """A secondary-structure element: ASCII name (a1, b2…), 0-based inclusive index range."""
+
+    name: str
+    start: int
+    end: int
+
+    @property
+    def kind(self) -> str:
+        return {"a": "helix", "b": "strand"}.get(self.name[:1], "region")
+
+    def __len__(self) -> int:
+        return self.end - self.start + 1
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A C-alpha chain.
+
+    sequence : one-letter codes, length p; residue_names : three-letter names;
+    residue_ids : PDB numbers with insertion code, e.g. ``"52"``, ``"52A"``;
+    coords : ndarray (p, 3), Å; lengths : (p − 1,), Å; theta : (p − 2,), rad; phi : (p − 3,), rad;
+    sses : secondary-structure elements; sse_source : where they came from.
+    """
+
+    pdb_id: str
+    source: str
+    chain_id: str
+    model: int
+    sequence: str
+    residue_names: tuple
+    residue_ids: tuple
+    coords: np.ndarray
+    lengths: np.ndarray
+    theta: np.ndarray
+    phi: np.ndarray
+    sses: tuple = ()
+    sse_source: str = "none"
+    notes: tuple = field(default_factory=tuple)
+
+    @property
+    def n_residues(self) -> int:
+        return len(self.sequence)
+
+    @property
+    def n_dof(self) -> int:
+        return 2 * self.n_residues - 5
+
+    @property
+    def torsions(self) -> np.ndarray:
+        """w = [θ…, φ…], shape (2p − 5,), radians."""
+        return np.concatenate([self.theta, self.phi])
+
+    def with_sses(self, sses, source: str, note: str | None = None) -> "Chain":
+        notes = self.notes + ((note,) if note else ())
+        return replace(self, sses=tuple(sses), sse_source=source, notes=notes)
+
+    def index_of(self, residue_id: str) -> int:
+        try:
+            return self.residue_ids.index(residue_id)
+        except ValueError:
+            raise SelectionError(f"no residue {residue_id} in chain {self.chain_id}", self.source)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+# --------------------------------------------------------------------------- reading text
+
+
+def read_structure_text(path: str | Path) -> str:
+    """Text of a structure file, gunzipped when needed; errors name the file."""
+    path = Path(path)
+    where = str(path)
+    if not path.exists():
+        raise StructureError("file not found", where)
+    if path.is_dir():
+        raise StructureError("is a directory, not a structure file", where)
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise StructureError(f"cannot read ({e.strerror})", where)
+    if raw[:2] == b"\x1f\x8b":
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError, gzip.BadGzipFile) as e:
+            raise StructureError(f"damaged gzip file ({e})", where)
+    if not raw.strip():
+        raise StructureError("empty file", where)
+    if b"\x00" in raw[:65536]:
+        raise StructureError("binary data, not a PDB or mmCIF structure", where)
+    text = raw.decode("latin-1")
+    head = text[:2048].lstrip().lower()
+    if head.startswith("<!doctype") or head.startswith("<html") or "<html" in head[:512]:
+        raise StructureError("an HTML page, not a PDB or mmCIF structure", where)
+    return text
+
+
+def _is_mmcif(text: str) -> bool:
+    head = text.lstrip()[:200]
+    return head.startswith("data_") or "\n_atom_site." in text[:200000] or head.startswith("#")
+
+
+def _parse(text: str, where: str):
+    from Bio.PDB import MMCIFParser, PDBParser
+    from Bio.PDB.PDBExceptions import PDBConstructionException, PDBConstructionWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PDBConstructionWarning)
+        try:
+            if _is_mmcif(text):
+                if "_atom_site." not in text:
+                    raise StructureError("mmCIF file without an _atom_site table", where)
+                structure = MMCIFParser(QUIET=True).get_structure("x", io.StringIO(text))
+                fmt = "mmcif"
+            else:
+                if not re.search(r"^(ATOM  |HETATM)", text, re.M):
+                    raise StructureError("no ATOM or HETATM records: not a PDB structure", where)
+                structure = PDBParser(QUIET=True).get_structure("x", io.StringIO(text))
+                fmt = "pdb"
+        except StructureError:
+            raise
+        except (PDBConstructionException, ValueError, KeyError, IndexError, TypeError) as e:
+            msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise StructureError(f"cannot parse structure ({msg})", where)
+    return structure, fmt
+
+
+# --------------------------------------------------------------------------- residues
+
+
+def _amino_acid_table() -> dict:
+    from Bio.Data.PDBData import protein_letters_3to1_extended
+
+    return protein_letters_3to1_extended
+
+
+def _rid(residue) -> str:
+    _, num, icode = residue.id
+    icode = icode.strip()
+    return f"{num}{icode}"
+
+
+def _rkey(residue_id: str) -> tuple:
+    m = re.fullmatch(r"(-?\d+)([A-Za-z]?)", residue_id)
+    if not m:
+        raise ValueError(residue_id)
+    return int(m.group(1)), m.group(2).upper()
+
+
+def _amino_residues(chain, table) -> list:
+    out = []
+    for res in chain:
+        het, _, _ = res.id
+        name = res.get_resname().strip().upper()
+        if het == "W" or name not in table:
+            continue
+        if "CA" not in res:
+            continue
+        atom = res["CA"]
+        if atom.element not in ("C", "", "X") and atom.element is not None:
+            continue  # a calcium ion named CA
+        out.append(res)
+    return out
+
+
+_RANGE = re.compile(r"^\s*(-?\d+[A-Za-z]?)\s*(?:-|:|\.\.)\s*(-?\d+[A-Za-z]?)\s*$")
+
+
+def parse_residue_range(text: str) -> tuple[tuple, tuple]:
+    """``"5-60"`` → ((5, ''), (60, '')); insertion codes allowed (``"52A-60"``)."""
+    m = _RANGE.match(text or "")
+    if not m:
+        raise SelectionError(f"residue range {text!r} is not START-END (e.g. 5-60)")
+    a, b = _rkey(m.group(1)), _rkey(m.group(2))
+    if a > b:
+        raise SelectionError(f"residue range {text!r} ends before it starts")
+    return a, b
+
+
+# --------------------------------------------------------------------------- SSE records
+
+
+def _sse_records_pdb(text: str, chain_id: str) -> list[tuple[str, tuple, tuple]]:
+    recs = []
+    for line in text.splitlines():
+        if line.startswith("HELIX "):
+            line = line.ljust(80)
+            try:
+                cls = int(line[38:40].strip() or 1)
+            except ValueError:
+                cls = 1
+            if cls != 1 or line[19] != chain_id:
+                continue  # only right-handed α helices (3-10 helices are class 5)
+            try:
+                recs.append(("a", _rkey(line[21:25].strip() + line[25].strip()),
+                             _rkey(line[33:37].strip() + line[37].strip()), None))
+            except ValueError:
+                continue
+        elif line.startswith("SHEET "):
+            line = line.ljust(80)
+            if line[21] != chain_id:
+                continue
+            try:
+                tag = (line[11:14].strip(), int(line[7:10]))
+                recs.append(("b", _rkey(line[22:26].strip() + line[26].strip()),
+                             _rkey(line[33:37].strip() + line[37].strip()), tag))
+            except ValueError:
+                continue
+    return recs
+
+
+def _sse_records_cif(text: str, chain_id: str) -> list[tuple[str, tuple, tuple]]:
+    from Bio.PDB.MMCIF2Dict import MMCIF2Dict
+
+    try:
+        d = MMCIF2Dict(io.StringIO(text))
+    except Exception:  # noqa: BLE001 - a file that parsed once but not as a dict: no records
+        return []
+
+    def col(name):
+        v = d.get(name, [])
+        return [v] if isinstance(v, str) else list(v)
+
+    def icode(v):
+        return "" if v in ("?", ".", None) else v
+
+    recs = []
+    n = len(col("_struct_conf.conf_type_id"))
+    types = col("_struct_conf.conf_type_id")
+    cls = col("_struct_conf.pdbx_PDB_helix_class") or ["1"] * n
+    for i in range(n):
+        if not types[i].upper().startswith("HELX"):
+            continue
+        if cls[i] not in ("1", "?", "."):
+            continue
+        try:
+            if col("_struct_conf.beg_auth_asym_id")[i] != chain_id:
+                continue
+            a = _rkey(col("_struct_conf.beg_auth_seq_id")[i]
+                      + icode(col("_struct_conf.pdbx_beg_PDB_ins_code")[i] if col("_struct_conf.pdbx_beg_PDB_ins_code") else ""))
+            b = _rkey(col("_struct_conf.end_auth_seq_id")[i]
+                      + icode(col("_struct_conf.pdbx_end_PDB_ins_code")[i] if col("_struct_conf.pdbx_end_PDB_ins_code") else ""))
+        except (ValueError, IndexError):
+            continue
+        recs.append(("a", a, b, None))
+    m = len(col("_struct_sheet_range.sheet_id"))
+    for i in range(m):
+        try:
+            if col("_struct_sheet_range.beg_auth_asym_id")[i] != chain_id:
+                continue
+            a = _rkey(col("_struct_sheet_range.beg_auth_seq_id")[i]
+                      + icode(col("_struct_sheet_range.pdbx_beg_PDB_ins_code")[i] if col("_struct_sheet_range.pdbx_beg_PDB_ins_code") else ""))
+            b = _rkey(col("_struct_sheet_range.end_auth_seq_id")[i]
+                      + icode(col("_struct_sheet_range.pdbx_end_PDB_ins_code")[i] if col("_struct_sheet_range.pdbx_end_PDB_ins_code") else ""))
+            tag = (col("_struct_sheet_range.sheet_id")[i], col("_struct_sheet_range.id")[i])
+        except (ValueError, IndexError):
+            continue
+        recs.append(("b", a, b, tag))
+    return recs
+
+
+def _partners(tag_a, tag_b) -> bool:
+    """Two SHEET records pair with each other: same sheet, consecutive strand numbers."""
+    if tag_a is None or tag_b is None or tag_a[0] != tag_b[0]:
+        return False
+    try:
+        return abs(int(tag_a[1]) - int(tag_b[1])) == 1
+    except ValueError:
+        return False
+
+
+def sses_from_ranges(kind_ranges: list, p: int) -> list[SSE]:
+    """Merge and name index ranges (SPEC §4).
+
+    ``kind_ranges``: (kind, start, end[, tag]) with kind "a" or "b", 0-based inclusive indices and
+    an optional SHEET tag (sheet id, strand number). Strand segments that overlap or lie ≤ 2
+    residues apart merge, except two strands that pair with each other in one sheet (a tight
+    hairpin is two strands, not one); overlapping helices merge. Named a1, a2…, b1, b2… in
+    sequence order; one-residue elements are dropped.
+    """
+    out = []
+    for kind, gap in (("a", 0), ("b", 2)):
+        spans = sorted(
+            (max(0, r[1]), min(p - 1, r[2]), r[3] if len(r) > 3 else None)
+            for r in kind_ranges
+            if r[0] == kind
+        )
+        merged: list[list] = []  # [start, end, tags]
+        for s, e, tag in spans:
+            if e < s:
+                continue
+            if merged and s - merged[-1][1] - 1 <= gap and not any(
+                _partners(t, tag) for t in merged[-1][2]
+            ):
+                merged[-1][1] = max(merged[-1][1], e)
+                merged[-1][2].append(tag)
+            else:
+                merged.append([s, e, [tag]])
+        out += [SSE(f"{kind}{i + 1}", m[0], m[1]) for i, m in enumerate(merged) if m[1] > m[0]]
+    return out
+
+
+def _ranges_to_indices(records, keys: list[tuple]) -> list[tuple[str, int, int]]:
+    out = []
+    for kind, a, b, tag in records:
+        idx = [i for i, k in enumerate(keys) if a <= k <= b]
+        if idx:
+            out.append((kind, idx[0], idx[-1], tag))
+    return out
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def _pdb_id(text: str, path: Path, fmt: str) -> str:
+    if fmt == "pdb":
+        m = re.match(r"HEADER.{56}([0-9][A-Za-z0-9]{3})", text)
+        if m:
+            return m.group(1).upper()
+    else:
+        m = re.search(r"^_entry\.id\s+(\S+)", text, re.M)
+        if m and re.fullmatch(r"[0-9][A-Za-z0-9]{3}", m.group(1)):
+            return m.group(1).upper()
+    stem = path.name.split(".")[0]
+    m = re.fullmatch(r"(?:pdb)?([0-9][A-Za-z0-9]{3})", stem, re.I)
+    return m.group(1).upper() if m else stem
+
+
+def load_chain(
+    path: str | Path,
+    chain: str | None = None,
+    model: int | None = None,
+    residues: str | None = None,
+) -> Chain:
+    """Load the C-alpha trace of one chain.
+
+    Parameters
+    ----------
+    path : PDB or mmCIF file, optionally gzipped.
+    chain : chain identifier (author's); the first chain with amino acids by default.
+    model : 1-based model number (position in the file); 1 by default.
+    residues : ``"START-END"`` in PDB residue numbers, inclusive.
+
+    Raises
+    ------
+    StructureError, SelectionError
+        With the file named, for every input that does not give a usable chain.
+    """
+    path = Path(path)
+    where = str(path)
+    text = read_structure_text(path)
+    structure, fmt = _parse(text, where)
+    models = list(structure)
+    if not models:
+        raise StructureError("no atoms in the file", where)
+    model = 1 if model is None else int(model)
+    if not 1 <= model <= len(models):
+        raise SelectionError(f"model {model} does not exist (the file has {len(models)})", where)
+    mdl = models[model - 1]
+    table = _amino_acid_table()
+    chains = list(mdl)
+    if chain is None:
+        picked = next((c for c in chains if _amino_residues(c, table)), None)
+        if picked is None:
+            raise StructureError("no protein chain (no amino-acid residue with a C-alpha atom)", where)
+    else:
+        picked = next((c for c in chains if c.id == chain), None)
+        if picked is None:
+            have = ", ".join(repr(c.id) for c in chains) or "none"
+            raise SelectionError(f"no chain {chain!r} (chains: {have})", where)
+    res = _amino_residues(picked, table)
+    if not res:
+        raise StructureError(f"chain {picked.id!r} holds no amino acids", where)
+    if residues is not None:
+        lo, hi = parse_residue_range(residues)
+        res = [r for r in res if lo <= _rkey(_rid(r)) <= hi]
+        if not res:
+            raise SelectionError(f"no residues {residues} in chain {picked.id!r}", where)
+    ids = [_rid(r) for r in res]
+    if len(res) < MIN_RESIDUES:
+        raise StructureError(
+            f"chain {picked.id!r} has {len(res)} residues with a C-alpha; at least {MIN_RESIDUES} are needed",
+            where,
+        )
+    coords = np.array([r["CA"].coord for r in res], dtype=float)
+    if not np.all(np.isfinite(coords)):
+        bad = ids[int(np.where(~np.all(np.isfinite(coords), axis=1))[0][0])]
+        raise StructureError(f"residue {picked.id}:{bad} has a non-finite C-alpha coordinate", where)
+    if np.abs(coords).max() > MAX_COORD:
+        raise StructureError("C-alpha coordinates beyond ±9999 Å", where)
+    gaps = np.linalg.norm(np.diff(coords, axis=0), axis=1)
+    for i, g in enumerate(gaps):
+        if g > BREAK_DISTANCE:
+            raise StructureError(
+                f"chain break between residues {picked.id}:{ids[i]} and {picked.id}:{ids[i + 1]} "
+                f"(C-alpha {g:.1f} Å apart); choose a contiguous range with --residues",
+                where,
+            )
+        if g < MIN_BOND:
+            raise StructureError(
+                f"residues {picked.id}:{ids[i]} and {picked.id}:{ids[i + 1]} have C-alpha atoms "
+                f"only {g:.2f} Å apart (duplicated or overlapping residues)",
+                where,
+            )
+    names = tuple(r.get_resname().strip().upper() for r in res)
+    seq = "".join(table.get(n, "X") for n in names)
+    theta, phi = torsions_from_coords(coords)
+    if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(phi))):
+        raise StructureError("degenerate geometry (collinear C-alpha atoms)", where)
+    keys = [_rkey(i) for i in ids]
+    recs = _sse_records_cif(text, picked.id) if fmt == "mmcif" else _sse_records_pdb(text, picked.id)
+    sses = sses_from_ranges(_ranges_to_indices(recs, keys), len(ids))
+    return Chain(
+        pdb_id=_pdb_id(text, path, fmt),
+        source=where,
+        chain_id=picked.id,
+        model=model,
+        sequence=seq,
+        residue_names=names,
+        residue_ids=tuple(ids),
+        coords=_frozen(coords),
+        lengths=_frozen(bond_lengths(coords)),
+        theta=_frozen(theta),
+        phi=_frozen(phi),
+        sses=tuple(sses),
+        sse_source="file records" if sses else "none",
+    )
+
+
+def closest_nonbonded(coords: np.ndarray, min_separation: int = 2) -> float:
+    """Smallest C-alpha distance between beads ≥ min_separation apart along the chain, Å."""
+    x = np.asarray(coords, dtype=float)
+    p = len(x)
+    best = math.inf
+    for s in range(min_separation, p):
+        d = np.linalg.norm(x[s:] - x[:-s], axis=1).min()
+        best = min(best, float(d))
+    return best
