@@ -155,6 +155,11 @@ def _parse(text: str, where: str):
             else:
                 if not re.search(r"^(ATOM  |HETATM)", text, re.M):
                     raise StructureError("no ATOM or HETATM records: not a PDB structure", where)
+                for n, line in enumerate(text.splitlines(), start=1):
+                    if line.startswith(("ATOM  ", "HETATM")) and len(line.rstrip("\r\n")) < 54:
+                        raise StructureError(
+                            f"truncated or damaged coordinate record at line {n}", where
+                        )
                 structure = PDBParser(QUIET=True).get_structure("x", io.StringIO(text))
                 fmt = "pdb"
         except StructureError:

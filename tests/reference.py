@@ -1,0 +1,108 @@
+"""Slow, plain-numpy reference of the SPEC §2-3 algorithm: independent of the numba kernels.
+
+Forward kinematics by explicit rotation matrices, the pair term by a vectorised distance matrix,
+angle gradients by rotating the downstream part about each axis (no suffix sums), and the same
+step rule and collision guard. Used by the tests (paths must agree) and by the benchmark (the
+"plain numpy version of the same algorithm").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def kinematics(lengths, theta, phi):
+    p = len(lengths) + 1
+    x = np.zeros((p, 3))
+    x[1] = [lengths[0], 0, 0]
+    x[2] = x[1] + lengths[1] * np.array([-math.cos(theta[0]), math.sin(theta[0]), 0.0])
+    for i in range(3, p):
+        a, b, c = x[i - 3], x[i - 2], x[i - 1]
+        bc = (c - b) / np.linalg.norm(c - b)
+        n = np.cross(b - a, bc)
+        n /= np.linalg.norm(n)
+        m = np.cross(n, bc)
+        frame = np.stack([bc, m, n], axis=1)
+        th, ph, length = theta[i - 2], phi[i - 3], lengths[i - 1]
+        d = length * np.array([-math.cos(th), math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph)])
+        x[i] = c + frame @ d
+    return x
+
+
+def log_beta(x, radii, min_sep=2):
+    p = len(x)
+    i, j = np.triu_indices(p, k=min_sep)
+    e = np.sum((x[i] - x[j]) ** 2, axis=1) - (radii[i] + radii[j]) ** 2
+    return float(np.sum(np.log(e))) if np.all(e > 0) else -np.inf, float(e.min())
+
+
+def cartesian_gradient(x, radii, min_sep=2):
+    p = len(x)
+    i, j = np.triu_indices(p, k=min_sep)
+    d = x[i] - x[j]
+    e = np.sum(d**2, axis=1) - (radii[i] + radii[j]) ** 2
+    f = (2.0 / e)[:, None] * d
+    g = np.zeros_like(x)
+    np.add.at(g, i, f)
+    np.add.at(g, j, -f)
+    return g
+
+
+def angle_gradient(x, g, n_theta):
+    """∂S/∂w by summing (b − c) × F over the moved beads for every angle separately: O(p²)."""
+    p = len(x)
+    out = np.zeros(2 * p - 5)
+    for t in range(p - 2):
+        c = x[t + 1]
+        axis = np.cross(x[t] - c, x[t + 2] - c)
+        axis /= np.linalg.norm(axis)
+        out[t] = axis @ np.sum(np.cross(x[t + 2 :] - c, g[t + 2 :]), axis=0)
+    for t in range(p - 3):
+        c = x[t + 1]
+        axis = (x[t + 2] - c) / np.linalg.norm(x[t + 2] - c)
+        out[n_theta + t] = axis @ np.sum(np.cross(x[t + 3 :] - c, g[t + 3 :]), axis=0)
+    return out
+
+
+def run(start, goal, lengths, radii, max_steps=5000, gamma_tol=1.0, step_deg=1.0, near=0.2,
+        max_halvings=30, min_sep=2):
+    """The default run: returns (status, steps, gammas, ks, final w)."""
+    deg = 180 / math.pi
+    p = len(lengths) + 1
+    nt = p - 2
+    w = np.array(start, float)
+    k = 1.0
+    gammas, ks = [], []
+    x = kinematics(lengths, w[:nt], w[nt:])
+    S, least = log_beta(x, radii, min_sep)
+    s = 0
+    while True:
+        diff = w - goal
+        gamma = float(np.sum(diff**2)) * deg * deg
+        if gamma > gamma_tol:
+            while math.log(1000) + k * math.log(gamma) - S <= 0:
+                k *= 2
+        gammas.append(gamma)
+        ks.append(k)
+        if gamma < gamma_tol:
+            return "converged", s, np.array(gammas), np.array(ks), w
+        if s >= max_steps:
+            return "max_steps", s, np.array(gammas), np.array(ks), w
+        gs = angle_gradient(x, cartesian_gradient(x, radii, min_sep), nt)
+        grad = k * 2 * diff / np.sum(diff**2) - gs
+        cap = min(math.radians(step_deg), near * math.sqrt(gamma) / deg)
+        step = -grad * cap / np.abs(grad).max()
+        for _ in range(max_halvings + 1):
+            trial = w + step
+            trial[:nt] = np.clip(trial[:nt], 1e-4, math.pi - 1e-4)
+            xt = kinematics(lengths, trial[:nt], trial[nt:])
+            St, least = log_beta(xt, radii, min_sep)
+            if least > 0:
+                break
+            step *= 0.5
+        else:
+            return "stuck", s, np.array(gammas), np.array(ks), w
+        w, x, S = trial, xt, St
+        s += 1

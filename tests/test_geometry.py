@@ -1,0 +1,61 @@
+import math
+
+import numpy as np
+import pytest
+from conftest import SHIPPED
+
+from foldpath.core import geometry as G
+
+
+@pytest.mark.parametrize("pid", SHIPPED)
+def test_round_trip_every_shipped_structure(chains, pid):
+    ch = chains(pid)
+    x = G.local_coords(ch.lengths, ch.theta, ch.phi)
+    assert G.rmsd(x, ch.coords) < 1e-6
+    # and with the extrinsic pose the coordinates come back in place, no superposition
+    pose = G.pose_from_coords(ch.coords)
+    back = G.coords_from_torsions(ch.lengths, ch.theta, ch.phi, pose)
+    assert np.abs(back - ch.coords).max() < 1e-6
+
+
+@pytest.mark.parametrize("pid", ["1BDD", "1GB1", "1TEN"])
+def test_angles_match_biopython(chains, pid):
+    from Bio.PDB.vectors import Vector, calc_angle, calc_dihedral
+
+    ch = chains(pid)
+    v = [Vector(*c) for c in ch.coords]
+    theta = [calc_angle(v[i - 1], v[i], v[i + 1]) for i in range(1, len(v) - 1)]
+    phi = [calc_dihedral(v[i - 1], v[i], v[i + 1], v[i + 2]) % (2 * math.pi) for i in range(1, len(v) - 2)]
+    np.testing.assert_allclose(ch.theta, theta, atol=1e-9)
+    d = np.abs(np.asarray(phi) - ch.phi)
+    assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)
+    assert np.all((ch.phi >= 0) & (ch.phi < 2 * math.pi))
+    assert np.all((ch.theta > 0) & (ch.theta <= math.pi))
+
+
+def test_helix_and_strand_angles_as_spec(chains):
+    ch = chains("1BDD")
+    helix = slice(25, 35)  # inside α2
+    assert 80 < np.degrees(ch.theta[helix]).mean() < 100
+    assert 30 < np.degrees(ch.phi[helix]).mean() < 70
+
+
+def test_pose_rotation_is_a_rotation_and_inverts():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        kappa = rng.uniform([-1.5, -3, -3], [1.5, 3, 3])
+        r = G.pose_rotation(kappa)
+        np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(r) == pytest.approx(1.0)
+        np.testing.assert_allclose(G.pose_angles(r), kappa, atol=1e-10)
+
+
+def test_superpose_recovers_rigid_motion():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(20, 3)) * 5
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    if np.linalg.det(q) < 0:
+        q[:, 0] *= -1
+    y = x @ q.T + [1.0, -2.0, 3.0]
+    assert G.rmsd(y, x) < 1e-10
+    assert G.rmsd(y, x, align=False) > 1.0

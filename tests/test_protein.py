@@ -1,0 +1,119 @@
+import numpy as np
+import pytest
+
+from foldpath.errors import SelectionError
+from foldpath.protein import (
+    FoldParams,
+    apply_regions,
+    fold,
+    formation_sequence,
+    formation_table,
+    native_contacts,
+    pretty,
+)
+from foldpath.protein.structure import SSE, sses_from_ranges
+
+THESIS_FIVE = ["1BDD", "1GB1", "1SRL", "1SHG", "1UBQ"]
+
+
+def test_protein_a_gives_table_4_1(chains):
+    ch = apply_regions(chains("1BDD"), preset="thesis")
+    for sep in (2, 3):  # SPEC §4: either rule gives Table 4.1's order
+        res = fold(ch, FoldParams(min_separation=sep))
+        assert res.status == "converged" and res.final_rmsd < 0.5
+        assert [pretty(s) for s in res.sequence] == ["α3", "α1", "α2", "α2-α3", "α1-α3"]
+        names = [s.name for s in ch.sses]
+        assert np.isnan(res.table[names.index("a1"), names.index("a2")])  # α1-α2 is N/A
+    assert abs(res.steps - 193) <= 5  # SPEC §3, measured
+
+
+def test_protein_g_pair_order_of_table_4_5(chains):
+    ch = apply_regions(chains("1GB1"), preset="thesis")
+    res = fold(ch, FoldParams(min_separation=2))  # what --preset thesis uses
+    pairs = [s for s in res.sequence if s in ("b3-b4", "b1-b2", "b1-b4")]
+    assert pairs == ["b3-b4", "b1-b2", "b1-b4"]
+    assert "a" in res.sequence
+
+
+@pytest.mark.parametrize("pid", THESIS_FIVE)
+def test_thesis_proteins_fold_from_extended(chains, pid):
+    res = fold(chains(pid))
+    assert res.status == "converged"
+    assert res.final_rmsd < 0.5
+    assert not res.run.escapes  # they never stall
+
+
+def test_ubiquitin_order_as_table_4_5(chains):
+    res = fold(chains("1UBQ"))
+    pairs = [s for s in res.sequence if "-" in s]
+    assert pairs[:5] == ["b3-b4", "b1-b2", "b3-b5", "b1-b5", "a1-b4"]
+
+
+def test_strand_merging_follows_spec(chains):
+    g = chains("1GB1")  # SHEET lists 2-4 and 7-8 in different sheets: one strand
+    assert [(s.name, g.residue_ids[s.start], g.residue_ids[s.end]) for s in g.sses if s.kind == "strand"] == [
+        ("b1", "2", "8"), ("b2", "13", "19"), ("b3", "42", "46"), ("b4", "51", "55")]
+    u = chains("1UBQ")  # the 1-7 / 10-17 hairpin pairs in one sheet: two strands
+    assert [u.residue_ids[s.start] for s in u.sses if s.kind == "strand"] == ["1", "10", "40", "48", "64"]
+    assert [s.name for s in sses_from_ranges([("b", 0, 4), ("b", 7, 9), ("a", 12, 20)], 30)] == ["a1", "b1"]
+
+
+def test_regions_override_and_errors(chains):
+    ch = chains("1BDD")
+    c2 = apply_regions(ch, regions="a1=10-19,a2=25-37")
+    assert [(s.name, s.start, s.end) for s in c2.sses] == [("a1", 9, 18), ("a2", 24, 36)]
+    with pytest.raises(SelectionError):
+        apply_regions(ch, regions="a1=200-210")
+    with pytest.raises(SelectionError):
+        apply_regions(ch, regions="nonsense")
+    other = apply_regions(chains("1UBQ"), preset="thesis")
+    assert other.sse_source == "file records" and other.notes
+
+
+def test_formation_table_and_sequence_by_hand():
+    sses = [SSE("a1", 0, 3), SSE("a2", 6, 9)]
+    contacts = np.array([[0, 3], [6, 9], [2, 7], [1, 8]])
+    first = np.array([10, 5, 20, -1])
+    mean, count, formed = formation_table(contacts, first, sses, 10)
+    assert mean[0, 0] == 10 and mean[1, 1] == 5 and mean[0, 1] == 20
+    assert count[0, 1] == 2 and formed[0, 1] == 1
+    assert formation_sequence(mean, sses) == ["a2", "a1", "a1-a2"]
+
+
+def test_formation_order_invariant_to_renumbering(chains, tmp_path, data_dir):
+    from foldpath.protein import load_chain
+
+    text = (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+    out = []
+    for line in text:
+        if line.startswith(("ATOM  ", "HETATM", "HELIX ")):
+            if line.startswith("HELIX "):
+                a, b = int(line[21:25]) + 100, int(line[33:37]) + 100
+                line = line[:21] + f"{a:4d}" + line[25:33] + f"{b:4d}" + line[37:]
+            else:
+                line = line[:22] + f"{int(line[22:26]) + 100:4d}" + line[26:]
+        out.append(line)
+    f = tmp_path / "renum.pdb"
+    f.write_text("".join(out))
+    a, b = fold(chains("1BDD")), fold(load_chain(f))
+    assert b.chain.residue_ids[0] == "101"
+    assert a.sequence == b.sequence
+    np.testing.assert_array_equal(a.run.first_step, b.run.first_step)
+
+
+def test_native_contacts_definition(chains):
+    ch = chains("1BDD")
+    c = native_contacts(ch.coords, 7.0, 3)
+    d = np.linalg.norm(ch.coords[c[:, 0]] - ch.coords[c[:, 1]], axis=1)
+    assert (d < 7).all() and (c[:, 1] - c[:, 0] >= 3).all()
+    full = np.linalg.norm(ch.coords[:, None] - ch.coords[None], axis=2)
+    i, j = np.triu_indices(len(full), 3)
+    assert len(c) == int((full[i, j] < 7).sum())
+
+
+def test_start_from_pdb_and_from_native(chains):
+    ch = chains("1GB1")
+    res = fold(ch, start=ch)  # already native
+    assert res.status == "converged" and res.steps == 0 and res.final_rmsd < 1e-6
+    res = fold(chains("2GB1"), start=ch)
+    assert res.status == "converged" and res.final_rmsd < 0.5
