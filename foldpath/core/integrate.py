@@ -143,10 +143,11 @@ def run_chain(
     frame_stride : keep the torsion state every this many steps (and the last one).
     start_pose, goal_pose : ndarray (6,), extrinsic pose (b_1 Å, κ rad) for eq. 3.13.
     """
-    start = np.ascontiguousarray(start, dtype=float)
-    goal = np.ascontiguousarray(goal, dtype=float)
-    lengths = np.ascontiguousarray(lengths, dtype=float)
-    radii = np.ascontiguousarray(radii, dtype=float)
+    # fresh writeable copies: numba compiles read-only arrays as another type
+    start = np.array(start, dtype=float, order="C")
+    goal = np.array(goal, dtype=float, order="C")
+    lengths = np.array(lengths, dtype=float, order="C")
+    radii = np.array(radii, dtype=float, order="C")
     p = lengths.shape[0] + 1
     n = 2 * p - 5
     if p < 5:

@@ -1,0 +1,69 @@
+"""Benchmark of `foldpath fold` on protein A (1BDD) from the extended start.
+
+Prints: steps, wall time of the run after JIT warm-up, µs per step, pair evaluations per second,
+the same algorithm in plain numpy (tests/reference.py) and the ratio, and the end-to-end time of
+the command once the JIT cache is warm. Asserts nothing: timings never fail CI.
+
+    python benchmarks/benchmark_fold.py
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import reference  # noqa: E402
+
+from foldpath.core import run_chain  # noqa: E402
+from foldpath.protein import extended_start, load_chain, native_contacts  # noqa: E402
+from foldpath.protein.fold import warm_up  # noqa: E402
+
+
+def best_of(fn, n):
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main() -> None:
+    ch = load_chain(ROOT / "data" / "1BDD.pdb")
+    p = ch.n_residues
+    w0, goal, radii = extended_start(ch), ch.torsions, np.full(p, 1.5)
+    contacts = native_contacts(ch.coords, 7.0, 3)
+    warm_up()
+    run_chain(w0, goal, ch.lengths, radii, contacts=contacts)  # JIT warm-up
+    t_run, run = best_of(lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts), 20)
+    steps = run.steps
+    pairs = (p - 1) * (p - 2) / 2  # pairs with j − i ≥ 2, one evaluation per step (guard included)
+    print(f"1BDD (p = {p}, {ch.n_dof} DOF) from the extended start")
+    print(f"  steps                   {steps}  ({run.status})")
+    print(f"  run (numba, after JIT)  {t_run * 1e3:8.2f} ms   (target ≤ 50 ms)")
+    print(f"  per step                {t_run / steps * 1e6:8.1f} µs")
+    print(f"  pair evaluations / s    {pairs * (steps + 1) / t_run:10.3e}")
+    t_np, ref = best_of(lambda: reference.run(w0, goal, ch.lengths, radii), 1)
+    print(f"  plain numpy, same path  {t_np * 1e3:8.1f} ms   ({ref[1]} steps, {ref[0]})")
+    print(f"  numba speed-up          {t_np / t_run:8.1f} ×   (target ≥ 50 ×)")
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "foldpath.cli", "fold", str(ROOT / "data" / "1BDD.pdb"),
+               "--out", tmp, "--quiet"]
+        subprocess.run(cmd, check=True)  # warms the on-disk JIT cache
+        t_cli, _ = best_of(lambda: subprocess.run(cmd, check=True), 5)
+        t_help, _ = best_of(lambda: subprocess.run([sys.executable, "-m", "foldpath.cli", "--help"],
+                                                   check=True, capture_output=True), 5)
+    print(f"  `foldpath fold data/1BDD.pdb` end to end (warm cache) {t_cli:6.2f} s (target ≤ 3 s)")
+    print(f"  `foldpath --help`                                     {t_help:6.2f} s")
+
+
+if __name__ == "__main__":
+    main()
