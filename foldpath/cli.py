@@ -58,9 +58,11 @@ def _add_run(p: argparse.ArgumentParser) -> None:
     g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
     g.add_argument("--wrap-phi", action="store_true",
                    help="take φ differences on the shortest arc (default: plain, as the thesis)")
-    g.add_argument("--escape", choices=["random-walk", "flip", "none"], default="random-walk",
-                   help="local-minimum escape when a run stalls (default random-walk; none: stop "
-                        "with status 'stalled')")
+    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "none"], default="flip",
+                   help="local-minimum escape when a run stalls (γ fell < 1%% in 100 steps): flip "
+                        "(default) turns the most blocked φ the other way round the circle; "
+                        "random-walk walks 60 guarded random steps; auto alternates them; none "
+                        "stops with status 'stalled'")
     g.add_argument("--max-escapes", type=_positive_int, default=40, help="escape attempts at most")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 

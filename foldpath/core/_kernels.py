@@ -31,6 +31,7 @@ NUMERICAL = 4
 ESCAPE_NONE = 0
 ESCAPE_RANDOM_WALK = 1
 ESCAPE_FLIP = 2
+ESCAPE_AUTO = 3  # flip first; after a rolled-back attempt, alternate with a random walk
 
 
 # --------------------------------------------------------------------------- geometry
@@ -406,6 +407,7 @@ def run_chain(
     window_start = 0
     walk_left = 0
     pending = -1  # index of the escape awaiting its verdict
+    tries_here = 0  # attempts made from the current stall
     status = MAX_STEPS
     halvings = 0
     while True:
@@ -426,7 +428,7 @@ def run_chain(
         series[s, 4] = k
         series[s, 5] = q
         series[s, 6] = halvings
-        if s % frame_stride == 0:
+        if s % frame_stride == 0 and (n_frames == 0 or frame_steps[n_frames - 1] != s):
             frames[n_frames, :] = w
             frame_steps[n_frames] = s
             frame_pose[n_frames, :] = pose
@@ -446,6 +448,7 @@ def run_chain(
                     esc_rec[pending, 5] = work - esc_rec[pending, 5]
                     if gamma < s_gamma:
                         esc_rec[pending, 4] = 1.0
+                        tries_here = 0
                     else:  # roll back to the stall this escape started from
                         esc_rec[pending, 4] = 0.0
                         w[:] = s_w
@@ -471,15 +474,19 @@ def run_chain(
                 s_step = s
                 s_frames = n_frames
                 s_gamma = gamma
+                strategy = escape
+                if escape == ESCAPE_AUTO:
+                    strategy = ESCAPE_FLIP if tries_here % 2 == 0 else ESCAPE_RANDOM_WALK
+                tries_here += 1
                 esc_rec[n_esc, 0] = s
-                esc_rec[n_esc, 1] = escape
+                esc_rec[n_esc, 1] = strategy
                 esc_rec[n_esc, 2] = gamma
                 esc_rec[n_esc, 3] = np.nan
                 esc_rec[n_esc, 4] = 0.0
                 esc_rec[n_esc, 5] = work
                 pending = n_esc
                 n_esc += 1
-                if escape == ESCAPE_RANDOM_WALK:
+                if strategy == ESCAPE_RANDOM_WALK:
                     # one random direction, walked in guarded steps of at most walk_sigma
                     for i in range(n):
                         walk_dir[i] = np.random.standard_normal()

@@ -22,7 +22,12 @@ STATUS = {
     K.STALLED: "stalled",
     K.NUMERICAL: "numerical_error",
 }
-ESCAPES = {"none": K.ESCAPE_NONE, "random-walk": K.ESCAPE_RANDOM_WALK, "flip": K.ESCAPE_FLIP}
+ESCAPES = {
+    "none": K.ESCAPE_NONE,
+    "random-walk": K.ESCAPE_RANDOM_WALK,
+    "flip": K.ESCAPE_FLIP,
+    "auto": K.ESCAPE_AUTO,
+}
 SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings")
 
 
@@ -61,7 +66,8 @@ class EscapePolicy:
     steps. Then, unless ``strategy`` is "none": "random-walk" walks ``walk_steps`` guarded steps
     of at most ``walk_step_deg`` per angle along one random direction (Barraquand & Latombe), then
     descends again; "flip" aims the ``n_flip`` φ most blocked by the repulsive tier at their goal
-    ± 360°, i.e. round the other side of the circle. An escape is kept when the next stall lies
+    ± 360°, i.e. round the other side of the circle; "auto" flips first and alternates with a
+    random walk after an attempt that was rolled back. An escape is kept when the next stall lies
     lower than the one it left, else the path is rolled back to the stall and another is tried.
     """
 
@@ -69,7 +75,7 @@ class EscapePolicy:
     stall_window: int = 100
     stall_fraction: float = 0.01
     max_escapes: int = 40
-    walk_steps: int = 25
+    walk_steps: int = 60
     walk_step_deg: float = 1.0
     n_flip: int = 3
     seed: int = 0

@@ -43,11 +43,11 @@ class FoldParams:
     max_halvings: int = 30
     start_theta_deg: float = 170.0
     start_phi_deg: float = 180.0
-    escape: str = "random-walk"
+    escape: str = "flip"  # chosen from benchmarks/benchmark_escape.py
     stall_window: int = 100
     stall_fraction: float = 0.01
     max_escapes: int = 40
-    walk_steps: int = 25
+    walk_steps: int = 60
     walk_step_deg: float = 1.0
     n_flip: int = 3
     seed: int = 0

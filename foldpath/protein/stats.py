@@ -1,0 +1,118 @@
+"""Batch statistics from ``starts.csv``: sequence frequencies (Tables 4.3, 4.4), per-element
+mean ± std formation times, the start-γ histogram (Fig. 4.9) and ``summary.json``.
+``foldpath stats DIR`` re-prints them from the files without recomputing any fold."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from ..errors import ParameterError
+from .contacts import pretty
+
+__all__ = ["write_stats", "load_stats", "format_sequences"]
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _frame(out: Path):
+    import pandas as pd
+
+    f = out / "starts.csv"
+    if not f.exists():
+        raise ParameterError("no starts.csv here: not a batch folder", str(out))
+    return pd.read_csv(f, dtype={"sequence": str, "reason": str}, keep_default_na=False,
+                       na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
+
+
+def sequence_counts(df):
+    ok = df[df["status"] == "converged"]
+    counts = ok["sequence"].value_counts()
+    total = int(counts.sum())
+    rows = [(seq, int(n), 100.0 * n / total if total else 0.0) for seq, n in counts.items()]
+    rows.sort(key=lambda r: (-r[1], r[0]))
+    return rows, total
+
+
+def format_sequences(rows, total: int) -> str:
+    if not rows:
+        return "(no converged start)"
+    names = [", ".join(pretty(s) for s in seq.split()) for seq, _, _ in rows]
+    w = max(len("Sequence"), *(len(n) for n in names))
+    out = [f"{'Sequence'.ljust(w)}  {'Count':>5s}  {'Percentage':>10s}"]
+    for name, (_, n, pct) in zip(names, rows):
+        out.append(f"{name.ljust(w)}  {n:5d}  {pct:10.1f}")
+    out.append(f"({total} converged starts)")
+    return "\n".join(out)
+
+
+def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
+    import numpy as np
+
+    out = Path(out)
+    df = _frame(out)
+    rows, total = sequence_counts(df)
+    _atomic_write(out / "sequences.csv", "sequence,sequence_pretty,count,percentage\n" + "".join(
+        f"{seq},\"{', '.join(pretty(s) for s in seq.split())}\",{n},{pct:.2f}\n" for seq, n, pct in rows))
+    ok = df[df["status"] == "converged"]
+    lines = ["element,mean,std,n_starts\n"]
+    for col in [c for c in df.columns if c.startswith("t_")]:
+        v = ok[col].replace("", np.nan).astype(float).dropna()
+        mean = f"{v.mean():.3f}" if len(v) else ""
+        std = f"{v.std(ddof=1):.3f}" if len(v) > 1 else ""
+        lines.append(f"{col[2:]},{mean},{std},{len(v)}\n")
+    _atomic_write(out / "formation_table.csv", "".join(lines))
+    _gamma_hist(df, out / "gamma_hist.png")
+    ident = ident or json.loads((out / "batch.json").read_text())
+    from .output import versions
+
+    escaped = df["n_escapes"].replace("", np.nan).astype(float)
+    summary = {
+        "batch": ident,
+        "n_starts": int(len(df)),
+        "status_counts": {k: int(v) for k, v in df["status"].value_counts().items()},
+        "fraction_needing_escapes": float((escaped > 0).mean()) if len(df) else 0.0,
+        "sequences": [{"sequence": s.split(), "count": n, "percentage": round(p, 2)} for s, n, p in rows],
+        "start_gamma_mean": float(df["start_gamma"].astype(float).mean()),
+        "versions": versions(),
+    }
+    if reference is not None:
+        summary["extended_start_sequence"] = list(reference.sequence)
+        summary["extended_start_steps"] = reference.steps
+    _atomic_write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def _gamma_hist(df, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    g = df["start_gamma"].astype(float).dropna()
+    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=120)
+    ax.hist(g, bins=30, color="#4a7fb5", edgecolor="white")
+    ax.set_xlabel("γ of the start against the native (deg²)")
+    ax.set_ylabel("starts")
+    ax.set_title(f"Perturbed starts (n = {len(g)}), Fig. 4.9")
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def load_stats(out: str | Path) -> tuple[str, dict]:
+    """The printed sequence table and summary of a finished (or partial) batch folder."""
+    out = Path(out)
+    if not out.is_dir():
+        raise ParameterError("not a folder", str(out))
+    df = _frame(out)
+    rows, total = sequence_counts(df)
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+    return format_sequences(rows, total), summary
