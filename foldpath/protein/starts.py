@@ -31,6 +31,7 @@ class PerturbedStart:
     n_perturbed: int
     magnitude: float  # radians, total over the perturbed angles
     w: np.ndarray  # radians, (2p − 5,)
+    delta: np.ndarray  # the perturbation added to the pool member, before φ is wrapped
     gamma: float  # deg², against the native
     tries: int
 
@@ -78,8 +79,9 @@ def perturbed_start(
         idx = rng.choice(n, size=n_p, replace=False)
         weights = rng.random(n_p)
         signs = rng.choice([-1.0, 1.0], size=n_p)
-        w = pool[m].copy()
-        w[idx] += signs * magnitude * weights / weights.sum()
+        delta = np.zeros(n)
+        delta[idx] = signs * magnitude * weights / weights.sum()
+        w = pool[m] + delta
         w[nt:] = np.mod(w[nt:], 2 * math.pi)
         if np.any(w[:nt] <= 0) or np.any(w[:nt] > math.pi):
             continue
@@ -87,5 +89,5 @@ def perturbed_start(
         if _clashes(x, radius, min_sep):
             continue
         gamma = float(np.sum(np.degrees(w - goal) ** 2))
-        return PerturbedStart(index, seed32, m, n_p, magnitude, w, gamma, tries)
+        return PerturbedStart(index, seed32, m, n_p, magnitude, w, delta, gamma, tries)
     raise ParameterError(f"no feasible perturbed start in {MAX_TRIES} draws (magnitude too large?)")
