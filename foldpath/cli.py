@@ -106,7 +106,7 @@ def cmd_fold(args) -> int:
         warnings.simplefilter("ignore")
         res = fold(chain, params, start=start)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
-    write_fold(res, out)
+    write_fold(res, out, plots=args.plots)
     if args.json:
         print(json.dumps(summary_dict(res), indent=2))
         return 0
@@ -160,9 +160,12 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--frames", type=_positive_int, default=1, metavar="N",
                    help="keep every N-th step in trajectory.pdb (default 1)")
     o.add_argument("--json", action="store_true", help="print summary.json instead of the tables")
+    o.add_argument("--plots", action="store_true",
+                   help="also draw contact_map, snapshots, time_series and contact_formation "
+                        "(PNG and SVG, Figs. 4.1-4.4)")
     o.add_argument("--quiet", action="store_true", help="print nothing (files are still written)")
     f.set_defaults(func=cmd_fold)
-    from .batch_cli import add_batch_commands
+    from .cli_commands import add_batch_commands
 
     add_batch_commands(sub)
     return parser

@@ -33,6 +33,9 @@ def atomic_dir(target: str | Path):
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; a results folder is an ordinary folder
     try:
         yield tmp
     except BaseException:
@@ -63,6 +66,7 @@ def summary_dict(res: FoldResult) -> dict:
         "chain": ch.chain_id,
         "model": ch.model,
         "residues": f"{ch.residue_ids[0]}-{ch.residue_ids[-1]}",
+        "residue_ids": list(ch.residue_ids),
         "n_residues": ch.n_residues,
         "n_dof": ch.n_dof,
         "start": res.start_label,
@@ -160,13 +164,10 @@ def _write_series(res: FoldResult, path: Path) -> None:
             )
 
 
-def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
-    """Multi-model C-alpha PDB, each frame superposed on the native (PyMOL, VMD, MDAnalysis)."""
-    ch = res.chain
-    traj = res.trajectory()
+def _write_models(path: Path, ch, models, steps, remark: str) -> None:
     with open(path, "w") as fh:
-        fh.write(f"REMARK   1 FOLDPATH TRAJECTORY {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA ONLY\n")
-        for m, (x, step) in enumerate(zip(traj, res.run.frame_steps), start=1):
+        fh.write(f"REMARK   1 {remark}\n")
+        for m, (x, step) in enumerate(zip(models, steps), start=1):
             fh.write(f"MODEL     {m:4d}\n")
             fh.write(f"REMARK   2 STEP {int(step)}\n")
             for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
@@ -180,13 +181,27 @@ def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
         fh.write("END\n")
 
 
-def write_fold(res: FoldResult, out_dir: str | Path) -> Path:
-    """Write summary.json, formation_table.csv, contacts.csv, series.csv, trajectory.pdb."""
+def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
+    """Multi-model C-alpha PDB, each frame superposed on the native (PyMOL, VMD, MDAnalysis)."""
+    ch = res.chain
+    _write_models(path, ch, res.trajectory(), res.run.frame_steps,
+                  f"FOLDPATH TRAJECTORY {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA ONLY")
+
+
+def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Path:
+    """Write summary.json, formation_table.csv, contacts.csv, series.csv, trajectory.pdb,
+    native.pdb, and with ``plots`` the four figures (PNG and SVG)."""
     out_dir = Path(out_dir)
     with atomic_dir(out_dir) as tmp:
+        ch = res.chain
+        _write_models(tmp / "native.pdb", ch, [ch.coords], [0], f"NATIVE {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA")
         (tmp / "summary.json").write_text(json.dumps(summary_dict(res), indent=2) + "\n")
         _write_csv_table(res, tmp / "formation_table.csv")
         _write_contacts(res, tmp / "contacts.csv")
         _write_series(res, tmp / "series.csv")
         write_trajectory_pdb(res, tmp / "trajectory.pdb")
+        if plots:
+            from ..plot import FoldRecord, save_fold_figures
+
+            save_fold_figures(FoldRecord.from_result(res), tmp)
     return out_dir

@@ -1,0 +1,158 @@
+"""The comparative study of Table 4.5: our formation sequences beside the thesis's APF and PRM
+sequences, with an agreement score.
+
+Agreement: Kendall's τ-b between the two orders over the items (elements and element pairs) that
+both sequences contain. Items present in only one sequence are left out (and counted in the
+``common`` column); items the thesis lists as ties (the PRM column of 1SHG) are tied ranks, which
+τ-b discounts. With fewer than two common items τ is undefined (empty).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["thesis_table", "kendall_agreement", "CompareRow", "compare_proteins", "write_compare"]
+
+
+def thesis_table() -> dict:
+    from .protein.regions import data_dir
+
+    rows = {}
+    with open(data_dir() / "thesis_table_4_5.csv") as fh:
+        for r in csv.DictReader(line for line in fh if not line.startswith("#")):
+            rows[r["pdb"]] = r
+    return rows
+
+
+def parse_order(text: str) -> list[list[str]]:
+    """"a1; b3-b4|b1-b2" → [["a1"], ["b3-b4", "b1-b2"]] (rank groups)."""
+    return [[x.strip() for x in g.split("|") if x.strip()] for g in text.split(";") if g.strip()]
+
+
+def kendall_agreement(ours: list[str], theirs: list[list[str]]) -> tuple[float, int]:
+    """(τ-b over common items, number of common items); τ is NaN with fewer than 2."""
+    from scipy.stats import kendalltau
+
+    rank_theirs = {item: r for r, group in enumerate(theirs) for item in group}
+    common = [x for x in ours if x in rank_theirs]
+    if len(common) < 2:
+        return math.nan, len(common)
+    a = [ours.index(x) for x in common]
+    b = [rank_theirs[x] for x in common]
+    if len(set(b)) < 2:
+        return math.nan, len(common)
+    tau = kendalltau(a, b).statistic
+    return float(tau), len(common)
+
+
+@dataclass
+class CompareRow:
+    pdb: str
+    p: int
+    dof: int
+    sequence: list
+    status: str
+    rmsd: float
+    majority: list | None = None
+    majority_pct: float | None = None
+    thesis_apf: str = ""
+    thesis_prm: str = ""
+    experiment: str = ""
+    tau_apf: float = math.nan
+    common_apf: int = 0
+    tau_prm: float = math.nan
+    common_prm: int = 0
+    note: str = ""
+
+
+def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, workers=None,
+                     progress=False, log=None):
+    """Fold every target (path or ID) from the extended start (and, with ``starts``, a batch)."""
+    from .errors import FoldpathError
+    from .protein import fold, load_chain, resolve
+    from .protein.batch import BatchSpec, run_batch
+    from .protein.stats import _frame, sequence_counts
+
+    table = thesis_table()
+    rows = []
+    for t in targets:
+        try:
+            chain = load_chain(resolve(t))
+        except FoldpathError as e:
+            rows.append(CompareRow(pdb=str(t), p=0, dof=0, sequence=[], status="unavailable",
+                                   rmsd=math.nan, note=str(e)))
+            if log:
+                log(f"{t}: skipped ({e})")
+            continue
+        res = fold(chain, params)
+        row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
+                         sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd)
+        if starts and out is not None:
+            bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{chain.pdb_id}-batch",
+                             workers=workers, progress=progress)
+            seqs, total = sequence_counts(_frame(bdir))
+            if seqs:
+                row.majority, row.majority_pct = seqs[0][0].split(), round(seqs[0][2], 1)
+        ref = table.get(chain.pdb_id)
+        if ref:
+            row.thesis_apf, row.thesis_prm, row.experiment = ref["apf"], ref["prm"], ref["experiment"]
+            row.tau_apf, row.common_apf = kendall_agreement(row.sequence, parse_order(ref["apf"]))
+            row.tau_prm, row.common_prm = kendall_agreement(row.sequence, parse_order(ref["prm"]))
+        else:
+            row.note = "not in Table 4.5"
+        rows.append(row)
+    return rows
+
+
+def _pretty_seq(items) -> str:
+    from .protein.contacts import pretty
+
+    return ", ".join(pretty(x) for x in items) if items else ""
+
+
+def _pretty_order(text: str) -> str:
+    from .protein.contacts import pretty
+
+    return ", ".join(" = ".join(pretty(x) for x in g) for g in parse_order(text))
+
+
+def _tau(v: float, n: int) -> str:
+    return "" if not math.isfinite(v) else f"{v:+.2f} ({n})"
+
+
+def markdown_table(rows) -> str:
+    head = ["PDB", "p (#DOF)", "foldpath (extended start)", "majority over starts", "thesis APF",
+            "τ vs APF (n)", "thesis PRM", "τ vs PRM (n)", "exp."]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
+        seq = _pretty_seq(r.sequence) if r.status != "unavailable" else f"unavailable: {r.note}"
+        lines.append("| " + " | ".join([
+            r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj, _pretty_order(r.thesis_apf),
+            _tau(r.tau_apf, r.common_apf), _pretty_order(r.thesis_prm), _tau(r.tau_prm, r.common_prm),
+            r.experiment]) + " |")
+    return "\n".join(lines)
+
+
+def write_compare(rows, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "compare.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["pdb", "p", "dof", "status", "final_rmsd", "sequence", "majority", "majority_pct",
+                    "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
+                    "experiment", "note"])
+        for r in rows:
+            w.writerow([r.pdb, r.p, r.dof, r.status, f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
+                        " ".join(r.sequence), " ".join(r.majority or []),
+                        "" if r.majority_pct is None else r.majority_pct, r.thesis_apf,
+                        "" if not math.isfinite(r.tau_apf) else f"{r.tau_apf:.4f}", r.common_apf,
+                        r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
+                        r.common_prm, r.experiment, r.note])
+    text = ("# Comparative study (Table 4.5)\n\n" + markdown_table(rows) + "\n\n"
+            "τ: Kendall's τ-b between foldpath's order and the thesis's, over the items both contain "
+            "(their number in brackets); items in only one sequence are left out, the PRM column's ties "
+            "are tied ranks.\n")
+    (out / "compare.md").write_text(text)

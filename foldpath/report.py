@@ -1,0 +1,133 @@
+"""``foldpath report``: one self-contained HTML page (figures embedded as base64 PNG, tables as
+HTML tables) and a Markdown version, for fold folders, batch folders, or several of each."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import json
+import shutil
+from pathlib import Path
+
+from .errors import ParameterError
+
+__all__ = ["build_report", "folder_kind"]
+
+
+def folder_kind(folder: Path) -> str:
+    if (folder / "starts.csv").exists():
+        return "batch"
+    if (folder / "summary.json").exists() and (folder / "trajectory.pdb").exists():
+        return "fold"
+    raise ParameterError("neither a fold nor a batch folder (no summary.json/trajectory.pdb or starts.csv)", str(folder))
+
+
+def _csv_rows(path: Path) -> list[list[str]]:
+    with open(path, newline="") as fh:
+        return list(csv.reader(fh))
+
+
+def _html_table(rows: list[list[str]]) -> str:
+    if not rows:
+        return "<p>(empty)</p>"
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in rows[0])
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _md_table(rows: list[list[str]]) -> str:
+    if not rows:
+        return "(empty)"
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    return "\n".join(out)
+
+
+def _fold_section(folder: Path, figdir: Path, tag: str):
+    from .plot import FOLD_FIGURES, FoldRecord, save_fold_figures
+    from .protein.contacts import pretty
+
+    s = json.loads((folder / "summary.json").read_text())
+    tmp = figdir / tag
+    tmp.mkdir(parents=True, exist_ok=True)
+    save_fold_figures(FoldRecord.from_dir(folder), tmp)
+    facts = [["quantity", "value"],
+             ["structure", f"{s['pdb']} chain {s['chain']}, residues {s['residues']}"],
+             ["p (DOF)", f"{s['n_residues']} ({s['n_dof']})"], ["start", str(s["start"])],
+             ["status", s["status"]], ["steps", str(s["steps"])],
+             ["final RMSD (Å)", f"{s['final_rmsd']:.3f}"], ["run (ms)", f"{1000 * s['run_seconds']:.1f}"],
+             ["native contacts", f"{s['contacts_formed']} of {s['n_contacts']} formed"],
+             ["escapes kept", str(s.get("n_escapes", 0))],
+             ["elements from", s["elements_source"]]]
+    table = _csv_rows(folder / "formation_table.csv")
+    table = [table[0][:2] + [pretty(c) for c in table[0][2:]]] + [[pretty(r[0])] + r[1:] for r in table[1:]]
+    seq = ", ".join(s["sequence_pretty"])
+    figs = [(name, tmp / f"{name}.png") for name in FOLD_FIGURES]
+    return f"Fold: {s['pdb']} ({folder})", facts, [("Formation table (mean first-formation step)", table)], seq, figs
+
+
+def _batch_section(folder: Path, figdir: Path, tag: str):
+    from .plot import save_batch_figures
+    from .protein.stats import write_stats
+
+    if not (folder / "summary.json").exists():
+        write_stats(folder)
+    s = json.loads((folder / "summary.json").read_text())
+    tmp = figdir / tag
+    tmp.mkdir(parents=True, exist_ok=True)
+    for f in save_batch_figures(folder):
+        shutil.move(str(f), tmp / f.name)
+    shutil.copy(folder / "gamma_hist.png", tmp / "gamma_hist.png")
+    b = s.get("batch", {})
+    facts = [["quantity", "value"], ["structure", f"{b.get('pdb')} chain {b.get('chain')}"],
+             ["starts", str(s["n_starts"])], ["status", json.dumps(s["status_counts"])],
+             ["seed", str(b.get("seed"))], ["magnitude (rad)", f"{b.get('magnitude', 0):.4g}"],
+             ["starts needing escapes", f"{100 * s.get('fraction_needing_escapes', 0):.1f} %"]]
+    seqs = _csv_rows(folder / "sequences.csv")
+    seqs = [["sequence", "count", "percentage"]] + [[r[1], r[2], r[3]] for r in seqs[1:]]
+    tables = [("Sequences (Tables 4.3, 4.4)", seqs),
+              ("Formation times over converged starts", _csv_rows(folder / "formation_table.csv"))]
+    figs = [("sequence_bars", tmp / "sequence_bars.png"), ("gamma_hist", tmp / "gamma_hist.png")]
+    return f"Batch: {b.get('pdb')} ({folder})", facts, tables, "", figs
+
+
+CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+       "table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #bbb;padding:3px 8px;"
+       "font-size:13px}th{background:#eee}img{max-width:100%;border:1px solid #ddd;margin:.4em 0}")
+
+
+def build_report(folders: list[str | Path], out: str | Path) -> Path:
+    """Write ``out/report.html`` (self-contained) and ``out/report.md`` (+ ``out/figures/``)."""
+    from .protein.output import atomic_dir
+
+    folders = [Path(f) for f in folders]
+    kinds = [folder_kind(f) for f in folders]
+    out = Path(out)
+    with atomic_dir(out) as tmp:
+        figdir = tmp / "figures"
+        parts_html, parts_md = [], []
+        for n, (folder, kind) in enumerate(zip(folders, kinds)):
+            tag = f"{n + 1:02d}-{folder.name}"
+            make = _fold_section if kind == "fold" else _batch_section
+            title, facts, tables, seq, figs = make(folder, figdir, tag)
+            h = [f"<h2>{html.escape(title)}</h2>", _html_table(facts)]
+            m = [f"## {title}", "", _md_table(facts), ""]
+            if seq:
+                h.append(f"<p><b>Formation sequence:</b> {html.escape(seq)}</p>")
+                m += [f"**Formation sequence:** {seq}", ""]
+            for caption, rows in tables:
+                h += [f"<h3>{html.escape(caption)}</h3>", _html_table(rows)]
+                m += [f"### {caption}", "", _md_table(rows), ""]
+            for name, png in figs:
+                data = base64.b64encode(png.read_bytes()).decode()
+                h.append(f'<figure><img alt="{name}" src="data:image/png;base64,{data}"><figcaption>{name}</figcaption></figure>')
+                m += [f"![{name}](figures/{tag}/{png.name})", ""]
+            parts_html.append("\n".join(h))
+            parts_md.append("\n".join(m))
+        page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>foldpath report</title>"
+                f"<style>{CSS}</style></head><body><h1>foldpath report</h1>\n" + "\n".join(parts_html)
+                + "</body></html>\n")
+        (tmp / "report.html").write_text(page)
+        (tmp / "report.md").write_text("# foldpath report\n\n" + "\n".join(parts_md))
+    return out
