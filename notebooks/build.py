@@ -1,0 +1,141 @@
+"""Build and execute the notebooks (outputs kept).
+
+    python notebooks/build.py              # all, full size
+    python notebooks/build.py 01 03        # some
+    FOLDPATH_NB_SMALL=1 ...                # reduced size (what the test runs)
+
+Each notebook reads FOLDPATH_NB_SMALL itself, so the test executes exactly these cells.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+HERE = Path(__file__).resolve().parent
+md = nbformat.v4.new_markdown_cell
+code = nbformat.v4.new_code_cell
+
+SETUP = ("%matplotlib inline\nimport os, math, tempfile, json\nfrom pathlib import Path\n"
+         "import numpy as np, pandas as pd\nimport matplotlib.pyplot as plt\n"
+         "from IPython.display import Image, Markdown, display\n"
+         "SMALL = bool(os.environ.get('FOLDPATH_NB_SMALL'))\nDATA = Path('..') / 'data'\n"
+         "OUT = Path(tempfile.mkdtemp(prefix='foldpath-nb-'))")
+
+NOTEBOOKS = {
+    "01_protein_A": [
+        md("# Protein A: from the PDB file to Table 4.1 and Figs. 4.1–4.4\n\n"
+           "The whole path of `foldpath fold data/1BDD.pdb --preset thesis --plots`, through the Python API."),
+        code(SETUP),
+        code("from foldpath.protein import load_chain, apply_regions, fold, FoldParams, pretty\n"
+             "chain = apply_regions(load_chain(DATA / '1BDD.pdb'), preset='thesis')\n"
+             "print(chain.pdb_id, chain.n_residues, 'residues,', chain.n_dof, 'torsion DOF')\n"
+             "print('θ (deg) of α2:', np.degrees(chain.theta[24:30]).round(1))\n"
+             "print('φ (deg) of α2:', np.degrees(chain.phi[24:30]).round(1))\n"
+             "[(s.name, s.start + 1, s.end + 1) for s in chain.sses]"),
+        code("res = fold(chain, FoldParams(min_separation=2))\n"
+             "print(res.status, res.steps, 'steps, RMSD', round(res.final_rmsd, 3), 'Å, run', round(res.run_seconds * 1e3, 1), 'ms')\n"
+             "from foldpath.protein.output import format_table\nprint(format_table(res))\n"
+             "print('Sequence:', ', '.join(pretty(s) for s in res.sequence))"),
+        md("Table 4.1 of the thesis: α3 (175.7) first, then α1 (177.6) and α2 (183.2); then α2-α3 (211) "
+           "and α1-α3 (212); α1-α2 N/A. Same order here; the times are on another clock."),
+        code("from foldpath.plot import FoldRecord, contact_map, snapshots, time_series, contact_formation\n"
+             "rec = FoldRecord.from_result(res)\nfor f in (contact_map, snapshots, time_series, contact_formation):\n"
+             "    fig = f(rec); plt.show()"),
+    ],
+    "02_statistics": [
+        md("# Protein G over perturbed starts: Table 4.4 and Fig. 4.9\n\n"
+           "SPEC §5 starts (first 40 % of the extended run, total magnitude 4π), the thesis's contact "
+           "rule |i−j| ≥ 2 and regions (`--preset thesis`)."),
+        code(SETUP),
+        code("from foldpath.protein import load_chain, apply_regions, FoldParams\n"
+             "from foldpath.protein.batch import BatchSpec, run_batch\n"
+             "from foldpath.protein.stats import load_stats\n"
+             "chain = apply_regions(load_chain(DATA / '1GB1.pdb'), preset='thesis')\n"
+             "N = 20 if SMALL else 248\n"
+             "out = run_batch(chain, BatchSpec(starts=N, seed=1, params=FoldParams(min_separation=2)), OUT / 'gb1', progress=False)\n"
+             "table, summary = load_stats(out)\nprint(table)\nsummary['status_counts']"),
+        md("Thesis, Table 4.4 (248 starts): four sequences, all with the pair order "
+           "`α-β2, β3-β4, β1-β2, β1-β4` and β1 first (65 / 22 / 11 / 2 %)."),
+        code("df = pd.read_csv(out / 'starts.csv')\n"
+             "pairs = df.sequence.str.split().apply(lambda s: ' '.join(x for x in s if '-' in x))\n"
+             "print(pairs.value_counts())\ndisplay(Image(filename=str(out / 'gamma_hist.png')))\n"
+             "print('mean start γ:', round(df.start_gamma.mean()), 'deg² (thesis: about 3e5)')"),
+    ],
+    "03_compare": [
+        md("# Table 4.5: foldpath beside the thesis's APF and PRM sequences"),
+        code(SETUP),
+        code("from foldpath.compare import compare_proteins, markdown_table\n"
+             "from foldpath.protein import FoldParams\n"
+             "ids = ['1BDD', '1GB1'] if SMALL else ['1GB1', '1BDD', '1SRL', '1SHG', '1UBQ']\n"
+             "rows = compare_proteins([DATA / f'{i}.pdb' for i in ids], FoldParams(), starts=0 if SMALL else 50, out=OUT)\n"
+             "display(Markdown(markdown_table(rows)))"),
+        md("τ is Kendall's τ-b over the items both sequences contain. 1BDD with the file's HELIX "
+           "regions reproduces Table 4.5's `α1, α3, α2, …`; with the thesis's own regions (Table 4.1) it "
+           "gives `α3, α1, α2, …`: the thesis's two tables disagree and each region set reproduces one. "
+           "1SRL and 1SHG swap one adjacent pair. 1NYF is not shipped (downloaded when online)."),
+    ],
+    "06_start_sensitivity": [
+        md("# Which reading of §4.4.4 gives the thesis's diversity?\n\n"
+           "Thesis: protein A, 239 perturbed starts, **two** sequences (60 % `α1, α3, α2, α2-α3, α1-α3`, "
+           "40 % `α3, α1, α2, α2-α3, α1-α3`); protein G, 248 starts, **four** sequences, all with the pair "
+           "order `α-β2, β3-β4, β1-β2, β1-β4`. The perturbation's total magnitude is printed as \"20φ radians\" "
+           "(garbled). Here: sequence frequencies against the total magnitude M and the contact rule "
+           "(|i−j| ≥ 2, as the thesis's diagonal strand entries imply, or ≥ 3), SPEC §5 pool, 100 starts "
+           "per point, seed 1."),
+        code(SETUP),
+        code("from foldpath.protein import load_chain, apply_regions, FoldParams, pretty\n"
+             "from foldpath.protein.batch import BatchSpec, run_batch\n"
+             "from foldpath.protein.stats import _frame, sequence_counts\n"
+             "MAGS = {'π': math.pi, '4π': 4*math.pi} if SMALL else {'π': math.pi, '2π': 2*math.pi, '4π': 4*math.pi, '8π': 8*math.pi, '20π': 20*math.pi}\n"
+             "N = 10 if SMALL else 100\nrows = []\n"
+             "for pid in ['1BDD', '1GB1']:\n"
+             "    ch = apply_regions(load_chain(DATA / f'{pid}.pdb'), preset='thesis')\n"
+             "    for sep in (2, 3):\n"
+             "        for label, M in MAGS.items():\n"
+             "            out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'{pid}-{sep}-{label}', progress=False)\n"
+             "            seqs, total = sequence_counts(_frame(out))\n"
+             "            pairs = {' '.join(s for s in seq.split() if '-' in s) for seq, _, _ in seqs}\n"
+             "            rows.append(dict(protein=pid, sep=sep, M=label, converged=total, n_sequences=len(seqs),\n"
+             "                             top=', '.join(pretty(s) for s in seqs[0][0].split()), top_pct=round(seqs[0][2], 1),\n"
+             "                             second_pct=round(seqs[1][2], 1) if len(seqs) > 1 else 0.0, pair_orders=len(pairs)))\n"
+             "df = pd.DataFrame(rows)\ndf"),
+        code("fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))\n"
+             "for ax, pid in zip(axes, ['1BDD', '1GB1']):\n"
+             "    for sep in (2, 3):\n"
+             "        d = df[(df.protein == pid) & (df.sep == sep)]\n"
+             "        ax.plot(d.M, d.n_sequences, marker='o', label=f'|i−j| ≥ {sep}')\n"
+             "    ax.set_title(pid); ax.set_xlabel('total magnitude M (rad)'); ax.set_ylabel('distinct sequences'); ax.legend()\n"
+             "fig.tight_layout(); plt.show()"),
+        md("**Reading.** With |i−j| ≥ 3 the order hardly moves; with |i−j| ≥ 2 (what `--preset thesis` uses) "
+           "a total magnitude of a few π splits protein A between the two sequences of Table 4.3 "
+           "(helix 1 or helix 3 first, α2-α3 always before α1-α3), and larger M adds rarer helix orders. "
+           "foldpath's batch default is therefore **M = 4π**. The thesis's 60/40 split favours α1 first; "
+           "here α3 first is the majority: the split's members are reproduced, not its direction."),
+    ],
+}
+
+
+def build(name: str, execute: bool = True) -> nbformat.NotebookNode:
+    nb = nbformat.v4.new_notebook(cells=NOTEBOOKS[name])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    if execute:
+        NotebookClient(nb, timeout=1800, kernel_name="python3",
+                       resources={"metadata": {"path": str(HERE)}}).execute()
+    return nb
+
+
+def main(names: list[str]) -> None:
+    for name in sorted(NOTEBOOKS):
+        if names and not any(name.startswith(n) for n in names):
+            continue
+        nb = build(name)
+        nbformat.write(nb, HERE / f"{name}.ipynb")
+        print("wrote", HERE / f"{name}.ipynb", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,22 @@
+"""Execute every notebook in reduced size (FOLDPATH_NB_SMALL=1) with nbclient."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+NB = Path(__file__).resolve().parents[1] / "notebooks"
+sys.path.insert(0, str(NB))
+
+pytest.importorskip("nbclient")
+pytest.importorskip("ipykernel")
+import build  # noqa: E402
+
+
+@pytest.mark.parametrize("name", sorted(build.NOTEBOOKS))
+def test_notebook_executes_small(name, monkeypatch):
+    monkeypatch.setenv("FOLDPATH_NB_SMALL", "1")
+    nb = build.build(name)
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
+    assert not errors
+    assert (NB / f"{name}.ipynb").exists(), "the executed full-size notebook is committed"
