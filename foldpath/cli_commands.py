@@ -24,21 +24,30 @@ def _magnitude(text: str) -> float:
 
 def cmd_batch(args) -> int:
     from .cli import _load, _params
+    from .errors import ParameterError
     from .protein.batch import BatchSpec, run_batch
-    from .protein.stats import format_sequences, load_stats
+    from .protein.stats import load_stats
 
-    chain = _load(args)
+    targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
+    if not targets:
+        raise ParameterError("name a structure (PDB_OR_ID) or --list FILE")
     params = _params(args, preset_sep=args.preset == "thesis")
     spec = BatchSpec(starts=args.starts, seed=args.seed, magnitude=args.magnitude, params=params)
-    out = Path(args.out) if args.out else Path("foldpath-out") / f"{chain.pdb_id}-batch"
-    run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
-              progress=not args.quiet)
-    if not args.quiet:
-        table, summary = load_stats(out)
-        print(f"{chain.pdb_id}: {args.starts} perturbed starts, magnitude {args.magnitude:.4g} rad, "
-              f"seed {args.seed}; status {summary.get('status_counts')}")
-        print(table)
-        print(f"Wrote {out}/")
+    many = len(targets) > 1
+    for target in targets:
+        chain = _load(args, target)
+        if args.out:
+            out = Path(args.out) / chain.pdb_id if many else Path(args.out)
+        else:
+            out = Path("foldpath-out") / f"{chain.pdb_id}-batch"
+        run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
+                  progress=not args.quiet)
+        if not args.quiet:
+            table, summary = load_stats(out)
+            print(f"{chain.pdb_id}: {args.starts} perturbed starts, magnitude {args.magnitude:.4g} rad, "
+                  f"seed {args.seed}; status {summary.get('status_counts')}")
+            print(table)
+            print(f"Wrote {out}/")
     return 0
 
 
@@ -121,7 +130,9 @@ def add_batch_commands(sub) -> None:
                     "Rerun the same command to resume. Writes sequences.csv, formation_table.csv, "
                     "gamma_hist.png and summary.json when all starts are done.",
     )
-    b.add_argument("structure", metavar="PDB_OR_ID")
+    b.add_argument("structure", metavar="PDB_OR_ID", nargs="?")
+    b.add_argument("--list", metavar="FILE",
+                   help="IDs or paths, one per line: a batch for each, into DIR/<ID>/ (resumable)")
     _add_selection(b)
     _add_run(b)
     g = b.add_argument_group("batch")

@@ -209,6 +209,112 @@ def angle_gradient(x, forces, n_theta, out):
             out[n_theta + t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na
 
 
+N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
+
+
+def block_bounds(p, min_sep, n_blocks=N_BLOCKS):
+    """Row boundaries (n_blocks + 1,) splitting the pair triangle into equal pair counts."""
+    rows = np.maximum(p - np.arange(p) - min_sep, 0).astype(np.float64)
+    cum = np.concatenate((np.zeros(1), np.cumsum(rows)))
+    targets = np.linspace(0.0, cum[-1], n_blocks + 1)
+    b = np.searchsorted(cum, targets).astype(np.int64)
+    b[0] = 0
+    b[-1] = p
+    return np.maximum.accumulate(b)
+
+
+@jit
+def _pair_block(x, radii, min_sep, lo, hi, buf):
+    """Pairs (m, j), lo ≤ m < hi, j ≥ m + min_sep, into one block's own force buffer."""
+    p = x.shape[0]
+    for m in range(p):
+        buf[m, 0] = 0.0
+        buf[m, 1] = 0.0
+        buf[m, 2] = 0.0
+    total = 0.0
+    least = np.inf
+    for m in range(lo, hi):
+        xm0 = x[m, 0]
+        xm1 = x[m, 1]
+        xm2 = x[m, 2]
+        rm = radii[m]
+        f0 = 0.0
+        f1 = 0.0
+        f2 = 0.0
+        for j in range(m + min_sep, p):
+            d0 = xm0 - x[j, 0]
+            d1 = xm1 - x[j, 1]
+            d2 = xm2 - x[j, 2]
+            r = rm + radii[j]
+            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+            if e < least:
+                least = e
+            if e > 0.0:
+                total += math.log(e)
+                c = 2.0 / e
+                f0 += c * d0
+                f1 += c * d1
+                f2 += c * d2
+                buf[j, 0] -= c * d0
+                buf[j, 1] -= c * d1
+                buf[j, 2] -= c * d2
+        buf[m, 0] += f0
+        buf[m, 1] += f1
+        buf[m, 2] += f2
+    return total, least
+
+
+@jit
+def _reduce_blocks(bufs, totals, leasts, forces):
+    nb = bufs.shape[0]
+    p = forces.shape[0]
+    for m in range(p):
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for b in range(nb):
+            a0 += bufs[b, m, 0]
+            a1 += bufs[b, m, 1]
+            a2 += bufs[b, m, 2]
+        forces[m, 0] = a0
+        forces[m, 1] = a1
+        forces[m, 2] = a2
+    total = 0.0
+    least = np.inf
+    for b in range(nb):
+        total += totals[b]
+        if leasts[b] < least:
+            least = leasts[b]
+    return total, least
+
+
+@jit
+def pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
+    """Same sums as :func:`pair_barrier` in the fixed block order, one block after another."""
+    for b in range(bounds.shape[0] - 1):
+        totals[b], leasts[b] = _pair_block(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b])
+    return _reduce_blocks(bufs, totals, leasts, forces)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
+    """:func:`pair_barrier_blocked` with the blocks spread over threads: bitwise the same result
+    for any thread count (each block sums serially, blocks are reduced in a fixed order)."""
+    for b in numba.prange(bounds.shape[0] - 1):
+        totals[b], leasts[b] = _pair_block(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b])
+    return _reduce_blocks(bufs, totals, leasts, forces)
+
+
+@jit
+def pair_term(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
+    """mode 0: plain serial loop; 1: blocked serial; 2: blocked parallel."""
+    if mode == 0:
+        return pair_barrier(x, radii, min_sep, forces)
+    if mode == 1:
+        return pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts)
+    return pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts)
+
+
 # --------------------------------------------------------------------------- attractive tier
 
 
@@ -285,6 +391,28 @@ def scaled_step(direction, cap, out):
 
 
 @jit
+def clipped_step(direction, diff, gamma, k, cap, out):
+    """Scale ``direction`` by cap / max |attractive part|, then clip each entry to ±cap."""
+    ss = gamma / (DEG * DEG)
+    big = 0.0
+    for i in range(diff.shape[0]):
+        a = abs(k * 2.0 * diff[i] / ss)
+        if a > big:
+            big = a
+    if not (big > 0.0) or not math.isfinite(big):
+        return False
+    s = cap / big
+    for i in range(direction.shape[0]):
+        v = direction[i] * s
+        if v > cap:
+            v = cap
+        elif v < -cap:
+            v = -cap
+        out[i] = v
+    return True
+
+
+@jit
 def clamp_theta(w, n_theta, lo, hi):
     for i in range(n_theta):
         if w[i] < lo:
@@ -297,10 +425,11 @@ def clamp_theta(w, n_theta, lo, hi):
 
 
 @jit
-def _chain_state(w, lengths, radii, min_sep, n_theta, local, forces):
+def _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw):
     n_phi = w.shape[0] - n_theta
     nerf(lengths, w[:n_theta], w[n_theta : n_theta + n_phi], local)
-    return pair_barrier(local, radii, min_sep, forces)
+    mode, bounds, bufs, totals, leasts = pw
+    return pair_term(mode, local, radii, min_sep, forces, bounds, bufs, totals, leasts)
 
 
 @jit
@@ -352,6 +481,7 @@ def run_chain(
     frame_stride,
     stall_window, stall_fraction, escape, max_escapes, walk_steps, walk_sigma, n_flip, seed,
     series, frames, frame_steps, frame_pose, first_step, esc_rec,
+    pair_mode, bounds,
 ):
     """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
 
@@ -369,6 +499,8 @@ def run_chain(
     np.random.seed(seed)
     n = w0.shape[0]
     p = lengths.shape[0] + 1
+    nb = bounds.shape[0] - 1
+    pw = (pair_mode, bounds, np.zeros((nb if pair_mode > 0 else 0, p, 3)), np.zeros(nb), np.zeros(nb))
     deg = math.pi / 180.0
     cutoff2 = cutoff * cutoff
     w = w0.copy()
@@ -396,7 +528,7 @@ def run_chain(
     s_frames = 0
     s_gamma = np.inf
 
-    S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces)
+    S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw)
     if not least > 0.0:
         return STUCK, 0, 0, 0, 0, np.nan
     k = 1.0
@@ -460,7 +592,7 @@ def run_chain(
                         n_frames = s_frames
                         goal_offsets(w, goal, n_theta, wrap_phi, diff)
                         gamma = gamma_deg2(diff)
-                        S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces)
+                        S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw)
                     pending = -1
                 if escape == ESCAPE_NONE or n_esc >= max_escapes:
                     status = STALLED
@@ -513,7 +645,16 @@ def run_chain(
             angle_gradient(local, forces, n_theta, grad_S)
             log_potential_gradient(diff, gamma, k, grad_S, grad)
             cap = min(step_cap, near_goal * math.sqrt(gamma) * deg)
-        if rule == 0 or walk_left > 0:
+        if rule == 2 and walk_left == 0:
+            # clipped: scale so the attractive part moves its largest angle by cap, then clip
+            # every angle to ±cap; each component keeps its sign, so it is a descent direction
+            ok = clipped_step(grad, diff, gamma, k, cap, step)
+            if not ok:
+                status = STUCK
+                break
+            for i in range(n):
+                step[i] = -step[i]
+        elif rule == 0 or walk_left > 0:
             ok = scaled_step(grad, cap, step)
             if not ok:
                 status = STUCK
@@ -531,7 +672,7 @@ def run_chain(
             for i in range(n):
                 trial[i] = w[i] + step[i]
             clamp_theta(trial, n_theta, 1e-4, math.pi - 1e-4)
-            S_t, least = _chain_state(trial, lengths, radii, min_sep, n_theta, t_local, t_forces)
+            S_t, least = _chain_state(trial, lengths, radii, min_sep, n_theta, t_local, t_forces, pw)
             if least > 0.0:
                 accepted = True
                 break

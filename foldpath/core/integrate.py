@@ -28,6 +28,8 @@ ESCAPES = {
     "flip": K.ESCAPE_FLIP,
     "auto": K.ESCAPE_AUTO,
 }
+RULES = {"normalized": 0, "fixed": 1, "clipped": 2}
+PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
 SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings")
 
 
@@ -36,7 +38,10 @@ class StepRule:
     """How a step is taken (SPEC §3).
 
     rule : "normalized" (default: max |Δw_i| = min(step_deg, near_goal·√γ) degrees along
-        −∇ log φ̂) or "fixed" (the literal first-order rule Δw = −dt ∇φ̌, radians).
+        −∇ log φ̂), "fixed" (the literal first-order rule Δw = −dt ∇φ̌, radians) or "clipped"
+        (−∇ log φ̂ scaled so that its attractive part moves the largest angle by the cap, each
+        angle then clipped to ±cap: one near-touching pair no longer throttles the whole chain,
+        which matters from a few hundred beads on).
     gamma_tol : convergence when γ < gamma_tol (deg²).
     max_halvings : the collision guard halves an overlapping step at most this often.
     """
@@ -50,8 +55,8 @@ class StepRule:
     max_halvings: int = 30
 
     def __post_init__(self):
-        if self.rule not in ("normalized", "fixed"):
-            raise ValueError(f"unknown step rule {self.rule!r} (normalized or fixed)")
+        if self.rule not in RULES:
+            raise ValueError(f"unknown step rule {self.rule!r} ({', '.join(RULES)})")
         if not (self.step_deg > 0 and self.near_goal > 0 and self.dt > 0 and self.gamma_tol > 0):
             raise ValueError("step sizes and tolerances must be positive")
         if self.max_steps < 0 or self.max_halvings < 0:
@@ -135,6 +140,7 @@ def run_chain(
     start_pose: np.ndarray | None = None,
     goal_pose: np.ndarray | None = None,
     pose_rate: float = 0.05,
+    parallel: bool | None = None,
 ) -> ChainRun:
     """Drive a chain from ``start`` to ``goal`` torsions on the APF, all steps in one numba call.
 
@@ -148,6 +154,9 @@ def run_chain(
     min_separation : pairs j − m ≥ this enter β and the collision guard.
     frame_stride : keep the torsion state every this many steps (and the last one).
     start_pose, goal_pose : ndarray (6,), extrinsic pose (b_1 Å, κ rad) for eq. 3.13.
+    parallel : the pair loop in fixed blocks over all threads (True), the same blocks on one
+        thread (False, bitwise the same path), or the plain serial loop (None: chosen by size,
+        blocks in parallel from PARALLEL_FROM beads on).
     """
     # fresh writeable copies: numba compiles read-only arrays as another type
     start = np.array(start, dtype=float, order="C")
@@ -177,9 +186,14 @@ def run_chain(
     esc_rec = np.full((max_esc, 6), np.nan)
     pose0 = np.zeros(6) if start_pose is None else np.asarray(start_pose, float)
     poseg = pose0.copy() if goal_pose is None else np.asarray(goal_pose, float)
+    if parallel is None:
+        mode = 2 if p >= PARALLEL_FROM else 0
+    else:
+        mode = 2 if parallel else 1
+    bounds = K.block_bounds(p, int(min_separation)) if mode else np.zeros(1, dtype=np.int64)
     status, steps, nf, n_esc, work, final_gamma = K.run_chain(
         start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
-        0 if rule.rule == "normalized" else 1, math.radians(rule.step_deg), rule.near_goal,
+        RULES[rule.rule], math.radians(rule.step_deg), rule.near_goal,
         rule.dt, rule.gamma_tol, max_steps, int(rule.max_halvings),
         contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff),
         np.ascontiguousarray(pose0), np.ascontiguousarray(poseg), float(pose_rate),
@@ -188,6 +202,7 @@ def run_chain(
         int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
         int(escape.n_flip), int(escape.seed) % (2**32),
         series, frames, frame_steps, frame_pose, first, esc_rec,
+        mode, bounds,
     )
     names = {v: k for k, v in ESCAPES.items()}
     escapes = [

@@ -1,0 +1,76 @@
+"""Scale of the APF path (issue 7): per-step cost against p, serial and parallel pair loops,
+fitted exponent, steps to converge and whole-run time. Prints a table; asserts nothing.
+
+    python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold]
+
+p = 60 and 108 are real chains (1BDD, 1A2P); the others are synthetic helix-bundle natives built
+with the kinematics (foldpath.protein.synthetic). Per-step cost is timed over 40 steps from the
+extended start with escapes off; --fold also runs every size to convergence (rule "clipped").
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from foldpath.core import EscapePolicy, StepRule, run_chain
+from foldpath.protein import FoldParams, extended_start, fold, load_chain
+from foldpath.protein.synthetic import helix_bundle
+
+ROOT = Path(__file__).resolve().parents[1]
+REAL = {60: "1BDD", 108: "1A2P"}
+
+
+def chain_of(p):
+    return load_chain(ROOT / "data" / f"{REAL[p]}.pdb") if p in REAL else helix_bundle(p)
+
+
+def per_step(ch, parallel, steps=40):
+    args = (extended_start(ch), ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5))
+    kw = dict(rule=StepRule(max_steps=steps), escape=EscapePolicy(strategy="none"),
+              frame_stride=steps, parallel=parallel)
+    run_chain(*args, **{**kw, "rule": StepRule(max_steps=2)})
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        r = run_chain(*args, **kw)
+        best = min(best, (time.perf_counter() - t0) / max(r.steps, 1))
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="*", default=[60, 120, 250, 500, 1000, 2000])
+    ap.add_argument("--fold", action="store_true")
+    args = ap.parse_args()
+    print(f"threads: {numba.get_num_threads()}")
+    print(f"{'p':>5s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
+          + ("  steps  status     RMSD   run s" if args.fold else ""))
+    rows = []
+    for p in args.sizes:
+        ch = chain_of(p)
+        ts = per_step(ch, False)
+        tp = per_step(ch, True)
+        pairs = (p - 1) * (p - 2) / 2
+        line = f"{p:5d} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
+        if args.fold:
+            r = fold(ch, FoldParams(rule="clipped", frame_stride=50))
+            line += f"  {r.steps:5d}  {r.status:9s} {r.final_rmsd:6.2f} {r.run_seconds:7.2f}"
+        print(line, flush=True)
+        rows.append((p, ts, tp))
+    a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])
+    if len(a) >= 2:
+        es = np.polyfit(np.log(a[:, 0]), np.log(a[:, 1]), 1)[0]
+        ep = np.polyfit(np.log(a[:, 0]), np.log(a[:, 2]), 1)[0]
+        print(f"fitted exponent of per-step time, p = 250 … {int(a[-1, 0])}: serial {es:.2f}, "
+              f"parallel {ep:.2f} (target ≤ 2.2)")
+    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+import subprocess
+import sys
+
+import numba
+import numpy as np
+import pytest
+
+from foldpath.core import EscapePolicy, StepRule, run_chain
+from foldpath.protein import extended_start
+from foldpath.protein.synthetic import helix_bundle
+
+
+@pytest.fixture(scope="module")
+def big():
+    return helix_bundle(200, seed=3)
+
+
+def test_synthetic_bundle_is_a_valid_native(big):
+    from foldpath.core import geometry as G
+    from foldpath.protein.structure import closest_nonbonded
+
+    assert big.n_residues == 200 and len(big.sses) >= 8
+    assert closest_nonbonded(big.coords) >= 4.0
+    assert G.rmsd(G.local_coords(big.lengths, big.theta, big.phi), big.coords) < 1e-6
+
+
+def test_parallel_and_serial_kernels_give_identical_paths(big):
+    args = (extended_start(big), big.torsions, big.lengths, np.full(200, 1.5))
+    kw = dict(rule=StepRule(max_steps=300), escape=EscapePolicy(strategy="none"))
+    serial = run_chain(*args, parallel=False, **kw)
+    threads = numba.get_num_threads()
+    try:
+        runs = []
+        for t in sorted({1, threads}):
+            numba.set_num_threads(t)
+            runs.append(run_chain(*args, parallel=True, **kw))
+    finally:
+        numba.set_num_threads(threads)
+    for par in runs:
+        assert par.steps == serial.steps
+        np.testing.assert_array_equal(par.frames, serial.frames)
+        np.testing.assert_array_equal(par.series["gamma"], serial.series["gamma"])
+    # and the plain loop (another summation order) follows the same path to rounding
+    plain = run_chain(*args, parallel=None, rule=StepRule(max_steps=50), escape=kw["escape"])
+    np.testing.assert_allclose(plain.series["gamma"], serial.series["gamma"][:51], rtol=1e-8)
+
+
+def test_core_import_pulls_no_heavy_dependency():
+    code = ("import sys, foldpath.core, foldpath.cli; "
+            "bad = [m for m in ('Bio', 'pandas', 'matplotlib', 'dask') if m in sys.modules]; "
+            "print(','.join(bad))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip() == ""
+
+
+def test_clipped_rule_folds_a_250_bead_bundle():
+    from foldpath.protein import FoldParams, fold
+
+    ch = helix_bundle(250)
+    res = fold(ch, FoldParams(rule="clipped", frame_stride=50))
+    assert res.status == "converged" and res.final_rmsd < 1.0
