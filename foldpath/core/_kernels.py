@@ -529,8 +529,16 @@ def run_chain(
     s_gamma = np.inf
 
     S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw)
-    if not least > 0.0:
-        return STUCK, 0, 0, 0, 0, np.nan
+    if not least > 0.0:  # the start itself overlaps: record it and stop
+        goal_offsets(w, goal, n_theta, wrap_phi, diff)
+        series[0, 0] = gamma_deg2(diff)
+        series[0, 5] = _track_contacts(local, contact_i, contact_j, cutoff2, 0, first_step)
+        series[0, 4] = 1.0
+        series[0, 6] = 0.0
+        frames[0, :] = w
+        frame_steps[0] = 0
+        frame_pose[0, :] = pose
+        return STUCK, 0, 1, 0, 0, series[0, 0]
     k = 1.0
     s = 0
     n_frames = 0
