@@ -119,6 +119,36 @@ def cmd_compare(args) -> int:
     return 0 if any(r.status != "unavailable" for r in rows) else 2
 
 
+def _values(text):
+    import argparse
+
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers")
+
+
+def cmd_robots(args) -> int:
+    if args.scenario == "independent":
+        from .robotics.independent import ExperimentSpec, run_experiment
+
+        kw = {"base_tightness": args.tightness} if args.tightness else {}
+        spec = ExperimentSpec(experiment=args.experiment, runs=args.runs, seed=args.seed, p=args.robots or 50,
+                              max_steps=args.max_steps, values=args.values or (), **kw)
+    else:
+        from .robotics.chain import ChainExperimentSpec as ExperimentSpec
+        from .robotics.chain import run_chain_experiment as run_experiment
+
+        spec = ExperimentSpec(experiment=args.experiment, runs=args.runs, seed=args.seed, p=args.robots or 15,
+                              max_steps=args.max_steps, values=args.values or ())
+    out = Path(args.out) if args.out else Path("foldpath-out") / f"robots-{args.scenario}-{args.experiment}"
+    run_experiment(spec, out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
+    if not args.quiet:
+        print((out / "summary.csv").read_text().rstrip())
+        print(f"Wrote {out}/ (runs.csv, summary.csv, {args.experiment}.png)")
+    return 0
+
+
 def add_batch_commands(sub) -> None:
     from .cli import _add_run, _add_selection
 
@@ -161,6 +191,27 @@ def add_batch_commands(sub) -> None:
     r.add_argument("dirs", nargs="+", metavar="DIR")
     r.add_argument("--out", default="report", metavar="DIR", help="report folder (default report/)")
     r.set_defaults(func=cmd_report)
+    rb = sub.add_parser(
+        "robots", help="the thesis's robot experiments (Ch. 2 independent, Ch. 3 chains)",
+        description="Sweep one parameter over many random starts and write runs.csv (one row per "
+                    "run), summary.csv (mean, std, success rate per value) and a plot of the metric "
+                    "against the swept value. Resumable and parallel like foldpath batch.")
+    rb.add_argument("scenario", choices=["independent", "chain"])
+    rb.add_argument("--experiment", choices=["tightness", "noise", "range", "range-noise"], default="tightness")
+    rb.add_argument("--runs", type=int, default=100, help="random starts per swept value (default 100)")
+    rb.add_argument("--seed", type=int, default=0)
+    rb.add_argument("--robots", type=int, default=None, help="number of robots (default 50; chain: 15)")
+    rb.add_argument("--values", type=_values, default=None,
+                    help="comma-separated swept values instead of the thesis's")
+    rb.add_argument("--tightness", type=float, default=None,
+                    help="goal tightness of the noise and range sweeps (default: the thesis's 5.485 "
+                         "for 50 robots; chains 10.001)")
+    rb.add_argument("--max-steps", type=int, default=5000)
+    rb.add_argument("--workers", type=int, default=None)
+    rb.add_argument("--scheduler", metavar="ADDRESS")
+    rb.add_argument("--out", metavar="DIR")
+    rb.add_argument("--quiet", action="store_true")
+    rb.set_defaults(func=cmd_robots)
     c = sub.add_parser("compare", help="the comparative study of Table 4.5",
                        description="Fold each protein from the extended start (and, with --starts, "
                                    "a batch of perturbed starts) and set its formation sequence "

@@ -229,3 +229,80 @@ def run_chain(
 
 def rule_dict(rule: StepRule) -> dict:
     return asdict(rule)
+
+
+FREE_SERIES = ("gamma", "min_gap", "min_boundary_gap", "max_goal_distance", "collisions", "mean_n")
+
+
+@dataclass
+class FreeRun:
+    """A run of free spherical bodies. series: dict of arrays (steps + 1,) — gamma (Σ|b − g|²),
+    min_gap (smallest surface gap between bodies), min_boundary_gap, max_goal_distance,
+    collisions (so far), mean_n; frames (F, p, 3) at frame_steps; path_length (p,)."""
+
+    status: str
+    steps: int
+    collisions: int
+    series: dict
+    frames: np.ndarray
+    frame_steps: np.ndarray
+    path_length: np.ndarray
+
+    @property
+    def final(self) -> np.ndarray:
+        return self.frames[-1]
+
+
+def run_free_bodies(
+    start: np.ndarray,
+    goals: np.ndarray,
+    radii: np.ndarray,
+    workspace_radius: float,
+    *,
+    sensing: np.ndarray | float = np.inf,
+    noise_std: float = 0.0,
+    guard: bool | None = None,
+    n0: float = 1.0,
+    adapt: bool = True,
+    step: float = 0.25,
+    near_goal: float = 0.2,
+    tol: float | None = None,
+    max_steps: int = 5000,
+    max_halvings: int = 30,
+    frame_stride: int = 1,
+    seed: int = 0,
+) -> FreeRun:
+    """Independent bodies in a spherical workspace on their own APFs (thesis Ch. 2).
+
+    start, goals : (p, 3); radii : (p,); sensing : μ_i, scalar or (p,); noise_std : std of the
+    Gaussian noise on position readings (eq. 2.9); guard : refuse overlapping steps (default: on
+    without noise, off with it — noisy robots act on their readings and may collide); tol :
+    convergence when every body is within tol of its goal (default 1 % of the workspace radius).
+    Units are the caller's (lengths consistent with radii and workspace_radius).
+    """
+    start = np.array(start, dtype=float, order="C")
+    goals = np.array(goals, dtype=float, order="C")
+    radii = np.array(radii, dtype=float, order="C")
+    p = start.shape[0]
+    if start.shape != (p, 3) or goals.shape != (p, 3) or radii.shape != (p,):
+        raise ValueError("start and goals must be (p, 3) and radii (p,)")
+    if not (np.isfinite(start).all() and np.isfinite(goals).all()):
+        raise ValueError("positions must be finite")
+    mu = np.broadcast_to(np.asarray(sensing, dtype=float), (p,)).copy()
+    guard = (noise_std == 0) if guard is None else bool(guard)
+    tol = 0.01 * workspace_radius if tol is None else float(tol)
+    series = np.full((max_steps + 1, len(FREE_SERIES)), np.nan)
+    nf = max_steps // max(1, frame_stride) + 2
+    frames = np.empty((nf, p, 3))
+    frame_steps = np.empty(nf, dtype=np.int64)
+    path = np.zeros(p)
+    status, steps, n_frames, collisions = K.run_free(
+        start, goals, radii, float(workspace_radius), mu, float(noise_std), guard,
+        np.full(p, float(n0)), bool(adapt), float(step), float(near_goal), tol, int(max_steps),
+        int(max_halvings), max(1, int(frame_stride)), int(seed) % (2**32),
+        series, frames, frame_steps, path,
+    )
+    rows = series[: steps + 1]
+    return FreeRun(STATUS[int(status)], int(steps), int(collisions),
+                   {k: rows[:, i].copy() for i, k in enumerate(FREE_SERIES)},
+                   frames[:n_frames].copy(), frame_steps[:n_frames].copy(), path)

@@ -1,0 +1,163 @@
+"""Resumable, parallel execution of indexed tasks into one CSV (used by batches and experiments).
+
+Tasks are independent and indexed 0…N−1; a task function returns ``(index, csv_line)``. Every
+finished line is appended and flushed (with fsync) as a whole, so a kill at any moment leaves a
+readable file; a torn last line is dropped on resume and only missing indices run again. The
+folder's ``identity`` (every parameter that fixes the results) is stored in a JSON file and a
+rerun with another identity is refused. When all indices are present the CSV is rewritten sorted
+by index. Local processes by default, a Dask cluster when a client or scheduler is given; results
+never depend on the worker count because every task draws from its own seed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Callable
+
+from .errors import ParameterError
+
+__all__ = ["run_indexed", "read_rows", "check_identity"]
+
+
+def read_rows(path: Path, header: str) -> tuple[dict[int, str], int]:
+    """Whole rows by index (first field), and the byte length of the valid part of the file."""
+    rows: dict[int, str] = {}
+    if not path.exists():
+        return rows, 0
+    text = path.read_bytes().decode("utf-8", errors="replace")
+    if not text.startswith(header):
+        raise ParameterError(f"{path} has another header: it was not written by this run")
+    valid = len(header.encode())
+    n_fields = header.count(",") + 1
+    for line in text[len(header):].splitlines(keepends=True):
+        if not line.endswith("\n") or line.count(",") + 1 != n_fields:
+            break  # a torn last line (killed mid-write)
+        try:
+            rows[int(line.split(",", 1)[0])] = line
+        except ValueError:
+            break
+        valid += len(line.encode())
+    return rows, valid
+
+
+def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
+    f = out / name
+    if f.exists():
+        try:
+            old = json.loads(f.read_text())
+        except json.JSONDecodeError:
+            raise ParameterError(f"{f} is damaged; remove the folder or use another --out")
+        diff = sorted(k for k in set(old) | set(ident) if old.get(k) != ident.get(k))
+        if diff:
+            raise ParameterError(
+                f"{out} holds results made with other parameters (differs in: {', '.join(diff)}); "
+                "use another --out"
+            )
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        tmp = f.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(ident, indent=2) + "\n")
+        os.replace(tmp, f)
+
+
+def _chunks(todo: list[int], workers: int, most: int = 25) -> list[list[int]]:
+    size = max(1, min(most, math.ceil(len(todo) / max(1, workers * 4))))
+    return [todo[i : i + size] for i in range(0, len(todo), size)]
+
+
+def _run_chunk(fn, shared, indices):
+    return [fn(*shared, i) for i in indices]
+
+
+def run_indexed(
+    fn: Callable,
+    shared: tuple,
+    n: int,
+    path: Path,
+    header: str,
+    workers: int | None = None,
+    client=None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    desc: str = "running",
+) -> dict[int, str]:
+    """Run ``fn(*shared, i)`` for every missing i < n, appending to ``path``; returns all rows."""
+    rows, valid = read_rows(path, header)
+    if not path.exists():
+        path.write_text(header)
+    elif valid < path.stat().st_size:
+        with open(path, "r+b") as fh:
+            fh.truncate(valid)
+    todo = [i for i in range(n) if i not in rows]
+    workers = max(1, workers or os.cpu_count() or 1)
+    bar = _progress(len(todo), progress, desc)
+    with open(path, "a") as fh:
+        def record(results):
+            for i, line in results:
+                rows[i] = line
+                fh.write(line)
+            fh.flush()
+            os.fsync(fh.fileno())
+            bar.update(len(results))
+
+        if todo and (client is not None or scheduler):
+            _run_dask(client, scheduler, fn, shared, _chunks(todo, workers), record)
+        elif todo and workers == 1:
+            for chunk in _chunks(todo, 1):
+                record(_run_chunk(fn, shared, chunk))
+        elif todo:
+            with ProcessPoolExecutor(max_workers=workers) as ex:
+                futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(todo, workers)]
+                for f in as_completed(futs):
+                    record(f.result())
+    bar.close()
+    if all(i in rows for i in range(n)):
+        tmp = path.with_suffix(".csv.tmp")
+        with open(tmp, "w") as fh:
+            fh.write(header)
+            for i in sorted(rows):
+                fh.write(rows[i])
+        os.replace(tmp, path)
+    return rows
+
+
+def _run_dask(client, scheduler, fn, shared, chunks, record) -> None:
+    try:
+        from dask.distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise ParameterError("--scheduler needs dask[distributed]: pip install 'foldpath[dask]'")
+    own = None
+    if client is None:
+        try:
+            own = client = Client(scheduler, timeout=30)
+        except (OSError, TimeoutError) as e:
+            raise ParameterError(f"cannot connect to the Dask scheduler {scheduler} ({e})")
+    try:
+        shared_f = client.scatter(list(shared), broadcast=True)
+        futs = [client.submit(_run_chunk, fn, shared_f, c, pure=False) for c in chunks]
+        for f in dask_completed(futs):
+            record(f.result())
+    finally:
+        if own is not None:
+            own.close()
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, enabled: bool, desc: str):
+    if not enabled or not sys.stderr.isatty() or total == 0:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="run", file=sys.stderr, desc=desc)

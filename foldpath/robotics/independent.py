@@ -1,0 +1,284 @@
+"""Independent spherical robots in a spherical workspace (thesis Ch. 2).
+
+Scenario: p robots of radius ρ (default 50 robots, ρ = 1), goal configurations at chosen
+tightness (eq. 2.7) made by scaling one random packed configuration, and random starts on a
+sphere enclosing every goal set, reused across scenarios as the thesis does. Metrics: tightness
+(2.7), nrl (2.8), nrc (2.10). Experiments sweep tightness, noise variance or sensing range and
+write one CSV row per run through the shared resumable executor.
+
+Units: lengths in robot radii (ρ = 1 unless given), noise as a variance in those units².
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core.integrate import run_free_bodies
+from ..errors import ParameterError
+
+__all__ = [
+    "tightness", "nrl", "nrc", "packed_configuration", "goals_at_tightness", "sphere_starts",
+    "Scenario", "make_scenarios", "run_one", "ExperimentSpec", "run_experiment", "EXPERIMENTS",
+    "TIGHTNESS_LEVELS",
+]
+
+TIGHTNESS_LEVELS = (4.284, 4.546, 4.999, 5.485, 6.028)
+NOISE_LEVELS = (0.01, 0.05, 0.10, 0.15, 0.20)
+RANGE_FACTORS = (15, 45, 75, 105, 150, 450)
+EXPERIMENTS = ("tightness", "noise", "range", "range-noise")
+
+
+def tightness(goals: np.ndarray, radii: np.ndarray, scale: float = 1.0) -> float:
+    """eq. 2.7: 20000 / log10 Π (|g_i − g_j|² − ρ_ij²); ``scale`` multiplies the result (the
+    thesis uses 0.1 for chains)."""
+    g = np.asarray(goals, float)
+    i, j = np.triu_indices(len(g), 1)
+    e = np.sum((g[i] - g[j]) ** 2, axis=1) - (radii[i] + radii[j]) ** 2
+    if np.any(e <= 0):
+        raise ParameterError("goals overlap: tightness undefined")
+    return scale * 20000.0 / float(np.sum(np.log10(e)))
+
+
+def nrl(path_length: np.ndarray, start: np.ndarray, goals: np.ndarray) -> float:
+    """eq. 2.8: Σ path lengths / Σ |b_i(0) − g_i|."""
+    return float(np.sum(path_length) / np.sum(np.linalg.norm(start - goals, axis=1)))
+
+
+def nrc(collisions: int, start: np.ndarray, goals: np.ndarray) -> float:
+    """eq. 2.10: 1000 N_C / Σ |b_i(0) − g_i|."""
+    return float(1000.0 * collisions / np.sum(np.linalg.norm(start - goals, axis=1)))
+
+
+def packed_configuration(p: int, radius: float = 1.0, seed: int = 0, fraction: float = 0.25) -> np.ndarray:
+    """p non-overlapping centres packed at about ``fraction`` volume fraction in a ball (the ball
+    grows by 10 % whenever random sequential placement gets stuck)."""
+    rng = np.random.default_rng(seed)
+    ball = radius * (p / fraction) ** (1 / 3)
+    while True:
+        pts: list[np.ndarray] = []
+        tries = 0
+        while len(pts) < p and tries < 20000:
+            tries += 1
+            c = rng.uniform(-ball, ball, 3)
+            if np.linalg.norm(c) > ball - radius:
+                continue
+            if pts and np.min(np.linalg.norm(np.array(pts) - c, axis=1)) < 2.2 * radius:
+                continue
+            pts.append(c)
+        if len(pts) == p:
+            x = np.array(pts)
+            return x - x.mean(axis=0)
+        ball *= 1.1
+
+
+def goals_at_tightness(base: np.ndarray, radii: np.ndarray, target: float) -> tuple[np.ndarray, float]:
+    """Scale ``base`` so its tightness is ``target`` (bisection); returns (goals, achieved)."""
+    i, j = np.triu_indices(len(base), 1)
+    d2 = np.sum((base[i] - base[j]) ** 2, axis=1)
+    r2 = (radii[i] + radii[j]) ** 2
+    lo = math.sqrt(np.max(r2 / d2)) * (1 + 1e-9)
+
+    def t(s):
+        e = s * s * d2 - r2
+        return 20000.0 / np.sum(np.log10(e)) if np.all(e > 0) else np.inf
+
+    hi = lo * 2
+    while not (0 < t(hi) < target) and hi < 1e6:
+        hi *= 2
+    a = lo * (1 + 1e-6)
+    while not (t(a) > target or t(a) < 0) and a < hi:  # the tight end must lie above target
+        a = a * 1.0001 + 1e-9
+    if t(hi) > target:
+        raise ParameterError(f"tightness {target} is out of reach for {len(base)} robots "
+                             "(it grows with the number of pairs; the thesis's levels are for 50)")
+    for _ in range(200):
+        mid = 0.5 * (a + hi)
+        v = t(mid)
+        if v > target or v < 0:
+            a = mid
+        else:
+            hi = mid
+    g = base * hi
+    return g, tightness(g, radii)
+
+
+def sphere_starts(p: int, sphere_radius: float, radii: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """n start configurations, p robots each placed at random on a sphere, none overlapping."""
+    rng = np.random.default_rng(seed)
+    out = np.empty((n, p, 3))
+    for k in range(n):
+        pts: list[np.ndarray] = []
+        while len(pts) < p:
+            v = rng.normal(size=3)
+            v = sphere_radius * v / np.linalg.norm(v)
+            m = len(pts)
+            if m and np.min(np.linalg.norm(np.array(pts) - v, axis=1) - radii[:m] - radii[m]) < 0.2:
+                continue
+            pts.append(v)
+        out[k] = pts
+    return out
+
+
+@dataclass
+class Scenario:
+    """Goal sets (one per tightness level), shared starts, radii and the workspace radius."""
+
+    levels: tuple
+    goals: np.ndarray  # (L, p, 3)
+    achieved: tuple
+    starts: np.ndarray  # (n, p, 3)
+    radii: np.ndarray
+    workspace_radius: float
+
+
+def make_scenarios(p: int = 50, runs: int = 100, seed: int = 0, levels=TIGHTNESS_LEVELS,
+                   radius: float = 1.0) -> Scenario:
+    radii = np.full(p, float(radius))
+    base = packed_configuration(p, radius, seed)
+    goals, achieved = zip(*(goals_at_tightness(base, radii, t) for t in levels))
+    goals = np.array(goals)
+    enclose = float(np.max(np.linalg.norm(goals, axis=2))) + 3 * radius
+    starts = sphere_starts(p, enclose, radii, runs, seed + 1)
+    return Scenario(tuple(levels), goals, tuple(round(a, 4) for a in achieved), starts, radii,
+                    workspace_radius=enclose + 4 * radius)
+
+
+def run_one(goals, start, radii, workspace_radius, sensing=np.inf, noise_variance=0.0, seed=0,
+            max_steps=5000, step=0.25) -> dict:
+    """One run: metrics of eqs. 2.7, 2.8, 2.10, success and the smallest gaps along the path."""
+    run = run_free_bodies(start, goals, radii, workspace_radius, sensing=sensing,
+                          noise_std=math.sqrt(noise_variance), seed=seed, max_steps=max_steps,
+                          step=step, frame_stride=max(max_steps, 1))
+    return {
+        "status": run.status,
+        "steps": run.steps,
+        "success": run.status == "converged",
+        "nrl": nrl(run.path_length, start, goals),
+        "nrc": nrc(run.collisions, start, goals),
+        "collisions": run.collisions,
+        "min_gap": float(np.min(run.series["min_gap"])),
+        "min_boundary_gap": float(np.min(run.series["min_boundary_gap"])),
+        "final_max_goal_distance": float(run.series["max_goal_distance"][-1]),
+    }
+
+
+@dataclass(frozen=True)
+class ExperimentSpec:
+    """One of the thesis's sweeps. ``runs`` random starts per swept value (shared)."""
+
+    experiment: str = "tightness"
+    runs: int = 100
+    seed: int = 0
+    p: int = 50
+    base_tightness: float = 5.485
+    medium_noise: float = 0.10
+    max_steps: int = 5000
+    step: float = 0.25
+    values: tuple = field(default=())
+
+    def __post_init__(self):
+        if self.experiment not in EXPERIMENTS:
+            raise ParameterError(f"unknown experiment {self.experiment!r} ({', '.join(EXPERIMENTS)})")
+        if self.runs < 1 or self.p < 2:
+            raise ParameterError("runs must be ≥ 1 and p ≥ 2")
+
+    def swept(self) -> tuple:
+        if self.values:
+            return tuple(self.values)
+        return {"tightness": TIGHTNESS_LEVELS, "noise": NOISE_LEVELS, "range": RANGE_FACTORS,
+                "range-noise": RANGE_FACTORS}[self.experiment]
+
+    def identity(self) -> dict:
+        d = asdict(self)
+        d["values"] = list(self.swept())
+        d["kind"] = "robots-independent"
+        return d
+
+
+COLUMNS = ["run", "value", "start", "seed", "status", "steps", "success", "nrl", "nrc",
+           "collisions", "min_gap", "min_boundary_gap", "tightness"]
+
+
+def _task(spec: ExperimentSpec, scen: Scenario, index: int) -> tuple[int, str]:
+    values = spec.swept()
+    level, start = divmod(index, spec.runs)
+    value = values[level]
+    ss = np.random.SeedSequence(spec.seed, spawn_key=(index,))
+    seed = int(ss.generate_state(1)[0])
+    if spec.experiment == "tightness":
+        g = scen.goals[level]
+        kw = {}
+        t = scen.achieved[level]
+    else:
+        g = scen.goals[0]
+        t = scen.achieved[0]
+        kw = {"noise": {"noise_variance": value},
+              "range": {"sensing": value * float(scen.radii[0])},
+              "range-noise": {"sensing": value * float(scen.radii[0]), "noise_variance": spec.medium_noise}}[spec.experiment]
+    m = run_one(g, scen.starts[start], scen.radii, scen.workspace_radius, seed=seed,
+                max_steps=spec.max_steps, step=spec.step, **kw)
+    cells = [index, value, start, seed, m["status"], m["steps"], int(m["success"]), f"{m['nrl']:.6f}",
+             f"{m['nrc']:.6f}", m["collisions"], f"{m['min_gap']:.6f}", f"{m['min_boundary_gap']:.6f}", f"{t:.4f}"]
+    return index, ",".join(str(c) for c in cells) + "\n"
+
+
+def scenario_for(spec: ExperimentSpec) -> Scenario:
+    levels = spec.swept() if spec.experiment == "tightness" else (spec.base_tightness,)
+    return make_scenarios(spec.p, spec.runs, spec.seed, levels)
+
+
+def run_experiment(spec: ExperimentSpec, out: str | Path, workers=None, client=None,
+                   scheduler=None, progress=True) -> Path:
+    """Run (or resume) an experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+    from ..executor import check_identity, run_indexed
+
+    out = Path(out)
+    scen = scenario_for(spec)
+    check_identity(out, spec.identity(), "experiment.json")
+    n = len(spec.swept()) * spec.runs
+    run_indexed(_task, (spec, scen), n, out / "runs.csv", ",".join(COLUMNS) + "\n", workers=workers,
+                client=client, scheduler=scheduler, progress=progress, desc="robots")
+    summarize(out, spec)
+    return out
+
+
+XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range": "sensing range n (μ = nρ)",
+          "range-noise": "sensing range n (μ = nρ), noise variance 0.10"}
+
+
+def summarize(out: Path, spec: ExperimentSpec):
+    import pandas as pd
+
+    df = pd.read_csv(out / "runs.csv")
+    g = df.groupby("value")
+    summ = pd.DataFrame({
+        "runs": g.size(), "success_rate": g["success"].mean(),
+        "nrl_mean": g["nrl"].mean(), "nrl_std": g["nrl"].std(ddof=1),
+        "nrc_mean": g["nrc"].mean(), "nrc_std": g["nrc"].std(ddof=1),
+        "collisions_mean": g["collisions"].mean(), "steps_mean": g["steps"].mean(),
+        "min_gap": g["min_gap"].min(), "tightness": g["tightness"].first(),
+    }).reset_index()
+    summ.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    plot_sweep(summ, XLABEL[spec.experiment], out / f"{spec.experiment}.png",
+               metrics=("nrl", "nrc") if "noise" in spec.experiment else ("nrl",))
+    return summ
+
+
+def plot_sweep(summ, xlabel: str, path: Path, metrics=("nrl",), x="value"):
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.6), dpi=110, squeeze=False)
+    for ax, m in zip(axes[0], metrics):
+        ax.errorbar(summ[x], summ[f"{m}_mean"], yerr=summ[f"{m}_std"].fillna(0), marker="o", capsize=4)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(f"{m} (mean ± std)")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
