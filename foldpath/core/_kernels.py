@@ -422,6 +422,147 @@ def clamp_theta(w, n_theta, lo, hi):
             w[i] = hi
 
 
+# --------------------------------------------------------------------------- partial information
+
+
+@jit
+def sensed_ranges(x, mu, lo, hi):
+    """Robot i senses the robots within mu_i; K_i is every robot whose order lies between the
+    lowest and highest it senses (eq. 3.1), returned as [lo_i, hi_i] (0-based, inclusive)."""
+    p = x.shape[0]
+    for i in range(p):
+        a = i
+        b = i
+        m2 = mu[i] * mu[i]
+        for j in range(p):
+            d = (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 + (x[i, 2] - x[j, 2]) ** 2
+            if d < m2:
+                if j < a:
+                    a = j
+                if j > b:
+                    b = j
+        lo[i] = a
+        hi[i] = b
+
+
+@jit
+def partial_direction(x, diff, n_theta, radii, min_sep, lo, hi, k_rob, gamma_tol, adapt, forces,
+                      grad_S, cnt, C, Q, out):
+    """Σ_i c_i ∇ log φ̂_i over every robot's own potential (eqs. 3.11-3.12, partial information).
+
+    Robot i's potential covers the beads lo_i…hi_i: γ_i over the θ and φ among them (θ_t for
+    lo_i ≤ t ≤ hi_i − 2, φ_t for lo_i ≤ t ≤ hi_i − 3) and β_i over their pairs; k_rob[i] adapts as
+    Appendix A per robot. Each robot's gradient enters with the positive weight c_i = γ_i/(2 k_i)
+    (its attraction becomes ∇γ_i/2; the thesis's weights (φ̌_i/k)(1 − σ_i) underflow), so with
+    complete information the direction is the single chain's. The repulsive parts add up to one
+    pair loop weighted by Σ c_i over the robots whose range holds the pair, and log β_i is a 2-D
+    prefix sum: the whole step is O(p²). Returns (total γ in deg², log β over all pairs, max k_i).
+    """
+    p = x.shape[0]
+    n = diff.shape[0]
+    for a in range(p):
+        for b in range(p):
+            cnt[a, b] = 0.0
+            Q[a, b] = 0.0
+    total_lb = 0.0
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            r = radii[m] + radii[j]
+            e = _pair_excess(x[m, 0], x[m, 1], x[m, 2], x[j, 0], x[j, 1], x[j, 2], r)
+            if e > 0.0:
+                le = math.log(e)
+                Q[m, j] = le
+                total_lb += le
+    # Q[m, j] = Σ_{m' ≥ m, j' ≤ j} log e_{m'j'}: row prefix, then column suffix
+    for m in range(p):
+        acc = 0.0
+        for j in range(p):
+            acc += Q[m, j]
+            Q[m, j] = acc
+    for j in range(p):
+        acc = 0.0
+        for m in range(p - 1, -1, -1):
+            acc += Q[m, j]
+            Q[m, j] = acc
+    for t in range(n):
+        out[t] = 0.0
+    kmax = 0.0
+    for i in range(p):
+        a = lo[i]
+        b = hi[i]
+        ss = 0.0
+        for t in range(a, b - 1):  # θ_t, t ≤ b − 2
+            ss += diff[t] * diff[t]
+        for t in range(a, b - 2):  # φ_t, t ≤ b − 3
+            ss += diff[n_theta + t] * diff[n_theta + t]
+        if ss > 0.0:
+            gamma_i = ss * DEG * DEG
+            if adapt and gamma_i > gamma_tol and gamma_i > 1.0:
+                lb = Q[a, b]
+                while LOG1000 + k_rob[i] * math.log(gamma_i) - lb <= 0.0 and k_rob[i] < K_MAX:
+                    k_rob[i] *= 2.0
+            c_i = ss / (2.0 * k_rob[i])
+            cnt[a, b] += c_i
+            for t in range(a, b - 1):  # c_i · k_i 2 Δ / ss = Δ
+                out[t] += diff[t]
+            for t in range(a, b - 2):
+                out[n_theta + t] += diff[n_theta + t]
+        if k_rob[i] > kmax:
+            kmax = k_rob[i]
+    # C[m, j] = Σ c_i over robots with lo_i ≤ m and hi_i ≥ j: suffix over hi, prefix over lo
+    for l in range(p):
+        acc = 0.0
+        for j in range(p - 1, -1, -1):
+            acc += cnt[l, j]
+            cnt[l, j] = acc
+    for j in range(p):
+        acc = 0.0
+        for m in range(p):
+            acc += cnt[m, j]
+            C[m, j] = acc
+    for m in range(p):
+        forces[m, 0] = 0.0
+        forces[m, 1] = 0.0
+        forces[m, 2] = 0.0
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            w = C[m, j]
+            if w <= 0.0:
+                continue
+            d0 = x[m, 0] - x[j, 0]
+            d1 = x[m, 1] - x[j, 1]
+            d2 = x[m, 2] - x[j, 2]
+            r = radii[m] + radii[j]
+            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+            if e > 0.0:
+                c = w * 2.0 / e
+                forces[m, 0] += c * d0
+                forces[m, 1] += c * d1
+                forces[m, 2] += c * d2
+                forces[j, 0] -= c * d0
+                forces[j, 1] -= c * d1
+                forces[j, 2] -= c * d2
+    angle_gradient(x, forces, n_theta, grad_S)
+    for t in range(n):
+        out[t] -= grad_S[t]
+    return gamma_deg2(diff), total_lb, kmax
+
+
+@jit
+def count_new_overlaps(x, radii, min_sep, over):
+    """Pairs (j − m ≥ min_sep) that overlap now but did not at the previous call."""
+    p = x.shape[0]
+    new = 0
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            r = radii[m] + radii[j]
+            now = _pair_excess(x[m, 0], x[m, 1], x[m, 2], x[j, 0], x[j, 1], x[j, 2], r) <= 0.0
+            if now and not over[m, j]:
+                new += 1
+            over[m, j] = now
+    return new
+
+
 # --------------------------------------------------------------------------- chain driver
 
 
@@ -482,7 +623,7 @@ def run_chain(
     frame_stride,
     stall_window, stall_fraction, escape, max_escapes, walk_steps, walk_sigma, n_flip, seed,
     series, frames, frame_steps, frame_pose, first_step, esc_rec,
-    pair_mode, bounds,
+    pair_mode, bounds, partial, mu, noise_std, k_rob, angle_path, counts,
 ):
     """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
 
@@ -502,6 +643,19 @@ def run_chain(
     p = lengths.shape[0] + 1
     nb = bounds.shape[0] - 1
     pw = (pair_mode, bounds, np.zeros((nb if pair_mode > 0 else 0, p, 3)), np.zeros(nb), np.zeros(nb))
+    # partial information and noisy readings (robot chains, Ch. 3)
+    q = p if (partial or noise_std > 0.0) else 0
+    lo = np.empty(p, dtype=np.int64)
+    hi = np.empty(p, dtype=np.int64)
+    cnt = np.zeros((q, q))
+    Cw = np.zeros((q, q))
+    Qs = np.zeros((q, q))
+    read_w = np.empty(n)
+    read_x = np.empty((p, 3))
+    read_f = np.empty((p, 3))
+    read_d = np.empty(n)
+    over = np.zeros((q, q), dtype=np.bool_)
+    guard = noise_std == 0.0  # noisy robots act on their readings and may collide (counted)
     deg = math.pi / 180.0
     cutoff2 = cutoff * cutoff
     w = w0.copy()
@@ -557,7 +711,7 @@ def run_chain(
         if not (math.isfinite(gamma) and math.isfinite(S)):
             status = NUMERICAL
             break
-        if walk_left == 0:
+        if walk_left == 0 and not (partial or noise_std > 0.0):
             k = adapt_k(gamma, k, S, gamma_tol)
         lph = log_phi_hat(gamma, k, S)
         pc, sig = phi_check(lph, k)
@@ -650,6 +804,22 @@ def run_chain(
             for i in range(n):
                 grad[i] = -walk_dir[i]
             cap = walk_sigma
+        elif partial or noise_std > 0.0:
+            # the robots read the angles (eq. 3.15: with Gaussian noise) and act on the reading
+            for i in range(n):
+                read_w[i] = w[i] + (noise_std * np.random.standard_normal() if noise_std > 0.0 else 0.0)
+            clamp_theta(read_w, n_theta, 1e-4, math.pi - 1e-4)
+            nerf(lengths, read_w[:n_theta], read_w[n_theta:], read_x)
+            goal_offsets(read_w, goal, n_theta, wrap_phi, read_d)
+            if partial:
+                sensed_ranges(read_x, mu, lo, hi)
+            else:
+                for i in range(p):
+                    lo[i] = 0
+                    hi[i] = p - 1
+            _, _, k = partial_direction(read_x, read_d, n_theta, radii, min_sep, lo, hi, k_rob,
+                                        gamma_tol, True, read_f, grad_S, cnt, Cw, Qs, grad)
+            cap = min(step_cap, near_goal * math.sqrt(gamma) * deg)
         else:
             angle_gradient(local, forces, n_theta, grad_S)
             log_potential_gradient(diff, gamma, k, grad_S, grad)
@@ -682,7 +852,7 @@ def run_chain(
                 trial[i] = w[i] + step[i]
             clamp_theta(trial, n_theta, 1e-4, math.pi - 1e-4)
             S_t, least = _chain_state(trial, lengths, radii, min_sep, n_theta, t_local, t_forces, pw)
-            if least > 0.0:
+            if least > 0.0 or not guard:
                 accepted = True
                 break
             halvings += 1
@@ -699,8 +869,12 @@ def run_chain(
                 continue
             status = STUCK
             break
+        for i in range(n):
+            angle_path[i] += abs(trial[i] - w[i])
         w[:] = trial
         local[:, :] = t_local
+        if not guard:
+            counts[0] += count_new_overlaps(local, radii, min_sep, over)
         forces[:, :] = t_forces
         S = S_t
         for r in range(6):

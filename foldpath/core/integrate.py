@@ -114,6 +114,9 @@ class ChainRun:
     poses: np.ndarray
     first_step: np.ndarray
     escapes: list = field(default_factory=list)
+    angle_path: np.ndarray | None = None  # Σ |Δw_i| over the accepted steps, radians
+    collisions: int = 0  # overlaps that started (only counted with noisy readings)
+    robot_k: np.ndarray | None = None  # each robot's k with partial information
 
     @property
     def final_w(self) -> np.ndarray:
@@ -141,6 +144,8 @@ def run_chain(
     goal_pose: np.ndarray | None = None,
     pose_rate: float = 0.05,
     parallel: bool | None = None,
+    sensing: np.ndarray | float | None = None,
+    noise_std: float = 0.0,
 ) -> ChainRun:
     """Drive a chain from ``start`` to ``goal`` torsions on the APF, all steps in one numba call.
 
@@ -157,6 +162,13 @@ def run_chain(
     parallel : the pair loop in fixed blocks over all threads (True), the same blocks on one
         thread (False, bitwise the same path), or the plain serial loop (None: chosen by size,
         blocks in parallel from PARALLEL_FROM beads on).
+    sensing : μ_i per bead (scalar or (p,)): partial information (Ch. 3). Every bead i then has
+        its own potential over the beads whose order lies between the lowest and highest it
+        senses; the step follows Σ_i −∇ log φ̂_i (each robot's own descent direction; summing the
+        gradients of φ̌_i themselves is not representable: their factors (φ̌_i/k)(1 − σ_i)
+        underflow). None: complete information, the protein path.
+    noise_std : Gaussian noise (radians) on every angle reading, drawn each step (eq. 3.15); the
+        collision guard is then off and the overlaps that start are counted (``collisions``).
     """
     # fresh writeable copies: numba compiles read-only arrays as another type
     start = np.array(start, dtype=float, order="C")
@@ -191,6 +203,11 @@ def run_chain(
     else:
         mode = 2 if parallel else 1
     bounds = K.block_bounds(p, int(min_separation)) if mode else np.zeros(1, dtype=np.int64)
+    partial = sensing is not None
+    mu = np.full(p, np.inf) if sensing is None else np.broadcast_to(np.asarray(sensing, float), (p,)).copy()
+    k_rob = np.ones(p)
+    angle_path = np.zeros(n)
+    counts = np.zeros(1, dtype=np.int64)
     status, steps, nf, n_esc, work, final_gamma = K.run_chain(
         start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
         RULES[rule.rule], math.radians(rule.step_deg), rule.near_goal,
@@ -202,7 +219,7 @@ def run_chain(
         int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
         int(escape.n_flip), int(escape.seed) % (2**32),
         series, frames, frame_steps, frame_pose, first, esc_rec,
-        mode, bounds,
+        mode, bounds, partial, mu, float(noise_std), k_rob, angle_path, counts,
     )
     names = {v: k for k, v in ESCAPES.items()}
     escapes = [
@@ -224,6 +241,9 @@ def run_chain(
         poses=frame_pose[:nf].copy(),
         first_step=first,
         escapes=escapes,
+        angle_path=angle_path,
+        collisions=int(counts[0]),
+        robot_k=k_rob,
     )
 
 
