@@ -78,6 +78,68 @@ NOTEBOOKS = {
            "gives `α3, α1, α2, …`: the thesis's two tables disagree and each region set reproduces one. "
            "1SRL and 1SHG swap one adjacent pair. 1NYF is not shipped (downloaded when online)."),
     ],
+    "04_robots_independent": [
+        md("# Independent robots (thesis Ch. 2): Figs. 2.1, 2.3–2.8\n\n50 robots of radius 1; goal sets at "
+           "the thesis's five tightness levels (eq. 2.7) made by scaling one packed configuration; 100 "
+           "random starts on a sphere enclosing every goal set, shared by all scenarios."),
+        code(SETUP),
+        code("from foldpath.robotics.independent import ExperimentSpec, run_experiment, make_scenarios\n"
+             "from foldpath.core.integrate import run_free_bodies\n"
+             "RUNS = 3 if SMALL else 100\nP = 12 if SMALL else 50\n"
+             "kw = dict(base_tightness=900.0) if SMALL else {}\n"
+             "summaries = {}\n"
+             "for exp in ['tightness', 'noise', 'range', 'range-noise']:\n"
+             "    vals = dict(values=(1500.0, 2000.0)) if SMALL and exp == 'tightness' else {}\n"
+             "    out = run_experiment(ExperimentSpec(experiment=exp, runs=RUNS, p=P, **kw, **vals), OUT / exp, progress=False)\n"
+             "    summaries[exp] = pd.read_csv(out / 'summary.csv')\n"
+             "    print(exp); display(summaries[exp][['value', 'success_rate', 'nrl_mean', 'nrl_std', 'nrc_mean', 'collisions_mean', 'min_gap']])\n"
+             "    display(Image(filename=str(out / f'{exp}.png')))"),
+        code("sc = make_scenarios(P, 1, seed=0, levels=(summaries['tightness'].tightness.iloc[-1],) if SMALL else (5.485,))\n"
+             "run = run_free_bodies(sc.starts[0], sc.goals[0], sc.radii, sc.workspace_radius, frame_stride=1)\n"
+             "fig = plt.figure(figsize=(12, 3.6))\n"
+             "for n, frac in enumerate((0, 0.25, 0.5, 1.0)):\n"
+             "    f = int(frac * (len(run.frames) - 1)); ax = fig.add_subplot(1, 4, n + 1, projection='3d')\n"
+             "    ax.scatter(*run.frames[f].T, s=12, c=np.arange(P), cmap='viridis'); ax.scatter(*sc.goals[0].T, s=4, c='k', alpha=0.2)\n"
+             "    ax.set_title(f'step {run.frame_steps[f]}'); ax.set_xticks([]); ax.set_yticks([]); ax.set_zticks([])\n"
+             "fig.suptitle('Fig. 2.1 analogue: robots (coloured) moving to their goals (grey)'); plt.show()"),
+        md("**Findings against the thesis** (full size, the tables above): noise-free runs converge "
+           "without a collision at every level. nrl vs tightness is U-shaped (1.81, 1.74, 1.71, 1.76, 1.87), "
+           "not falling as Fig. 2.3 reports for 3-D. With noise nrl stays flat (1.83) while nrc rises "
+           "0.065 → 0.159 from variance 0.01 to 0.20 (Fig. 2.5: rises, staying within a level; Fig. 2.4: "
+           "nrl rises). nrl *rises* with sensing range (1.76 → 1.83; Fig. 2.6: falls). With medium noise, "
+           "nrc rises with sensing range (0 at 15ρ, 0.05 at 45ρ, 0.12–0.14 beyond), as Fig. 2.7 says."),
+    ],
+    "05_robots_chain": [
+        md("# Order-constrained robot chains (thesis Ch. 3): Figs. 3.2, 3.4–3.7\n\n15 robots of radius 1, "
+           "link 3; four goal chains near the thesis's tightness values (×0.1); 200 random feasible starts "
+           "shared by all scenarios. Partial information: every robot's own potential over the robots "
+           "between the lowest and highest order it senses."),
+        code(SETUP),
+        code("from foldpath.robotics.chain import ChainExperimentSpec, run_chain_experiment, make_chain_scenarios, run_robot_chain\n"
+             "from foldpath.core import geometry as G\n"
+             "RUNS = 3 if SMALL else 200\nsummaries = {}\n"
+             "for exp in ['tightness', 'noise', 'range']:\n"
+             "    out = run_chain_experiment(ChainExperimentSpec(experiment=exp, runs=RUNS), OUT / exp, progress=False)\n"
+             "    summaries[exp] = pd.read_csv(out / 'summary.csv')\n"
+             "    print(exp); display(summaries[exp][['value', 'tightness', 'success_rate', 'nal_mean', 'nal_std', 'nrc_mean', 'steps_mean']])\n"
+             "    display(Image(filename=str(out / f'{exp}.png')))"),
+        code("sc = make_chain_scenarios(15, 1, seed=0, levels=(10.001,))\n"
+             "m, run = run_robot_chain(sc.starts[0], sc.goals[0], 15, frame_stride=1)\n"
+             "L = np.full(14, 3.0)\nfig = plt.figure(figsize=(12, 3.6))\n"
+             "for n, frac in enumerate((0, 0.3, 0.6, 1.0)):\n"
+             "    f = int(frac * (len(run.frames) - 1)); w = run.frames[f]\n"
+             "    x = G.coords_from_torsions(L, w[:13], w[13:], run.poses[f])\n"
+             "    ax = fig.add_subplot(1, 4, n + 1, projection='3d'); ax.plot(*x.T, '-o', ms=5)\n"
+             "    ax.set_title(f'step {run.frame_steps[f]}'); ax.set_xticks([]); ax.set_yticks([]); ax.set_zticks([])\n"
+             "fig.suptitle('Fig. 3.2 analogue: a 15-robot chain reaching its goal conformation and pose'); plt.show()\n"
+             "m"),
+        md("**Findings against the thesis** (full size): with complete information every chain reaches its "
+           "goal conformation and pose without a collision. nal *rises* with tightness (1.03, 1.30, 1.45, 1.46; "
+           "Fig. 3.4: falls, except the loosest); nal rises with noise (1.30 → 1.43, Fig. 3.6: the same) and "
+           "collisions appear only at the highest variance (nrc 0.03 at 0.02; Fig. 3.5: nrc rises); nal rises "
+           "with sensing range (1.14 → 1.21, Fig. 3.7: the same). The loosest goal reaches tightness 8.91, "
+           "not 7.964: the generator's straightest feasible chains stop there."),
+    ],
     "06_start_sensitivity": [
         md("# Which reading of §4.4.4 gives the thesis's diversity?\n\n"
            "Thesis: protein A, 239 perturbed starts, **two** sequences (60 % `α1, α3, α2, α2-α3, α1-α3`, "
