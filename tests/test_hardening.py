@@ -20,7 +20,7 @@ from foldpath.errors import FetchError
 from foldpath.protein import FoldParams, fold, load_chain
 from foldpath.protein import fetch as F
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "pdb"
+SHARED = Path(__file__).resolve().parents[1] / "data"  # byte copies of ../shared/data/pdb
 
 
 def _lines(data_dir, pid="1BDD"):
