@@ -51,9 +51,11 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
 def _add_run(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("run")
     g.add_argument("--max-steps", type=_positive_int, default=5000, help="step limit (default 5000)")
-    g.add_argument("--rule", choices=["normalized", "fixed"], default="normalized",
+    g.add_argument("--rule", choices=["normalized", "fixed", "clipped", "lever"], default="normalized",
                    help="normalized: max 1° per angle per step, 0.2·√γ° near the goal (default); "
-                        "fixed: the literal first-order rule Δw = -dt ∇φ̌")
+                        "fixed: the literal first-order rule Δw = -dt ∇φ̌; clipped: each angle "
+                        "clipped to the cap (long chains); lever: clipped, caps shrunk by the lever "
+                        "arm each angle swings (very long chains)")
     g.add_argument("--dt", type=float, default=1.0, help="time step of --rule fixed (radians)")
     g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
     g.add_argument("--wrap-phi", action="store_true",

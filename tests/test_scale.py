@@ -59,3 +59,20 @@ def test_clipped_rule_folds_a_250_bead_bundle():
     ch = helix_bundle(250)
     res = fold(ch, FoldParams(rule="clipped", frame_stride=50))
     assert res.status == "converged" and res.final_rmsd < 1.0
+
+
+def test_lever_caps_bound_every_swing():
+    from foldpath.core import _kernels as K
+
+    ch = helix_bundle(120, seed=1)
+    x = np.ascontiguousarray(ch.coords)
+    nt = ch.n_residues - 2
+    caps = np.empty(ch.n_dof)
+    K.lever_caps(x, nt, 0.01, 30.0, caps)
+    for t in range(nt):  # θ_t swings beads t+2… about bead t+1
+        lever = np.linalg.norm(x[t + 2 :] - x[t + 1], axis=1).max()
+        assert caps[t] <= 0.01 + 1e-15 and caps[t] * lever <= 0.01 * 30.0 + 1e-12
+    for t in range(ch.n_residues - 3):  # φ_t swings beads t+3… about the bond t+1 → t+2
+        lever = np.linalg.norm(x[t + 3 :] - x[t + 2], axis=1).max()
+        assert caps[nt + t] * lever <= 0.01 * 30.0 * 1.0001 + 1e-12
+    assert caps[0] < 0.01 * 0.5  # the first angles swing the whole chain: tightly capped

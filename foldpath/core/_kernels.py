@@ -414,6 +414,36 @@ def clipped_step(direction, diff, gamma, k, cap, out):
 
 
 @jit
+def lever_caps(x, n_theta, cap, reach, out):
+    """Per-angle caps cap · min(1, reach / lever): lever = distance from the angle's pivot to the
+    farthest corner of the bounding box of the beads it moves (an O(p) upper bound)."""
+    p = x.shape[0]
+    lo0 = np.inf
+    lo1 = np.inf
+    lo2 = np.inf
+    hi0 = -np.inf
+    hi1 = -np.inf
+    hi2 = -np.inf
+    for s in range(p - 1, 1, -1):
+        lo0 = min(lo0, x[s, 0])
+        lo1 = min(lo1, x[s, 1])
+        lo2 = min(lo2, x[s, 2])
+        hi0 = max(hi0, x[s, 0])
+        hi1 = max(hi1, x[s, 1])
+        hi2 = max(hi2, x[s, 2])
+        # pivot bead s−1 for θ_{s−2} and φ_{s−3}
+        c0 = x[s - 1, 0]
+        c1 = x[s - 1, 1]
+        c2 = x[s - 1, 2]
+        r = math.sqrt(max(abs(lo0 - c0), abs(hi0 - c0)) ** 2 + max(abs(lo1 - c1), abs(hi1 - c1)) ** 2
+                      + max(abs(lo2 - c2), abs(hi2 - c2)) ** 2)
+        f = cap * min(1.0, reach / max(r, 1e-12))
+        out[s - 2] = f
+        if s >= 3:
+            out[n_theta + s - 3] = f
+
+
+@jit
 def clamp_theta(w, n_theta, lo, hi):
     for i in range(n_theta):
         if w[i] < lo:
@@ -672,6 +702,7 @@ def run_chain(
     pose = pose0.copy()
     flips = np.empty(max(n_flip, 1), dtype=np.int64)
     walk_dir = np.zeros(n)
+    caps = np.empty(n)
 
     # snapshot for escapes that are rolled back
     s_w = w.copy()
@@ -824,7 +855,21 @@ def run_chain(
             angle_gradient(local, forces, n_theta, grad_S)
             log_potential_gradient(diff, gamma, k, grad_S, grad)
             cap = min(step_cap, near_goal * math.sqrt(gamma) * deg)
-        if rule == 2 and walk_left == 0:
+        if rule == 3 and walk_left == 0:
+            # lever: as clipped, but every angle's cap shrinks with the lever arm it swings
+            ok = clipped_step(grad, diff, gamma, k, cap, step)
+            if not ok:
+                status = STUCK
+                break
+            lever_caps(local, n_theta, cap, 30.0, caps)
+            for i in range(n):
+                v = step[i]
+                if v > caps[i]:
+                    v = caps[i]
+                elif v < -caps[i]:
+                    v = -caps[i]
+                step[i] = -v
+        elif rule == 2 and walk_left == 0:
             # clipped: scale so the attractive part moves its largest angle by cap, then clip
             # every angle to ±cap; each component keeps its sign, so it is a descent direction
             ok = clipped_step(grad, diff, gamma, k, cap, step)

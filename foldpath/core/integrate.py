@@ -28,7 +28,7 @@ ESCAPES = {
     "flip": K.ESCAPE_FLIP,
     "auto": K.ESCAPE_AUTO,
 }
-RULES = {"normalized": 0, "fixed": 1, "clipped": 2}
+RULES = {"normalized": 0, "fixed": 1, "clipped": 2, "lever": 3}
 PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
 SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings")
 
@@ -41,7 +41,9 @@ class StepRule:
         −∇ log φ̂), "fixed" (the literal first-order rule Δw = −dt ∇φ̌, radians) or "clipped"
         (−∇ log φ̂ scaled so that its attractive part moves the largest angle by the cap, each
         angle then clipped to ±cap: one near-touching pair no longer throttles the whole chain,
-        which matters from a few hundred beads on).
+        which matters from a few hundred beads on) or "lever" (clipped, and every angle's cap
+        scaled by min(1, 30 Å / the lever arm it swings), so no bead moves much more than
+        step_deg × 30 Å per step however long the chain).
     gamma_tol : convergence when γ < gamma_tol (deg²).
     max_halvings : the collision guard halves an overlapping step at most this often.
     """
