@@ -165,6 +165,17 @@ NOTEBOOKS = {
              "                             top=', '.join(pretty(s) for s in seqs[0][0].split()), top_pct=round(seqs[0][2], 1),\n"
              "                             second_pct=round(seqs[1][2], 1) if len(seqs) > 1 else 0.0, pair_orders=len(pairs)))\n"
              "df = pd.DataFrame(rows)\ndf"),
+        md("The same for protein A with the regions of the file's HELIX records (α1 10-19, α2 25-37, "
+           "α3 42-55) instead of the thesis's own (9-18, 24-38, 41-57):"),
+        code("ch = load_chain(DATA / '1BDD.pdb')\nrows2 = []\n"
+             "for sep in (2, 3):\n"
+             "    for label, M in MAGS.items():\n"
+             "        out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'file-{sep}-{label}', progress=False)\n"
+             "        seqs, total = sequence_counts(_frame(out))\n"
+             "        rows2.append(dict(sep=sep, M=label, n_sequences=len(seqs), top=', '.join(pretty(s) for s in seqs[0][0].split()),\n"
+             "                          top_pct=round(seqs[0][2], 1), second=', '.join(pretty(s) for s in seqs[1][0].split()) if len(seqs) > 1 else '',\n"
+             "                          second_pct=round(seqs[1][2], 1) if len(seqs) > 1 else 0.0))\n"
+             "pd.DataFrame(rows2)"),
         code("fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))\n"
              "for ax, pid in zip(axes, ['1BDD', '1GB1']):\n"
              "    for sep in (2, 3):\n"
@@ -175,8 +186,12 @@ NOTEBOOKS = {
         md("**Reading.** With |i−j| ≥ 3 the order hardly moves; with |i−j| ≥ 2 (what `--preset thesis` uses) "
            "a total magnitude of a few π splits protein A between the two sequences of Table 4.3 "
            "(helix 1 or helix 3 first, α2-α3 always before α1-α3), and larger M adds rarer helix orders. "
-           "foldpath's batch default is therefore **M = 4π**. The thesis's 60/40 split favours α1 first; "
-           "here α3 first is the majority: the split's members are reproduced, not its direction."),
+           "foldpath's batch default is therefore **M = 4π**. With the thesis's regions α3 first is the "
+           "majority; with the file's HELIX regions and |i−j| ≥ 3 (the defaults) M = 4π gives the two "
+           "sequences of Table 4.3 in about the thesis's proportion, α1 first in the majority "
+           "(`foldpath batch data/1BDD.pdb --starts 250 --seed 1`: 55.2 % / 44.4 %; thesis 60 / 40). "
+           "That, and Table 4.5's `α1, α3, α2` for protein A, suggest the thesis's statistics used the "
+           "record regions, not Table 4.1's."),
     ],
 }
 
