@@ -113,44 +113,9 @@ def pair_barrier(x, radii, min_sep, forces):
 
     Fills forces[m] = ∂S/∂x_m and returns (S, smallest δ² − ρ²). S is meaningful only when the
     smallest excess is > 0 (no overlap). O(p²); one pass serves the value, the gradient and the
-    collision guard.
+    collision guard. It is the block loop of the parallel kernel run over every row at once.
     """
-    p = x.shape[0]
-    for m in range(p):
-        forces[m, 0] = 0.0
-        forces[m, 1] = 0.0
-        forces[m, 2] = 0.0
-    total = 0.0
-    least = np.inf
-    for m in range(p):
-        xm0 = x[m, 0]
-        xm1 = x[m, 1]
-        xm2 = x[m, 2]
-        rm = radii[m]
-        f0 = 0.0
-        f1 = 0.0
-        f2 = 0.0
-        for j in range(m + min_sep, p):
-            d0 = xm0 - x[j, 0]
-            d1 = xm1 - x[j, 1]
-            d2 = xm2 - x[j, 2]
-            r = rm + radii[j]
-            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
-            if e < least:
-                least = e
-            if e > 0.0:
-                total += math.log(e)
-                c = 2.0 / e
-                f0 += c * d0
-                f1 += c * d1
-                f2 += c * d2
-                forces[j, 0] -= c * d0
-                forces[j, 1] -= c * d1
-                forces[j, 2] -= c * d2
-        forces[m, 0] += f0
-        forces[m, 1] += f1
-        forces[m, 2] += f2
-    return total, least
+    return _pair_block(x, radii, min_sep, 0, x.shape[0], forces)
 
 
 @jit

@@ -22,7 +22,7 @@ import numpy as np
 from ..core import geometry as G
 from ..core.integrate import EscapePolicy, StepRule, run_chain
 from ..errors import ParameterError
-from .independent import nrc, plot_sweep, tightness
+from .independent import nrc, plot_sweep, run_sweep, summary_table, tightness
 
 __all__ = [
     "ChainScenario", "random_conformation", "make_chain_scenarios", "run_robot_chain", "nal",
@@ -189,31 +189,13 @@ XLABEL = {"tightness": "tightness × 0.1 (eq. 2.7)", "noise": "noise variance (r
 
 def run_chain_experiment(spec: ChainExperimentSpec, out: str | Path, workers=None, client=None,
                          scheduler=None, progress=True) -> Path:
-    from ..executor import check_identity, run_indexed
-
-    out = Path(out)
-    scen = scenario_for(spec)
-    check_identity(out, spec.identity(), "experiment.json")
-    n = len(spec.swept()) * spec.runs
-    run_indexed(_task, (spec, scen), n, out / "runs.csv", ",".join(COLUMNS) + "\n", workers=workers,
-                client=client, scheduler=scheduler, progress=progress, desc="chains")
-    summarize(out, spec)
-    return out
+    """Run (or resume) a chain experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+    return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
+                     scheduler, progress, "chains")
 
 
 def summarize(out: Path, spec: ChainExperimentSpec):
-    import pandas as pd
-
-    df = pd.read_csv(out / "runs.csv")
-    g = df.groupby("value")
-    summ = pd.DataFrame({
-        "runs": g.size(), "success_rate": g["success"].mean(),
-        "nal_mean": g["nal"].mean(), "nal_std": g["nal"].std(ddof=1),
-        "nrc_mean": g["nrc"].mean(), "nrc_std": g["nrc"].std(ddof=1),
-        "collisions_mean": g["collisions"].mean(), "steps_mean": g["steps"].mean(),
-        "tightness": g["tightness"].first(),
-    }).reset_index()
-    summ.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    summ = summary_table(out, ("nal", "nrc"), first=("tightness",))
     plot_sweep(summ, XLABEL[spec.experiment], out / f"{spec.experiment}.png",
                metrics=("nal", "nrc") if spec.experiment == "noise" else ("nal",),
                x="tightness" if spec.experiment == "tightness" else "value")

@@ -231,19 +231,46 @@ def scenario_for(spec: ExperimentSpec) -> Scenario:
     return make_scenarios(spec.p, spec.runs, spec.seed, levels)
 
 
-def run_experiment(spec: ExperimentSpec, out: str | Path, workers=None, client=None,
-                   scheduler=None, progress=True) -> Path:
-    """Run (or resume) an experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=None,
+              scheduler=None, progress=True, desc="robots") -> Path:
+    """Every (swept value, start) pair of ``spec`` through the shared resumable executor."""
     from ..executor import check_identity, run_indexed
 
     out = Path(out)
-    scen = scenario_for(spec)
     check_identity(out, spec.identity(), "experiment.json")
     n = len(spec.swept()) * spec.runs
-    run_indexed(_task, (spec, scen), n, out / "runs.csv", ",".join(COLUMNS) + "\n", workers=workers,
-                client=client, scheduler=scheduler, progress=progress, desc="robots")
+    run_indexed(task, (spec, scen), n, out / "runs.csv", ",".join(columns) + "\n", workers=workers,
+                client=client, scheduler=scheduler, progress=progress, desc=desc)
     summarize(out, spec)
     return out
+
+
+def summary_table(out: Path, metrics, first=(), lowest=()):
+    """Per swept value: runs, success rate, mean and std of each metric, collisions, steps."""
+    import pandas as pd
+
+    df = pd.read_csv(out / "runs.csv")
+    g = df.groupby("value")
+    cols = {"runs": g.size(), "success_rate": g["success"].mean()}
+    for m in metrics:
+        cols[f"{m}_mean"] = g[m].mean()
+        cols[f"{m}_std"] = g[m].std(ddof=1)
+    cols["collisions_mean"] = g["collisions"].mean()
+    cols["steps_mean"] = g["steps"].mean()
+    for k in lowest:
+        cols[k] = g[k].min()
+    for k in first:
+        cols[k] = g[k].first()
+    summ = pd.DataFrame(cols).reset_index()
+    summ.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    return summ
+
+
+def run_experiment(spec: ExperimentSpec, out: str | Path, workers=None, client=None,
+                   scheduler=None, progress=True) -> Path:
+    """Run (or resume) an experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+    return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
+                     scheduler, progress, "robots")
 
 
 XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range": "sensing range n (μ = nρ)",
@@ -251,18 +278,7 @@ XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range"
 
 
 def summarize(out: Path, spec: ExperimentSpec):
-    import pandas as pd
-
-    df = pd.read_csv(out / "runs.csv")
-    g = df.groupby("value")
-    summ = pd.DataFrame({
-        "runs": g.size(), "success_rate": g["success"].mean(),
-        "nrl_mean": g["nrl"].mean(), "nrl_std": g["nrl"].std(ddof=1),
-        "nrc_mean": g["nrc"].mean(), "nrc_std": g["nrc"].std(ddof=1),
-        "collisions_mean": g["collisions"].mean(), "steps_mean": g["steps"].mean(),
-        "min_gap": g["min_gap"].min(), "tightness": g["tightness"].first(),
-    }).reset_index()
-    summ.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    summ = summary_table(out, ("nrl", "nrc"), first=("tightness",), lowest=("min_gap",))
     plot_sweep(summ, XLABEL[spec.experiment], out / f"{spec.experiment}.png",
                metrics=("nrl", "nrc") if "noise" in spec.experiment else ("nrl",))
     return summ
