@@ -86,8 +86,11 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
              ["starts needing escapes", f"{100 * s.get('fraction_needing_escapes', 0):.1f} %"]]
     seqs = _csv_rows(folder / "sequences.csv")
     seqs = [["sequence", "count", "percentage"]] + [[r[1], r[2], r[3]] for r in seqs[1:]]
-    tables = [("Sequences (Tables 4.3, 4.4)", seqs),
-              ("Formation times over converged starts", _csv_rows(folder / "formation_table.csv"))]
+    from .protein.contacts import pretty
+
+    times = _csv_rows(folder / "formation_table.csv")
+    times = [times[0]] + [[pretty(r[0])] + [c if c else "N/A" for c in r[1:]] for r in times[1:]]
+    tables = [("Sequences (Tables 4.3, 4.4)", seqs), ("Formation times over converged starts", times)]
     figs = [("sequence_bars", tmp / "sequence_bars.png"), ("gamma_hist", tmp / "gamma_hist.png")]
     return f"Batch: {b.get('pdb')} ({folder})", facts, tables, "", figs
 
