@@ -612,7 +612,7 @@ def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
 @jit
 def run_chain(
     w0, w_goal, lengths, radii, n_theta, min_sep, wrap_phi,
-    rule, step_cap, near_goal, dt, gamma_tol, max_steps, max_halvings,
+    rule, step_cap, near_goal, dt, gamma_tol, max_steps, max_halvings, reach,
     contact_i, contact_j, cutoff,
     pose0, pose_goal, pose_rate,
     frame_stride,
@@ -826,7 +826,7 @@ def run_chain(
             if not ok:
                 status = STUCK
                 break
-            lever_caps(local, n_theta, cap, 30.0, caps)
+            lever_caps(local, n_theta, cap, reach, caps)
             for i in range(n):
                 v = step[i]
                 if v > caps[i]:

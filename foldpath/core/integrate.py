@@ -42,8 +42,8 @@ class StepRule:
         (−∇ log φ̂ scaled so that its attractive part moves the largest angle by the cap, each
         angle then clipped to ±cap: one near-touching pair no longer throttles the whole chain,
         which matters from a few hundred beads on) or "lever" (clipped, and every angle's cap
-        scaled by min(1, 30 Å / the lever arm it swings), so no bead moves much more than
-        step_deg × 30 Å per step however long the chain).
+        scaled by min(1, reach / the lever arm it swings; reach 30 Å by default), so no bead moves
+        much more than step_deg × reach per step however long the chain).
     gamma_tol : convergence when γ < gamma_tol (deg²).
     max_halvings : the collision guard halves an overlapping step at most this often.
     """
@@ -55,6 +55,7 @@ class StepRule:
     gamma_tol: float = 1.0
     max_steps: int = 5000
     max_halvings: int = 30
+    reach: float = 30.0  # Å, the lever rule's swing scale
 
     def __post_init__(self):
         if self.rule not in RULES:
@@ -213,7 +214,7 @@ def run_chain(
     status, steps, nf, n_esc, work, final_gamma = K.run_chain(
         start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
         RULES[rule.rule], math.radians(rule.step_deg), rule.near_goal,
-        rule.dt, rule.gamma_tol, max_steps, int(rule.max_halvings),
+        rule.dt, rule.gamma_tol, max_steps, int(rule.max_halvings), float(rule.reach),
         contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff),
         np.ascontiguousarray(pose0), np.ascontiguousarray(poseg), float(pose_rate),
         frame_stride,
