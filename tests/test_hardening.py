@@ -131,10 +131,17 @@ def test_altloc_tie_takes_the_first_and_insertion_codes_are_kept(tmp_path, data_
     assert ins.residue_ids[27:31] == ("28", "29", "29A", "29B")
 
 
+def _cli_summary(path, tmp, capsys):
+    out = tmp / "out"
+    code = main(["fold", str(path), "--out", str(out), "--max-steps", "5", "--escape", "none", "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    return s["chain"], s["n_residues"], s["residue_ids"][0], s["residue_ids"][-1]
+
+
 @pytest.mark.parametrize("name", sorted(SHARED_EXPECT))
-def test_real_odd_entries_load_right(name):
-    ch = load_chain(SHARED / name)
-    assert (ch.chain_id, ch.n_residues, ch.residue_ids[0], ch.residue_ids[-1]) == SHARED_EXPECT[name]
+def test_real_odd_entries_load_right_through_the_cli(name, tmp_path, capsys):
+    assert _cli_summary(SHARED / name, tmp_path, capsys) == SHARED_EXPECT[name]
 
 
 def test_altloc_highest_occupancy_wins():
@@ -164,13 +171,14 @@ def _write_mmcif(src: Path, dst: Path, helices) -> None:
     dst.write_text(text + "#\n" + "\n".join(loop) + "\n#\n")
 
 
-def test_mmcif_and_gzipped_mmcif_load_like_pdb(tmp_path, data_dir):
+def test_mmcif_and_gzipped_mmcif_load_like_pdb(tmp_path, data_dir, capsys):
     cif = tmp_path / "1BDD.cif"
     _write_mmcif(data_dir / "1BDD.pdb", cif, [(10, 19), (25, 37), (42, 55)])
     gz = tmp_path / "1BDD.cif.gz"
     gz.write_bytes(gzip.compress(cif.read_bytes()))
     ref = load_chain(data_dir / "1BDD.pdb")
     for f in (cif, gz):
+        assert _cli_summary(f, tmp_path / f.name.replace(".", "_"), capsys) == ("A", 60, "1", "60")
         ch = load_chain(f)
         assert ch.residue_ids == ref.residue_ids
         np.testing.assert_allclose(ch.coords, ref.coords, atol=1e-3)
