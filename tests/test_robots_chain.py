@@ -25,7 +25,7 @@ def test_goal_chains_near_the_thesis_tightness(scen):
 @pytest.mark.parametrize("level", range(4))
 def test_complete_information_reaches_goal_and_pose_without_collision(scen, level):
     p = scen.p
-    lengths, radii = np.full(p - 1, scen.link), np.full(p, scen.radius)
+    lengths = np.full(p - 1, scen.link)
     i, j = np.triu_indices(p, 2)
     for k in range(len(scen.starts)):
         m, run = run_robot_chain(scen.starts[k], scen.goals[level], p, frame_stride=1)

@@ -8,7 +8,7 @@ import pytest
 from foldpath.core import _kernels as K
 from foldpath.core.integrate import run_free_bodies
 from foldpath.robotics.independent import (
-    ExperimentSpec, make_scenarios, nrc, nrl, run_experiment, run_one, tightness,
+    ExperimentSpec, make_scenarios, nrc, nrl, run_experiment, tightness,
 )
 
 
@@ -103,7 +103,6 @@ def test_noise_free_runs_never_collide_and_reach_the_goals(scen, level):
 
 
 def test_noise_is_seeded_and_collisions_are_counted():
-    rng = np.random.default_rng(0)
     p = 8
     goals = np.array([[2.1 * i, 0, 0] for i in range(p)], float) - [7, 0, 0]
     start = goals[::-1] + [0, 0.3, 0]

@@ -7,7 +7,7 @@ input, allocates the records and returns a :class:`ChainRun`.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -248,10 +248,6 @@ def run_chain(
         collisions=int(counts[0]),
         robot_k=k_rob,
     )
-
-
-def rule_dict(rule: StepRule) -> dict:
-    return asdict(rule)
 
 
 FREE_SERIES = ("gamma", "min_gap", "min_boundary_gap", "max_goal_distance", "collisions", "mean_n")

@@ -153,9 +153,8 @@ def warm_up() -> None:
     lengths = np.full(p - 1, 3.8)
     start = np.concatenate([np.full(p - 2, math.radians(170)), np.full(p - 3, math.pi)])
     goal = np.concatenate([np.full(p - 2, math.radians(100)), np.full(p - 3, 1.0)])
-    for strategy in ("none",):
-        run_chain(start, goal, lengths, np.full(p, 1.5), contacts=np.array([[0, 4]]),
-                  rule=StepRule(max_steps=3), escape=EscapePolicy(strategy=strategy))
+    run_chain(start, goal, lengths, np.full(p, 1.5), contacts=np.array([[0, 4]]),
+              rule=StepRule(max_steps=3), escape=EscapePolicy(strategy="none"))
     _WARM = True
 
 
