@@ -14,7 +14,7 @@ torsion space. φ differences in the denominator are plain differences of the st
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +22,7 @@ import numpy as np
 from ..core import geometry as G
 from ..core.integrate import EscapePolicy, StepRule, run_chain
 from ..errors import ParameterError
-from .independent import nrc, plot_sweep, run_sweep, summary_table, tightness
+from .independent import SweepSpec, nrc, plot_sweep, run_sweep, summary_table, tightness
 
 __all__ = [
     "ChainScenario", "random_conformation", "make_chain_scenarios", "run_robot_chain", "nal",
@@ -133,7 +133,7 @@ def run_robot_chain(start, goal, p, link=3.0, radius=1.0, sensing=None, noise_va
 
 
 @dataclass(frozen=True)
-class ChainExperimentSpec:
+class ChainExperimentSpec(SweepSpec):
     experiment: str = "tightness"
     runs: int = 200
     seed: int = 0
@@ -146,16 +146,8 @@ class ChainExperimentSpec:
         if self.experiment not in ("tightness", "noise", "range"):
             raise ParameterError(f"chain experiments: tightness, noise or range (not {self.experiment!r})")
 
-    def swept(self) -> tuple:
-        if self.values:
-            return tuple(self.values)
-        return {"tightness": CHAIN_TIGHTNESS, "noise": CHAIN_NOISE, "range": CHAIN_RANGES}[self.experiment]
-
-    def identity(self) -> dict:
-        d = asdict(self)
-        d["values"] = list(self.swept())
-        d["kind"] = "robots-chain"
-        return d
+    KIND = "robots-chain"
+    DEFAULTS = {"tightness": CHAIN_TIGHTNESS, "noise": CHAIN_NOISE, "range": CHAIN_RANGES}
 
 
 COLUMNS = ["run", "value", "start", "seed", "status", "steps", "success", "nal", "nrc", "collisions",

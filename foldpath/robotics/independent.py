@@ -166,8 +166,25 @@ def run_one(goals, start, radii, workspace_radius, sensing=np.inf, noise_varianc
     }
 
 
+class SweepSpec:
+    """What every experiment spec shares: the swept values (the thesis's unless ``values`` is
+    given) and the identity that fixes its results (stored beside runs.csv)."""
+
+    KIND = ""
+    DEFAULTS: dict = {}
+
+    def swept(self) -> tuple:
+        return tuple(self.values) if self.values else self.DEFAULTS[self.experiment]
+
+    def identity(self) -> dict:
+        d = asdict(self)
+        d["values"] = list(self.swept())
+        d["kind"] = self.KIND
+        return d
+
+
 @dataclass(frozen=True)
-class ExperimentSpec:
+class ExperimentSpec(SweepSpec):
     """One of the thesis's sweeps. ``runs`` random starts per swept value (shared)."""
 
     experiment: str = "tightness"
@@ -186,17 +203,9 @@ class ExperimentSpec:
         if self.runs < 1 or self.p < 2:
             raise ParameterError("runs must be ≥ 1 and p ≥ 2")
 
-    def swept(self) -> tuple:
-        if self.values:
-            return tuple(self.values)
-        return {"tightness": TIGHTNESS_LEVELS, "noise": NOISE_LEVELS, "range": RANGE_FACTORS,
-                "range-noise": RANGE_FACTORS}[self.experiment]
-
-    def identity(self) -> dict:
-        d = asdict(self)
-        d["values"] = list(self.swept())
-        d["kind"] = "robots-independent"
-        return d
+    KIND = "robots-independent"
+    DEFAULTS = {"tightness": TIGHTNESS_LEVELS, "noise": NOISE_LEVELS, "range": RANGE_FACTORS,
+                "range-noise": RANGE_FACTORS}
 
 
 COLUMNS = ["run", "value", "start", "seed", "status", "steps", "success", "nrl", "nrc",
