@@ -341,13 +341,19 @@ def log_potential_gradient(diff, gamma, k, angle_grad_S, out):
 
 
 @jit
+def _max_abs(a, factor):
+    big = 0.0
+    for i in range(a.shape[0]):
+        v = abs(factor * a[i])
+        if v > big:
+            big = v
+    return big
+
+
+@jit
 def scaled_step(direction, cap, out):
     """Scale direction so that max |out_i| = cap (SPEC §3 default rule). Returns False if zero."""
-    big = 0.0
-    for i in range(direction.shape[0]):
-        a = abs(direction[i])
-        if a > big:
-            big = a
+    big = _max_abs(direction, 1.0)
     if not (big > 0.0) or not math.isfinite(big):
         return False
     s = cap / big
@@ -359,12 +365,7 @@ def scaled_step(direction, cap, out):
 @jit
 def clipped_step(direction, diff, gamma, k, cap, out):
     """Scale ``direction`` by cap / max |attractive part|, then clip each entry to ±cap."""
-    ss = gamma / (DEG * DEG)
-    big = 0.0
-    for i in range(diff.shape[0]):
-        a = abs(k * 2.0 * diff[i] / ss)
-        if a > big:
-            big = a
+    big = _max_abs(diff, k * 2.0 / (gamma / (DEG * DEG)))  # the attractive part k ∇γ/γ
     if not (big > 0.0) or not math.isfinite(big):
         return False
     s = cap / big

@@ -29,28 +29,29 @@ class FoldParams:
     start_theta_deg, start_phi_deg : the extended start.
     """
 
-    max_steps: int = 5000
+    # the step and escape defaults are the core's (StepRule, EscapePolicy), not copies of them
+    max_steps: int = StepRule.max_steps
     cutoff: float = 7.0
     min_separation: int = 3
     radius: float = 1.5
     beta_separation: int = 2
     wrap_phi: bool = False
-    rule: str = "normalized"
-    step_deg: float = 1.0
-    near_goal: float = 0.2
-    dt: float = 1.0
-    gamma_tol: float = 1.0
-    max_halvings: int = 30
+    rule: str = StepRule.rule
+    step_deg: float = StepRule.step_deg
+    near_goal: float = StepRule.near_goal
+    dt: float = StepRule.dt
+    gamma_tol: float = StepRule.gamma_tol
+    max_halvings: int = StepRule.max_halvings
     start_theta_deg: float = 170.0
     start_phi_deg: float = 180.0
     escape: str = "flip"  # chosen from benchmarks/benchmark_escape.py
-    stall_window: int = 100
-    stall_fraction: float = 0.01
-    max_escapes: int = 40
-    walk_steps: int = 60
-    walk_step_deg: float = 1.0
-    n_flip: int = 3
-    seed: int = 0
+    stall_window: int = EscapePolicy.stall_window
+    stall_fraction: float = EscapePolicy.stall_fraction
+    max_escapes: int = EscapePolicy.max_escapes
+    walk_steps: int = EscapePolicy.walk_steps
+    walk_step_deg: float = EscapePolicy.walk_step_deg
+    n_flip: int = EscapePolicy.n_flip
+    seed: int = EscapePolicy.seed
     frame_stride: int = 1
 
     def __post_init__(self):
