@@ -60,11 +60,14 @@ def _add_run(p: argparse.ArgumentParser) -> None:
     g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
     g.add_argument("--wrap-phi", action="store_true",
                    help="take φ differences on the shortest arc (default: plain, as the thesis)")
-    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "none"], default="flip",
-                   help="local-minimum escape when a run stalls (γ fell < 1%% in 100 steps): flip "
-                        "(default) turns the most blocked φ the other way round the circle; "
-                        "random-walk walks 60 guarded random steps; auto alternates them; none "
-                        "stops with status 'stalled'")
+    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "k", "none"], default="flip",
+                   help="local-minimum escape when a run stalls (γ fell < 1%% over the stall "
+                        "window): flip (default) turns the most blocked φ the other way round the "
+                        "circle; random-walk walks 60 guarded random steps; auto alternates them; "
+                        "k doubles k, so attraction outweighs the repulsion of all pairs (long "
+                        "chains: use with --stall-window 20); none stops with status 'stalled'")
+    g.add_argument("--stall-window", type=_positive_int, default=100,
+                   help="a run is stalled when γ fell < 1%% over this many steps (default 100)")
     g.add_argument("--max-escapes", type=_positive_int, default=40, help="escape attempts at most")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
@@ -78,7 +81,8 @@ def _params(args, preset_sep: bool):
     return FoldParams(
         max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
         wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=args.escape,
-        max_escapes=args.max_escapes, seed=args.seed, frame_stride=getattr(args, "frames", 1),
+        max_escapes=args.max_escapes, stall_window=args.stall_window, seed=args.seed,
+        frame_stride=getattr(args, "frames", 1),
     )
 
 

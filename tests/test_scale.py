@@ -76,3 +76,28 @@ def test_lever_caps_bound_every_swing():
         lever = np.linalg.norm(x[t + 3 :] - x[t + 2], axis=1).max()
         assert caps[nt + t] * lever <= 0.01 * 30.0 * 1.0001 + 1e-12
     assert caps[0] < 0.01 * 0.5  # the first angles swing the whole chain: tightly capped
+
+
+def test_k_escape_folds_a_bundle_that_flips_cannot():
+    """300 beads from the extended start: the repulsion of all pairs balances the attraction
+    long before the goal (stalled with escapes off or flips); doubling k at the stall folds it."""
+    from foldpath.core import geometry as G
+
+    ch = helix_bundle(300)
+    args = (extended_start(ch), ch.torsions, ch.lengths, np.full(300, 1.5))
+    rule = StepRule(max_steps=3000)
+    for strategy in ("none", "flip"):
+        r = run_chain(*args, rule=rule, escape=EscapePolicy(strategy=strategy, stall_window=20))
+        assert r.status == "stalled" and r.final_gamma > 1e6
+    r = run_chain(*args, rule=rule, escape=EscapePolicy(strategy="k", stall_window=20), frame_stride=10)
+    assert r.status == "converged" and r.escapes and all(e["strategy"] == "k" for e in r.escapes)
+    k = r.series["k"]
+    for e in r.escapes:  # the stall's row holds the doubled k the next step is taken with
+        assert k[e["step"]] >= 2 * k[e["step"] - 1]
+    nt = 298
+    x = G.local_coords(ch.lengths, r.final_w[:nt], r.final_w[nt:])
+    assert G.rmsd(x, ch.coords) < 1.0
+    i, j = np.triu_indices(300, 2)
+    for w in r.frames:
+        y = G.local_coords(ch.lengths, w[:nt], w[nt:])
+        assert (np.linalg.norm(y[i] - y[j], axis=1) > 3.0).all()

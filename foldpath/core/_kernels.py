@@ -33,6 +33,8 @@ ESCAPE_NONE = 0
 ESCAPE_RANDOM_WALK = 1
 ESCAPE_FLIP = 2
 ESCAPE_AUTO = 3  # flip first; after a rolled-back attempt, alternate with a random walk
+ESCAPE_K = 4  # double k at a stall: attraction must outweigh the repulsive terms (Appendix A)
+K_RELAX_AFTER = 2  # under ESCAPE_K, a step that needed more halvings than this halves k
 
 
 # --------------------------------------------------------------------------- geometry
@@ -778,7 +780,9 @@ def run_chain(
                 esc_rec[n_esc, 5] = work
                 pending = n_esc
                 n_esc += 1
-                if strategy == ESCAPE_RANDOM_WALK:
+                if strategy == ESCAPE_K:
+                    k *= 2.0
+                elif strategy == ESCAPE_RANDOM_WALK:
                     # one random direction, walked in guarded steps of at most walk_sigma
                     for i in range(n):
                         walk_dir[i] = np.random.standard_normal()
@@ -880,6 +884,8 @@ def run_chain(
                 continue
             status = STUCK
             break
+        if escape == ESCAPE_K and halvings > K_RELAX_AFTER:
+            k *= 0.5  # collision-limited: let the repulsive tier steer again (adapt_k keeps φ̂ > 1)
         for i in range(n):
             angle_path[i] += abs(trial[i] - w[i])
         w[:] = trial

@@ -27,6 +27,7 @@ ESCAPES = {
     "random-walk": K.ESCAPE_RANDOM_WALK,
     "flip": K.ESCAPE_FLIP,
     "auto": K.ESCAPE_AUTO,
+    "k": K.ESCAPE_K,
 }
 RULES = {"normalized": 0, "fixed": 1, "clipped": 2, "lever": 3}
 PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
@@ -75,7 +76,11 @@ class EscapePolicy:
     of at most ``walk_step_deg`` per angle along one random direction (Barraquand & Latombe), then
     descends again; "flip" aims the ``n_flip`` φ most blocked by the repulsive tier at their goal
     ± 360°, i.e. round the other side of the circle; "auto" flips first and alternates with a
-    random walk after an attempt that was rolled back. An escape is kept when the next stall lies
+    random walk after an attempt that was rolled back; "k" doubles k (Appendix A's aim: the
+    attraction must outweigh the ~p²/2 repulsive terms, which on long chains balance it well
+    before the goal) and, while it is active, halves k again after a step the collision guard had
+    to halve more than twice (never below the φ̂ > 1 floor), so the repulsive tier can steer round
+    the obstacle. "k" with a short window (20 steps) is what folds chains of 1000+ beads. An escape is kept when the next stall lies
     lower than the one it left, else the path is rolled back to the stall and another is tried.
     """
 
