@@ -1,17 +1,23 @@
 """Scale of the APF path (issue 7): per-step cost against p, serial and parallel pair loops,
 fitted exponent, steps to converge and whole-run time. Prints a table; asserts nothing.
 
-    python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold]
+    python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold] [--cli]
 
 p = 60 and 108 are real chains (1BDD, 1A2P); the others are synthetic helix-bundle natives built
 with the kinematics (foldpath.protein.synthetic). Per-step cost is timed over 40 steps from the
-extended start with escapes off; --fold also runs every size to convergence (rule "clipped").
+extended start with escapes off. --fold also folds every size from the extended start with the
+default step rule and the k escape (stall window 20, the long-chain setting), and reports the
+largest bead move per step after superposing consecutive frames (median, Å). --cli times
+``foldpath fold`` end to end on the 1000-bead bundle written as a PDB file, with its peak memory.
 """
 
 from __future__ import annotations
 
 import argparse
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -19,6 +25,7 @@ import numba
 import numpy as np
 
 from foldpath.core import EscapePolicy, StepRule, run_chain
+from foldpath.core import geometry as G
 from foldpath.protein import FoldParams, extended_start, fold, load_chain
 from foldpath.protein.synthetic import helix_bundle
 
@@ -43,14 +50,42 @@ def per_step(ch, parallel, steps=40):
     return best
 
 
+LONG_CHAIN = dict(escape="k", stall_window=20)  # the settings the README gives for long chains
+
+
+def fold_row(ch):
+    r = fold(ch, FoldParams(**LONG_CHAIN))
+    nt = ch.n_residues - 2
+    xs = [G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in r.run.frames]
+    moves = [np.linalg.norm(G.superpose(b, a) - a, axis=1).max() for a, b in zip(xs, xs[1:])]
+    return (f"  {r.steps:5d}  {r.status:9s} {r.final_rmsd:6.2f} {r.run_seconds:7.2f}"
+            f" {len(r.run.escapes):4d} {np.median(moves) if moves else 0.0:9.1f}")
+
+
+def cli_row(p=1000, seed=0):
+    with tempfile.TemporaryDirectory() as tmp:
+        pdb = f"{tmp}/SYN{p}.pdb"
+        subprocess.run([sys.executable, "-m", "foldpath.protein.synthetic", str(p), "--seed", str(seed),
+                        "--out", pdb], check=True)
+        cmd = ["foldpath", "fold", pdb, "--escape", "k", "--stall-window", "20", "--frames", "100",
+               "--out", f"{tmp}/out", "--quiet"]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True)
+        wall = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(f"CLI: {' '.join(cmd[:2])} SYN{p}.pdb {' '.join(cmd[3:8])}: {wall:.1f} s end to end, "
+          f"peak memory {peak:.0f} MB")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="*", default=[60, 120, 250, 500, 1000, 2000])
     ap.add_argument("--fold", action="store_true")
+    ap.add_argument("--cli", action="store_true")
     args = ap.parse_args()
     print(f"threads: {numba.get_num_threads()}")
     print(f"{'p':>5s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
-          + ("  steps  status     RMSD   run s" if args.fold else ""))
+          + ("  steps  status     RMSD   run s  esc  move Å/step" if args.fold else ""))
     rows = []
     for p in args.sizes:
         ch = chain_of(p)
@@ -59,8 +94,7 @@ def main() -> None:
         pairs = (p - 1) * (p - 2) / 2
         line = f"{p:5d} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
         if args.fold:
-            r = fold(ch, FoldParams(rule="clipped", frame_stride=50))
-            line += f"  {r.steps:5d}  {r.status:9s} {r.final_rmsd:6.2f} {r.run_seconds:7.2f}"
+            line += fold_row(ch)
         print(line, flush=True)
         rows.append((p, ts, tp))
     a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])
@@ -69,6 +103,8 @@ def main() -> None:
         ep = np.polyfit(np.log(a[:, 0]), np.log(a[:, 2]), 1)[0]
         print(f"fitted exponent of per-step time, p = 250 … {int(a[-1, 0])}: serial {es:.2f}, "
               f"parallel {ep:.2f} (target ≤ 2.2)")
+    if args.cli:
+        cli_row()
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 

@@ -101,3 +101,15 @@ def test_k_escape_folds_a_bundle_that_flips_cannot():
     for w in r.frames:
         y = G.local_coords(ch.lengths, w[:nt], w[nt:])
         assert (np.linalg.norm(y[i] - y[j], axis=1) > 3.0).all()
+
+
+def test_synthetic_native_written_as_pdb_loads_back(tmp_path):
+    from foldpath.protein import load_chain
+    from foldpath.protein.synthetic import main
+
+    out = tmp_path / "syn.pdb"
+    assert main(["150", "--seed", "2", "--out", str(out)]) == 0
+    back, ch = load_chain(out), helix_bundle(150, seed=2)
+    assert back.n_residues == 150 and back.sses == ch.sses
+    assert np.abs(back.coords - ch.coords).max() < 1e-3  # %8.3f
+    assert main(["5", "--out", str(tmp_path / "bad.pdb")]) == 2 and not (tmp_path / "bad.pdb").exists()

@@ -781,7 +781,7 @@ def run_chain(
                 pending = n_esc
                 n_esc += 1
                 if strategy == ESCAPE_K:
-                    k *= 2.0
+                    k *= 2.0 ** tries_here  # a retry from the same stall doubles once more
                 elif strategy == ESCAPE_RANDOM_WALK:
                     # one random direction, walked in guarded steps of at most walk_sigma
                     for i in range(n):
@@ -824,7 +824,9 @@ def run_chain(
         else:
             angle_gradient(local, forces, n_theta, grad_S)
             log_potential_gradient(diff, gamma, k, grad_S, grad)
-            cap = min(step_cap, near_goal * math.sqrt(gamma) * deg)
+            # never further than the largest remaining difference: on long chains √γ is spread
+            # over thousands of angles, and a 0.2·√γ° step would overshoot every one of them
+            cap = min(step_cap, near_goal * math.sqrt(gamma) * deg, _max_abs(diff, 1.0))
         if rule == 3 and walk_left == 0:
             # lever: as clipped, but every angle's cap shrinks with the lever arm it swings
             ok = clipped_step(grad, diff, gamma, k, cap, step)

@@ -164,9 +164,26 @@ def _write_series(res: FoldResult, path: Path) -> None:
             )
 
 
-def _write_models(path: Path, ch, models, steps, remark: str) -> None:
+def _helix_records(ch) -> str:
+    """HELIX records (class 1) of the chain's helices, so that the loader finds them again."""
+    out = []
+    for n, s in enumerate((s for s in ch.sses if s.kind == "helix"), start=1):
+        a, b = ch.residue_ids[s.start], ch.residue_ids[s.end]
+        out.append(f"HELIX  {n:3d} {n:3d} {ch.residue_names[s.start]:>3s} {ch.chain_id[:1]} {int(a):4d}  "
+                   f"{ch.residue_names[s.end]:>3s} {ch.chain_id[:1]} {int(b):4d}  1"
+                   f"{'':30s} {len(s):5d}\n")
+    return "".join(out)
+
+
+def write_chain_pdb(ch, path: str | Path) -> None:
+    """One C-alpha model of ``ch`` with HELIX records for its helices (synthetic natives)."""
+    _write_models(Path(path), ch, [ch.coords], [0], f"{ch.source.upper()}, C-ALPHA", _helix_records(ch))
+
+
+def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") -> None:
     with open(path, "w") as fh:
         fh.write(f"REMARK   1 {remark}\n")
+        fh.write(header)
         for m, (x, step) in enumerate(zip(models, steps), start=1):
             fh.write(f"MODEL     {m:4d}\n")
             fh.write(f"REMARK   2 STEP {int(step)}\n")

@@ -3,12 +3,16 @@
 Helices of ``helix`` residues (C-alpha θ = 91°, φ = 50°, 3.8 Å bonds) joined by loops of ``loop``
 residues whose angles are drawn at random until the new segment clashes with nothing already
 placed (every non-bonded pair ≥ ``min_distance`` apart). Used where no real chain of the wanted
-size is shipped (benchmarks of scale, tests of the parallel kernel).
+size is shipped (benchmarks of scale, tests of the parallel kernel). As a PDB file with its HELIX
+records, for ``foldpath fold``::
+
+    python -m foldpath.protein.synthetic 1000 --seed 0 --out SYN1000.pdb
 """
 
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -70,3 +74,34 @@ def helix_bundle(p: int, helix: int = 18, loop: int = 4, seed: int = 0,
         coords=_frozen(x), lengths=_frozen(lengths), theta=_frozen(t), phi=_frozen(f),
         sses=tuple(sses), sse_source="synthetic",
     )
+
+
+def main(argv=None) -> int:
+    import argparse
+    import os
+    import tempfile
+
+    from .output import write_chain_pdb
+
+    ap = argparse.ArgumentParser(prog="python -m foldpath.protein.synthetic",
+                                 description="Write a synthetic helix-bundle native as a C-alpha PDB file.")
+    ap.add_argument("residues", type=int)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--helix", type=int, default=18, help="residues per helix (default 18)")
+    ap.add_argument("--loop", type=int, default=4, help="residues per loop (default 4)")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    try:
+        ch = helix_bundle(a.residues, a.helix, a.loop, a.seed)
+    except ParameterError as e:
+        print(f"{a.out}: {e}", file=sys.stderr)
+        return 2
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)), suffix=".pdb")
+    os.close(fd)
+    write_chain_pdb(ch, tmp)
+    os.replace(tmp, a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
