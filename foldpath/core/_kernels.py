@@ -781,7 +781,7 @@ def run_chain(
                 pending = n_esc
                 n_esc += 1
                 if strategy == ESCAPE_K:
-                    k *= 2.0 ** tries_here  # a retry from the same stall doubles once more
+                    k = min(k * 2.0 ** tries_here, K_MAX)  # a retry from the same stall doubles once more
                 elif strategy == ESCAPE_RANDOM_WALK:
                     # one random direction, walked in guarded steps of at most walk_sigma
                     for i in range(n):
