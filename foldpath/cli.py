@@ -60,28 +60,35 @@ def _add_run(p: argparse.ArgumentParser) -> None:
     g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
     g.add_argument("--wrap-phi", action="store_true",
                    help="take φ differences on the shortest arc (default: plain, as the thesis)")
-    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "k", "none"], default="flip",
+    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "k", "none"], default=None,
                    help="local-minimum escape when a run stalls (γ fell < 1%% over the stall "
-                        "window): flip (default) turns the most blocked φ the other way round the "
-                        "circle; random-walk walks 60 guarded random steps; auto alternates them; "
-                        "k doubles k, so attraction outweighs the repulsion of all pairs (long "
-                        "chains: use with --stall-window 20); none stops with status 'stalled'")
-    g.add_argument("--stall-window", type=_positive_int, default=100,
-                   help="a run is stalled when γ fell < 1%% over this many steps (default 100)")
+                        "window): flip turns the most blocked φ the other way round the circle; "
+                        "random-walk walks 60 guarded random steps; auto alternates them; k "
+                        "doubles k, so attraction outweighs the repulsion of all pairs; none stops "
+                        "with status 'stalled'. Default flip; for `fold` of a chain of 300 or more "
+                        "residues, k with a 20-step window")
+    g.add_argument("--stall-window", type=_positive_int, default=None,
+                   help="a run is stalled when γ fell < 1%% over this many steps (default 100; "
+                        "20 with the long-chain default)")
     g.add_argument("--max-escapes", type=_positive_int, default=40, help="escape attempts at most")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
 
-def _params(args, preset_sep: bool):
-    from .protein.fold import FoldParams
+def _params(args, preset_sep: bool, residues: int = 0):
+    """FoldParams from the options; ``residues`` ≥ LONG_CHAIN picks the long-chain escape
+    (k, 20-step window) where --escape / --stall-window were not given (``fold`` only)."""
+    from .protein.fold import LONG_CHAIN, FoldParams
 
     sep = args.min_separation
     if sep is None:
         sep = 2 if preset_sep else 3
+    long_chain = residues >= LONG_CHAIN and args.escape in (None, "k")
+    escape = args.escape or ("k" if long_chain else FoldParams.escape)
+    window = args.stall_window or (20 if long_chain else FoldParams.stall_window)
     return FoldParams(
         max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
-        wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=args.escape,
-        max_escapes=args.max_escapes, stall_window=args.stall_window, seed=args.seed,
+        wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,
+        max_escapes=args.max_escapes, stall_window=window, seed=args.seed,
         frame_stride=getattr(args, "frames", 1),
     )
 
@@ -107,7 +114,7 @@ def cmd_fold(args) -> int:
         from .protein import load_chain, resolve
 
         start = load_chain(resolve(args.start_pdb), chain=args.chain, residues=args.residues)
-    params = _params(args, preset_sep=args.preset == "thesis")
+    params = _params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = fold(chain, params, start=start)

@@ -161,3 +161,20 @@ def test_id_offline_is_one_line(tmp_path, capsys, monkeypatch):
     assert code == 2 and "9XYZ" in err and len(err.strip().splitlines()) == 1
     code, _, err = run_cli(["fold", "1BDD", "--out", tmp_path / "o", "--quiet"], capsys)
     assert code == 0  # found in data/
+
+
+def test_fold_of_a_long_chain_defaults_to_the_k_escape(tmp_path, capsys):
+    from foldpath.protein.synthetic import main as synth
+
+    pdb = tmp_path / "syn300.pdb"
+    assert synth(["300", "--out", str(pdb)]) == 0
+    code, _, err = run_cli(["fold", pdb, "--out", tmp_path / "a", "--frames", "50", "--max-steps", "1500"], capsys)
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert code == 0 and summary["status"] == "converged"
+    assert summary["parameters"]["escape"] == "k" and summary["parameters"]["stall_window"] == 20
+    # without it the run crawls (1739 steps), and the notes say what to do
+    code, _, err = run_cli(["fold", pdb, "--escape", "none", "--out", tmp_path / "b", "--frames", "50",
+                            "--max-steps", "1500"], capsys)
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert code == 0 and summary["status"] == "max_steps" and summary["parameters"]["stall_window"] == 100
+    assert "--escape k --stall-window 20" in err

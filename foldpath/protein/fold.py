@@ -17,7 +17,7 @@ from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 
-LONG_CHAIN = 300  # residues; from here on a stall suggests the k escape (see the README, Scale)
+LONG_CHAIN = 300  # residues; from here on `foldpath fold` defaults to the k escape (README, Scale)
 
 
 @dataclass(frozen=True)
@@ -224,7 +224,7 @@ def fold(
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
-    elif run.status in ("stalled", "stuck") and p >= LONG_CHAIN and params.escape != "k":
+    elif run.status != "converged" and p >= LONG_CHAIN and params.escape != "k":
         notes.append(f"{p} residues: on long chains the repulsion of all pairs balances the "
                      "attraction before the goal; try --escape k --stall-window 20")
     table, count, _ = formation_table(contacts, run.first_step, chain.sses, p)
