@@ -27,6 +27,7 @@ import numpy as np
 from foldpath.core import EscapePolicy, StepRule, run_chain
 from foldpath.core import geometry as G
 from foldpath.protein import FoldParams, extended_start, fold, load_chain
+from foldpath.protein.fold import LONG_CHAIN_ESCAPE
 from foldpath.protein.synthetic import helix_bundle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,11 +51,8 @@ def per_step(ch, parallel, steps=40):
     return best
 
 
-LONG_CHAIN = dict(escape="k", stall_window=20)  # the settings the README gives for long chains
-
-
 def fold_row(ch):
-    r = fold(ch, FoldParams(**LONG_CHAIN))
+    r = fold(ch, FoldParams(**LONG_CHAIN_ESCAPE))
     nt = ch.n_residues - 2
     xs = [G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in r.run.frames]
     moves = [np.linalg.norm(G.superpose(b, a) - a, axis=1).max() for a, b in zip(xs, xs[1:])]

@@ -77,14 +77,14 @@ def _add_run(p: argparse.ArgumentParser) -> None:
 def _params(args, preset_sep: bool, residues: int = 0):
     """FoldParams from the options; ``residues`` ≥ LONG_CHAIN picks the long-chain escape
     (k, 20-step window) where --escape / --stall-window were not given (``fold`` only)."""
-    from .protein.fold import LONG_CHAIN, FoldParams
+    from .protein.fold import LONG_CHAIN, LONG_CHAIN_ESCAPE, FoldParams
 
     sep = args.min_separation
     if sep is None:
         sep = 2 if preset_sep else 3
-    long_chain = residues >= LONG_CHAIN and args.escape in (None, "k")
-    escape = args.escape or ("k" if long_chain else FoldParams.escape)
-    window = args.stall_window or (20 if long_chain else FoldParams.stall_window)
+    long = LONG_CHAIN_ESCAPE if residues >= LONG_CHAIN and args.escape in (None, "k") else {}
+    escape = args.escape or long.get("escape", FoldParams.escape)
+    window = args.stall_window or long.get("stall_window", FoldParams.stall_window)
     return FoldParams(
         max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
         wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,

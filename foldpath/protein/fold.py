@@ -18,6 +18,7 @@ from .structure import Chain, closest_nonbonded
 __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 
 LONG_CHAIN = 300  # residues; from here on `foldpath fold` defaults to the k escape (README, Scale)
+LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
 
 
 @dataclass(frozen=True)
@@ -225,8 +226,9 @@ def fold(
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
     elif run.status != "converged" and p >= LONG_CHAIN and params.escape != "k":
+        hint = "--escape {escape} --stall-window {stall_window}".format(**LONG_CHAIN_ESCAPE)
         notes.append(f"{p} residues: on long chains the repulsion of all pairs balances the "
-                     "attraction before the goal; try --escape k --stall-window 20")
+                     f"attraction before the goal; try {hint}")
     table, count, _ = formation_table(contacts, run.first_step, chain.sses, p)
     seq = formation_sequence(table, chain.sses)
     nt = p - 2
