@@ -65,13 +65,13 @@ def cli_row(p=1000, seed=0):
         pdb = f"{tmp}/SYN{p}.pdb"
         subprocess.run([sys.executable, "-m", "foldpath.protein.synthetic", str(p), "--seed", str(seed),
                         "--out", pdb], check=True)
-        cmd = ["foldpath", "fold", pdb, "--escape", "k", "--stall-window", "20", "--frames", "100",
-               "--out", f"{tmp}/out", "--quiet"]
+        # from LONG_CHAIN residues on, fold picks LONG_CHAIN_ESCAPE itself
+        cmd = ["foldpath", "fold", pdb, "--frames", "100", "--out", f"{tmp}/out", "--quiet"]
         t0 = time.perf_counter()
         subprocess.run(cmd, check=True)
         wall = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"CLI: {' '.join(cmd[:2])} SYN{p}.pdb {' '.join(cmd[3:8])}: {wall:.1f} s end to end, "
+    print(f"CLI: foldpath fold SYN{p}.pdb --frames 100: {wall:.1f} s end to end, "
           f"peak memory {peak:.0f} MB")
 
 

@@ -80,8 +80,9 @@ class EscapePolicy:
     attraction must outweigh the ~p²/2 repulsive terms, which on long chains balance it well
     before the goal) and, while it is active, halves k again after a step the collision guard had
     to halve more than twice (never below the φ̂ > 1 floor), so the repulsive tier can steer round
-    the obstacle. "k" with a short window (20 steps) is what folds chains of 1000+ beads. An escape is kept when the next stall lies
-    lower than the one it left, else the path is rolled back to the stall and another is tried.
+    the obstacle. "k" with a short window (20 steps) is what folds chains of 1000 beads. An
+    escape is kept when the next stall lies lower than the one it left, else the path is rolled
+    back to the stall and another is tried.
     """
 
     strategy: str = "random-walk"
