@@ -15,7 +15,9 @@ import math
 import numba
 import numpy as np
 
-jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+from ._jit import jit
+from ._kinematics import _cross, nerf
+from ._motion import cap_bead_move, lever_norms, superposed_max_move, swept_clearance
 
 DEG = 180.0 / math.pi
 K_MAX = 2.0**60  # ceiling of the adaptive exponent
@@ -38,61 +40,6 @@ K_RELAX_AFTER = 2  # under ESCAPE_K, a step that needed more halvings than this 
 
 
 # --------------------------------------------------------------------------- geometry
-
-
-@jit
-def _cross(a0, a1, a2, b0, b1, b2):
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
-@jit
-def nerf(lengths, theta, phi, out):
-    """Forward kinematics in the local frame B2 (eqs. 3.3-3.6, built the NeRF way).
-
-    Bead 0 at the origin, bead 1 on +x, bead 2 in the xy plane with y > 0.
-    lengths (p-1,), theta (p-2,), phi (p-3,), out (p, 3).
-    """
-    p = lengths.shape[0] + 1
-    for c in range(3):
-        out[0, c] = 0.0
-        out[1, c] = 0.0
-    out[1, 0] = lengths[0]
-    if p > 2:
-        out[2, 0] = lengths[0] - lengths[1] * math.cos(theta[0])
-        out[2, 1] = lengths[1] * math.sin(theta[0])
-        out[2, 2] = 0.0
-    for i in range(3, p):
-        bx = out[i - 1, 0] - out[i - 2, 0]
-        by = out[i - 1, 1] - out[i - 2, 1]
-        bz = out[i - 1, 2] - out[i - 2, 2]
-        nb = math.sqrt(bx * bx + by * by + bz * bz)
-        bx /= nb
-        by /= nb
-        bz /= nb
-        ax = out[i - 2, 0] - out[i - 3, 0]
-        ay = out[i - 2, 1] - out[i - 3, 1]
-        az = out[i - 2, 2] - out[i - 3, 2]
-        nx, ny, nz = _cross(ax, ay, az, bx, by, bz)
-        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn < 1e-12:  # collinear predecessor: any normal will do, pick one deterministically
-            if abs(bx) < 0.9:
-                nx, ny, nz = _cross(1.0, 0.0, 0.0, bx, by, bz)
-            else:
-                nx, ny, nz = _cross(0.0, 1.0, 0.0, bx, by, bz)
-            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        nx /= nn
-        ny /= nn
-        nz /= nn
-        mx, my, mz = _cross(nx, ny, nz, bx, by, bz)
-        length = lengths[i - 1]
-        th = theta[i - 2]
-        ph = phi[i - 3]
-        d0 = -length * math.cos(th)
-        d1 = length * math.sin(th) * math.cos(ph)
-        d2 = length * math.sin(th) * math.sin(ph)
-        out[i, 0] = out[i - 1, 0] + d0 * bx + d1 * mx + d2 * nx
-        out[i, 1] = out[i - 1, 1] + d0 * by + d1 * my + d2 * ny
-        out[i, 2] = out[i - 1, 2] + d0 * bz + d1 * mz + d2 * nz
 
 
 @jit
@@ -621,7 +568,7 @@ def run_chain(
     frame_stride,
     stall_window, stall_fraction, escape, max_escapes, walk_steps, walk_sigma, n_flip, seed,
     series, frames, frame_steps, frame_pose, first_step, esc_rec,
-    pair_mode, bounds, partial, mu, noise_std, k_rob, angle_path, counts,
+    pair_mode, bounds, partial, mu, noise_std, k_rob, angle_path, counts, motion,
 ):
     """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
 
@@ -634,6 +581,13 @@ def run_chain(
     s accepted steps. frames (F, n) angles every frame_stride steps and at the end.
     esc_rec (max_escapes, 6): stall step, strategy, γ at stall, γ at next stall/end, accepted,
     steps spent.
+    motion (4,): bead cap (Å; ≤ 0: off), sub-step length (Å), lever power, the margin (Å) the
+    caller added to every radius for the barrier (the swept guarantee is for radii − margin). With a bead cap every
+    step (descent, walk) is shrunk until no bead moves more than the cap after superposition and
+    is accepted only if the whole straight torsion-space motion is certified free of overlap
+    (``_motion.swept_clearance``); the descent direction's angle i is divided by its lever norm
+    to the given power. series columns 7, 8: the step's largest bead move (Å) and its certified
+    swept clearance (Å, NaN without a bead cap), in the row of the state the step reached.
     Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
     """
     np.random.seed(seed)
@@ -671,6 +625,19 @@ def run_chain(
     flips = np.empty(max(n_flip, 1), dtype=np.int64)
     walk_dir = np.zeros(n)
     caps = np.empty(n)
+    # continuous motion: bead cap, swept guard, lever-weighted direction
+    bead_cap = motion[0]
+    cont = bead_cap > 0.0 and guard
+    sub_len = motion[1]
+    lever_power = motion[2]
+    margin = motion[3]  # Å added to every radius by the caller, kept out of the guarantee
+    levers = np.empty(n)
+    dwt = np.empty(n)
+    n_close = min(p * (p - 1) // 2, 48 * p) if cont else 1
+    mwork = (np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty(64),
+             np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
+    move = 0.0
+    clearance = np.nan
 
     # snapshot for escapes that are rolled back
     s_w = w.copy()
@@ -824,6 +791,10 @@ def run_chain(
         else:
             angle_gradient(local, forces, n_theta, grad_S)
             log_potential_gradient(diff, gamma, k, grad_S, grad)
+            if lever_power > 0.0:
+                lever_norms(local, n_theta, levers)
+                for i in range(n):
+                    grad[i] /= max(levers[i], 1.0) ** lever_power
             # never further than the largest remaining difference: on long chains √γ is spread
             # over thousands of angles, and a 0.2·√γ° step would overshoot every one of them
             cap = min(step_cap, near_goal * math.sqrt(gamma) * deg, _max_abs(diff, 1.0))
@@ -861,7 +832,10 @@ def run_chain(
             factor = dt * (pc / k) * (1.0 - sig)
             for i in range(n):
                 step[i] = -factor * grad[i]
-        # ---- collision guard: halve until no pair overlaps
+        # ---- bead cap: no bead moves more than bead_cap (superposed)
+        if cont:
+            cap_bead_move(w, step, lengths, n_theta, local, bead_cap, dwt, t_local)
+        # ---- collision guard: halve until no pair overlaps (along the whole motion if cont)
         accepted = False
         halvings = 0
         for h in range(max_halvings + 1):
@@ -869,6 +843,13 @@ def run_chain(
                 trial[i] = w[i] + step[i]
             clamp_theta(trial, n_theta, 1e-4, math.pi - 1e-4)
             S_t, least = _chain_state(trial, lengths, radii, min_sep, n_theta, t_local, t_forces, pw)
+            if cont and least > 0.0:
+                for i in range(n):
+                    dwt[i] = trial[i] - w[i]
+                clearance, _, _ = swept_clearance(w, dwt, lengths, n_theta, local, t_local, radii,
+                                                  min_sep, sub_len, 2.0 * margin, mwork)
+                if not clearance > 0.0:
+                    least = -1.0
             if least > 0.0 or not guard:
                 accepted = True
                 break
@@ -890,6 +871,7 @@ def run_chain(
             k *= 0.5  # collision-limited: let the repulsive tier steer again (adapt_k keeps φ̂ > 1)
         for i in range(n):
             angle_path[i] += abs(trial[i] - w[i])
+        move = superposed_max_move(t_local, local)
         w[:] = trial
         local[:, :] = t_local
         if not guard:
@@ -900,6 +882,8 @@ def run_chain(
             pose[r] -= pose_rate * 2.0 * (pose[r] - pose_goal[r])  # eq. 3.13, plain descent
         s += 1
         work += 1
+        series[s, 7] = move
+        series[s, 8] = clearance if cont else np.nan
         if walk_left > 0:
             walk_left -= 1
             if walk_left == 0:

@@ -31,7 +31,8 @@ ESCAPES = {
 }
 RULES = {"normalized": 0, "fixed": 1, "clipped": 2, "lever": 3}
 PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
-SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings")
+SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings",
+                  "max_move", "swept_clearance")
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,16 @@ class StepRule:
         much more than step_deg × reach per step however long the chain).
     gamma_tol : convergence when γ < gamma_tol (deg²).
     max_halvings : the collision guard halves an overlapping step at most this often.
+    bead_cap : Å; > 0 makes the path a continuous motion: every step is shrunk until no bead
+        moves more than this after superposing the two conformations, and is accepted only when
+        the whole straight torsion-space motion between them is certified free of overlap
+        (sub-steps of at most ``sub_step`` Å, see ``_motion``). 0: the thesis's rule, which checks
+        the end of each step only.
+    sub_step : Å, the largest bead move between two sub-points of the swept guard. With a bead
+        cap the barrier (β and the end-of-step check) uses radii + sub_step/2, so pairs rest a
+        sub-step beyond the 2ρ that the motion guarantees and can slide past each other.
+    lever_power : the descent direction's angle i is divided by (its lever norm)^lever_power, so
+        angles that swing many beads far move less (0: the plain gradient).
     """
 
     rule: str = "normalized"
@@ -57,6 +68,9 @@ class StepRule:
     max_steps: int = 5000
     max_halvings: int = 30
     reach: float = 30.0  # Å, the lever rule's swing scale
+    bead_cap: float = 0.0
+    sub_step: float = 0.25
+    lever_power: float = 0.0
 
     def __post_init__(self):
         if self.rule not in RULES:
@@ -65,6 +79,8 @@ class StepRule:
             raise ValueError("step sizes and tolerances must be positive")
         if self.max_steps < 0 or self.max_halvings < 0:
             raise ValueError("max_steps and max_halvings must be ≥ 0")
+        if not (self.bead_cap >= 0 and self.sub_step > 0 and self.lever_power >= 0):
+            raise ValueError("bead_cap and lever_power must be ≥ 0 and sub_step > 0")
 
 
 @dataclass(frozen=True)
@@ -217,6 +233,10 @@ def run_chain(
     k_rob = np.ones(p)
     angle_path = np.zeros(n)
     counts = np.zeros(1, dtype=np.int64)
+    # continuous motion: the barrier keeps pairs a sub-step further apart than the guarantee
+    # needs, so a pair at the barrier can still slide past in whole sub-steps (no crawl)
+    margin = 0.5 * rule.sub_step if rule.bead_cap > 0 and noise_std == 0 else 0.0
+    radii = radii + margin
     status, steps, nf, n_esc, work, final_gamma = K.run_chain(
         start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
         RULES[rule.rule], math.radians(rule.step_deg), rule.near_goal,
@@ -229,6 +249,7 @@ def run_chain(
         int(escape.n_flip), int(escape.seed) % (2**32),
         series, frames, frame_steps, frame_pose, first, esc_rec,
         mode, bounds, partial, mu, float(noise_std), k_rob, angle_path, counts,
+        np.array([rule.bead_cap, rule.sub_step, rule.lever_power, margin]),
     )
     names = {v: k for k, v in ESCAPES.items()}
     escapes = [

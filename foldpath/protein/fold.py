@@ -45,6 +45,9 @@ class FoldParams:
     dt: float = StepRule.dt
     gamma_tol: float = StepRule.gamma_tol
     max_halvings: int = StepRule.max_halvings
+    bead_cap: float = 1.0  # Å: continuous motion (README, Pathways are motions); 0 = thesis rule
+    sub_step: float = StepRule.sub_step
+    lever_power: float = 0.0
     start_theta_deg: float = 170.0
     start_phi_deg: float = 180.0
     escape: str = "flip"  # chosen from benchmarks/benchmark_escape.py
@@ -78,7 +81,8 @@ class FoldParams:
 
     def step_rule(self) -> StepRule:
         return StepRule(self.rule, self.step_deg, self.near_goal, self.dt, self.gamma_tol,
-                        self.max_steps, self.max_halvings)
+                        self.max_steps, self.max_halvings, bead_cap=self.bead_cap,
+                        sub_step=self.sub_step, lever_power=self.lever_power)
 
     def escape_policy(self) -> EscapePolicy:
         return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,
@@ -162,12 +166,14 @@ def warm_up() -> None:
     _WARM = True
 
 
-def choose_radius(chain: Chain, radius: float, beta_separation: int) -> tuple[float, str | None]:
-    """ρ, shrunk below half the native's closest non-bonded pair when needed (SPEC §2)."""
+def choose_radius(chain: Chain, radius: float, beta_separation: int,
+                  margin: float = 0.0) -> tuple[float, str | None]:
+    """ρ, shrunk when the native's closest non-bonded pair is nearer than 2ρ + margin (the
+    barrier's reach: margin is the continuous rule's sub-step, 0 for the thesis's rule)."""
     closest = closest_nonbonded(chain.coords, beta_separation)
-    if 2 * radius < closest:
+    if 2 * radius + margin < closest:
         return radius, None
-    new = math.floor(0.45 * closest * 1000) / 1000
+    new = math.floor(max(0.45 * closest - 0.5 * margin, 0.0) * 1000) / 1000
     return new, (
         f"the native has C-alpha atoms {closest:.2f} Å apart; radius shrunk from {radius} to {new} Å"
     )
@@ -207,7 +213,8 @@ def fold(
         if w0.shape != (2 * p - 5,):
             raise ParameterError(f"start must have 2p−5 = {2 * p - 5} angles")
         label = start_label or "custom"
-    radius, note = choose_radius(chain, params.radius, params.beta_separation)
+    margin = params.sub_step if params.bead_cap > 0 else 0.0
+    radius, note = choose_radius(chain, params.radius, params.beta_separation, margin)
     if note:
         notes.append(note)
         warnings.warn(note, stacklevel=2)

@@ -1,0 +1,270 @@
+"""Continuous-motion kernels (private): the bead-move cap, the swept collision guard, levers.
+
+A step takes the chain along the straight torsion-space segment w → w + Δw. These kernels
+
+* measure the largest bead move of a step after least-squares superposition (Kabsch), and shrink
+  the step until it is at most the cap (``cap_bead_move``);
+* certify that no pair comes closer than ρ_m + ρ_j anywhere along the segment, not only at its
+  end (``swept_clearance``): the segment is cut into sub-steps on which no bead moves more than
+  ``sub_len`` (superposed), and for a pair whose distances at two consecutive sub-points are
+  δ_a, δ_b while no bead moves more than ε between them, the distance in between is at least
+  (δ_a + δ_b)/2 − ε (each bead's path from either end is at most ε long: add the two triangle
+  inequalities). Pairs far enough apart at the start that even 2·(largest move) + ε cannot close
+  their gap are certified without sub-steps, so only a short list of near pairs is walked;
+* weigh each angle by the lever it swings (``lever_norms``), for a direction whose bead moves
+  are even along the chain.
+
+Lengths Å, angles radians.
+"""
+
+import math
+
+import numpy as np
+
+from ._jit import jit
+from ._kinematics import nerf
+
+MAX_SUBSTEPS = 64
+
+
+@jit
+def superposed_max_move(a, b):
+    """Largest |R a_i + t − b_i| (Å) after superposing a on b by least squares.
+
+    The rotation is Horn's: the top eigenvector of his symmetric 4×4 quaternion matrix.
+    """
+    p = a.shape[0]
+    ca0 = ca1 = ca2 = cb0 = cb1 = cb2 = 0.0
+    for i in range(p):
+        ca0 += a[i, 0]
+        ca1 += a[i, 1]
+        ca2 += a[i, 2]
+        cb0 += b[i, 0]
+        cb1 += b[i, 1]
+        cb2 += b[i, 2]
+    ca0 /= p
+    ca1 /= p
+    ca2 /= p
+    cb0 /= p
+    cb1 /= p
+    cb2 /= p
+    sxx = sxy = sxz = syx = syy = syz = szx = szy = szz = 0.0
+    for i in range(p):
+        x = a[i, 0] - ca0
+        y = a[i, 1] - ca1
+        z = a[i, 2] - ca2
+        u = b[i, 0] - cb0
+        v = b[i, 1] - cb1
+        w = b[i, 2] - cb2
+        sxx += x * u
+        sxy += x * v
+        sxz += x * w
+        syx += y * u
+        syy += y * v
+        syz += y * w
+        szx += z * u
+        szy += z * v
+        szz += z * w
+    n = np.empty((4, 4))
+    n[0, 0] = sxx + syy + szz
+    n[0, 1] = n[1, 0] = syz - szy
+    n[0, 2] = n[2, 0] = szx - sxz
+    n[0, 3] = n[3, 0] = sxy - syx
+    n[1, 1] = sxx - syy - szz
+    n[1, 2] = n[2, 1] = sxy + syx
+    n[1, 3] = n[3, 1] = szx + sxz
+    n[2, 2] = -sxx + syy - szz
+    n[2, 3] = n[3, 2] = syz + szy
+    n[3, 3] = -sxx - syy + szz
+    _, vecs = np.linalg.eigh(n)
+    q = vecs[:, 3]
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    r00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+    r01 = 2.0 * (q1 * q2 - q0 * q3)
+    r02 = 2.0 * (q1 * q3 + q0 * q2)
+    r10 = 2.0 * (q1 * q2 + q0 * q3)
+    r11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+    r12 = 2.0 * (q2 * q3 - q0 * q1)
+    r20 = 2.0 * (q1 * q3 - q0 * q2)
+    r21 = 2.0 * (q2 * q3 + q0 * q1)
+    r22 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    big = 0.0
+    for i in range(p):
+        x = a[i, 0] - ca0
+        y = a[i, 1] - ca1
+        z = a[i, 2] - ca2
+        d0 = r00 * x + r01 * y + r02 * z + cb0 - b[i, 0]
+        d1 = r10 * x + r11 * y + r12 * z + cb1 - b[i, 1]
+        d2 = r20 * x + r21 * y + r22 * z + cb2 - b[i, 2]
+        s = d0 * d0 + d1 * d1 + d2 * d2
+        if s > big:
+            big = s
+    return math.sqrt(big)
+
+
+@jit
+def _configuration(w, dw, t, lengths, n_theta, wt, out):
+    """Beads (p, 3) at w + t·Δw, in the chain's own frame."""
+    for i in range(w.shape[0]):
+        wt[i] = w[i] + t * dw[i]
+    nerf(lengths, wt[:n_theta], wt[n_theta:], out)
+
+
+@jit
+def cap_bead_move(w, step, lengths, n_theta, x0, cap, wt, xt):
+    """Shrink ``step`` in place until the largest superposed bead move is ≤ cap; returns it.
+
+    θ is clamped to (0, π) as the driver clamps it, so the move measured is the one taken.
+    """
+    m = 0.0
+    for _ in range(12):
+        for i in range(w.shape[0]):
+            wt[i] = w[i] + step[i]
+        for i in range(n_theta):
+            wt[i] = min(max(wt[i], 1e-4), math.pi - 1e-4)
+        nerf(lengths, wt[:n_theta], wt[n_theta:], xt)
+        m = superposed_max_move(xt, x0)
+        if m <= cap:
+            return m
+        f = 0.97 * cap / m
+        for i in range(step.shape[0]):
+            step[i] *= f
+    return m
+
+
+@jit
+def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink, work):
+    """Certified lower bound (Å) of min over the segment w → w + Δw of δ_mj − (ρ_m + ρ_j), over
+    every pair with j − m ≥ min_sep; > 0 means the whole motion is free of overlap. ``shrink``
+    (Å) is taken off every ρ_m + ρ_j first: the barrier's radii may carry a margin the guarantee
+    does not need.
+
+    x0, x1 : beads at the two ends. work : (wt (n,), xa (p, 3), xb (p, 3), eps (MAX_SUBSTEPS,),
+    close (cap, 2) int, dprev (cap,)). Returns (clearance, sub-steps, largest sub-step move).
+    """
+    wt, xa, xb, eps, close, dprev = work
+    p = x0.shape[0]
+    total = superposed_max_move(x1, x0)
+    n_sub = int(math.ceil(total / sub_len)) if total > sub_len else 1
+    if n_sub > MAX_SUBSTEPS:
+        n_sub = MAX_SUBSTEPS
+    # pass 1: how far a bead moves within one sub-step (eps) and, chaining the sub-steps'
+    # superpositions (a rigid alignment, if not the best one), how far from x0 (reach)
+    reach = 0.0
+    eps_max = 0.0
+    xa[:, :] = x0
+    for k in range(1, n_sub + 1):
+        if k == n_sub:
+            xb[:, :] = x1
+        else:
+            _configuration(w, dw, k / n_sub, lengths, n_theta, wt, xb)
+        e = superposed_max_move(xb, xa) if n_sub > 1 else total
+        eps[k - 1] = e
+        eps_max = max(eps_max, e)
+        reach += e
+        xa[:, :] = xb
+    # pass 2: pairs that 2·reach + eps cannot bring into contact are certified here
+    margin = 2.0 * reach + eps_max
+    certified = np.inf
+    n_close = 0
+    overflow = False
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            d0 = x0[m, 0] - x0[j, 0]
+            d1 = x0[m, 1] - x0[j, 1]
+            d2 = x0[m, 2] - x0[j, 2]
+            g = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[m] - radii[j] + shrink
+            if g > margin:
+                certified = min(certified, g - margin)
+            elif n_close < close.shape[0]:
+                close[n_close, 0] = m
+                close[n_close, 1] = j
+                dprev[n_close] = g + radii[m] + radii[j] - shrink
+                n_close += 1
+            else:
+                overflow = True
+    if overflow:  # more near pairs than the list holds: no certificate, let the guard halve
+        return -1.0, n_sub, eps_max
+    # pass 3: walk the near pairs through the sub-points
+    worst = certified
+    for k in range(1, n_sub + 1):
+        if k == n_sub:
+            xb[:, :] = x1
+        else:
+            _configuration(w, dw, k / n_sub, lengths, n_theta, wt, xb)
+        for c in range(n_close):
+            m = close[c, 0]
+            j = close[c, 1]
+            d0 = xb[m, 0] - xb[j, 0]
+            d1 = xb[m, 1] - xb[j, 1]
+            d2 = xb[m, 2] - xb[j, 2]
+            d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            bound = 0.5 * (dprev[c] + d) - eps[k - 1] - radii[m] - radii[j] + shrink
+            if bound < worst:
+                worst = bound
+            dprev[c] = d
+    return worst, n_sub, eps_max
+
+
+@jit
+def lever_norms(x, n_theta, out):
+    """√(Σ dist(b, axis)²) over the beads each angle swings, on the lighter side of its joint.
+
+    θ_t turns about the normal of beads t, t+1, t+2 through bead t+1; φ_t about the bond
+    t+1 → t+2. Turning either side gives the same shape, so the lighter side is the motion's
+    scale. Prefix and suffix sums of 1, b and b bᵀ make it O(p).
+    """
+    p = x.shape[0]
+    pre = np.zeros((p + 1, 10))  # beads 0 … i−1
+    suf = np.zeros((p + 1, 10))  # beads i … p−1
+    for i in range(p):
+        _moments_add(pre[i], x[i], pre[i + 1])
+    for i in range(p - 1, -1, -1):
+        _moments_add(suf[i + 1], x[i], suf[i])
+    for t in range(n_theta):  # pivot t+1, moves t+2… or …t
+        c = x[t + 1]
+        u = x[t] - c
+        v = x[t + 2] - c
+        a = np.cross(u, v)
+        na = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
+        if na > 1e-12:
+            a /= na
+        else:
+            a[:] = 0.0
+        out[t] = math.sqrt(max(0.0, min(_axis_moment(suf[t + 2], c, a), _axis_moment(pre[t + 1], c, a))))
+    for t in range(out.shape[0] - n_theta):  # axis bond t+1 → t+2, moves t+3… or …t
+        c = x[t + 1]
+        a = x[t + 2] - c
+        a /= math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
+        out[n_theta + t] = math.sqrt(max(0.0, min(_axis_moment(suf[t + 3], c, a),
+                                                  _axis_moment(pre[t + 1], c, a))))
+
+
+@jit
+def _moments_add(src, b, dst):
+    dst[0] = src[0] + 1.0
+    for r in range(3):
+        dst[1 + r] = src[1 + r] + b[r]
+    dst[4] = src[4] + b[0] * b[0]
+    dst[5] = src[5] + b[1] * b[1]
+    dst[6] = src[6] + b[2] * b[2]
+    dst[7] = src[7] + b[0] * b[1]
+    dst[8] = src[8] + b[0] * b[2]
+    dst[9] = src[9] + b[1] * b[2]
+
+
+@jit
+def _axis_moment(mo, c, a):
+    """Σ dist(b, axis)² over a set summarised by its moments; axis through c along unit a."""
+    n = mo[0]
+    s1 = mo[1:4]
+    tr = mo[4] + mo[5] + mo[6]
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    cs = c[0] * s1[0] + c[1] * s1[1] + c[2] * s1[2]
+    radial = tr - 2.0 * cs + n * cc
+    asa = (a[0] * a[0] * mo[4] + a[1] * a[1] * mo[5] + a[2] * a[2] * mo[6]
+           + 2.0 * (a[0] * a[1] * mo[7] + a[0] * a[2] * mo[8] + a[1] * a[2] * mo[9]))
+    ac = a[0] * c[0] + a[1] * c[1] + a[2] * c[2]
+    as1 = a[0] * s1[0] + a[1] * s1[1] + a[2] * s1[2]
+    along = asa - 2.0 * ac * as1 + n * ac * ac
+    return radial - along
