@@ -1,16 +1,23 @@
-"""Local-minimum escapes compared on every structure in data/ (issue 9).
+"""Every structure we have, folded with the defaults and with each escape strategy (issue 15).
 
-For each structure and strategy (none, random-walk, flip, auto) and seeds 0..S-1: success rate
-(converged to RMSD < 0.5 Å), mean steps of the path, mean work steps (including rolled-back
-attempts), mean escapes kept / attempted, mean wall time. Prints a table; asserts nothing.
+For every structure in data/, and in ../shared/data/pdb/ and ../shared/data/pdb-large/ where that
+folder exists (or the folders given with --dirs): residues, status, final RMSD, steps of the path,
+work steps (including rolled-back attempts), escapes kept / attempted, run and wall time, and,
+with --check, the path checker's largest bead move and closest swept approach. Prints a Markdown
+table per strategy; asserts nothing.
 
-    python benchmarks/benchmark_escape.py [--seeds 5]
+    python benchmarks/benchmark_escape.py                       # the defaults (what `fold` does)
+    python benchmarks/benchmark_escape.py --strategies default flip random-walk k none
+    python benchmarks/benchmark_escape.py --motion thesis       # the thesis's step rule
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,32 +26,59 @@ from foldpath.protein import FoldParams, fold, load_chain
 from foldpath.protein.fold import warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
-STRATEGIES = ("none", "random-walk", "flip", "auto")
+sys.path.insert(0, str(ROOT / "tests"))
+
+
+def structures(dirs: list[Path]) -> list[Path]:
+    seen, out = set(), []
+    for d in dirs:
+        for p in sorted(d.glob("*.pdb")):
+            if p.read_bytes() not in seen:  # the same file shipped twice runs once
+                seen.add(p.read_bytes())
+                out.append(p)
+    return out
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--ids", nargs="*")
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--strategies", nargs="*", default=["default"])
+    ap.add_argument("--dirs", nargs="*", type=Path)
+    ap.add_argument("--motion", choices=["continuous", "thesis"], default="continuous")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--check", action="store_true", help="run the independent path checker too")
+    ap.add_argument("--max-residues", type=int, default=100000)
     args = ap.parse_args()
-    ids = args.ids or sorted(p.stem for p in (ROOT / "data").glob("*.pdb"))
+    shared = ROOT.parent / "shared" / "data"
+    dirs = args.dirs or [ROOT / "data"] + [d for d in (shared / "pdb", shared / "pdb-large") if d.is_dir()]
     warm_up()
-    print(f"{'pdb':5s} {'p':>4s} {'strategy':12s} {'success':>8s} {'steps':>7s} {'work':>7s} "
-          f"{'kept':>5s} {'tried':>6s} {'RMSD':>6s} {'wall s':>7s}")
-    for pid in ids:
-        ch = load_chain(ROOT / "data" / f"{pid}.pdb")
-        for strategy in STRATEGIES:
-            rows = []
-            for seed in range(1 if strategy == "none" else args.seeds):
+    for strategy in args.strategies:
+        print(f"\n### {strategy} ({args.motion} motion, seed {args.seed})\n")
+        head = "| structure | residues | status | RMSD Å | steps | work | escapes kept/tried | run s | wall s |"
+        print(head + (" max move Å | closest swept Å |" if args.check else ""))
+        print("|" + "---|" * (head.count("|") - 1 + (2 if args.check else 0)))
+        for path in structures(dirs):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ch = load_chain(path)
+                if ch.n_residues > args.max_residues:
+                    continue
+                params = FoldParams(seed=args.seed)
+                if strategy != "default":
+                    params = replace(params, escape=strategy)
+                if args.motion == "thesis":
+                    params = replace(params, bead_cap=0.0)
                 t0 = time.perf_counter()
-                r = fold(ch, FoldParams(escape=strategy, seed=seed))
-                rows.append((r.status == "converged" and r.final_rmsd < 0.5, r.steps, r.run.work_steps,
-                             sum(e["accepted"] for e in r.run.escapes), len(r.run.escapes),
-                             r.final_rmsd, time.perf_counter() - t0))
-            a = np.array(rows, dtype=float)
-            print(f"{pid:5s} {ch.n_residues:4d} {strategy:12s} {a[:, 0].mean():8.0%} {a[:, 1].mean():7.0f} "
-                  f"{a[:, 2].mean():7.0f} {a[:, 3].mean():5.1f} {a[:, 4].mean():6.1f} {a[:, 5].mean():6.2f} "
-                  f"{a[:, 6].mean():7.2f}", flush=True)
+                r = fold(ch, params)
+                wall = time.perf_counter() - t0
+            kept = sum(e["accepted"] for e in r.run.escapes)
+            row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {r.final_rmsd:.2f} | {r.steps} | "
+                   f"{r.run.work_steps} | {kept}/{len(r.run.escapes)} | {r.run_seconds:.2f} | {wall:.1f} |")
+            if args.check:
+                from pathcheck import check_path
+
+                c = check_path(list(r.trajectory()))
+                row += f" {c['max_move'].max():.2f} | {c['closest'].min():.2f} |"
+            print(row, flush=True)
 
 
 if __name__ == "__main__":

@@ -56,43 +56,54 @@ def internal(x: np.ndarray):
 
 
 def build(lengths, angle, dihedral) -> np.ndarray:
-    """NeRF in the head frame: bead 0 at the origin, bead 1 on +x, bead 2 in the xy plane."""
-    p = len(lengths) + 1
-    x = np.zeros((p, 3))
-    x[1, 0] = lengths[0]
-    x[2] = x[1] + lengths[1] * np.array([-np.cos(angle[0]), np.sin(angle[0]), 0.0])
+    """NeRF in the head frame: bead 0 at the origin, bead 1 on +x, bead 2 in the xy plane.
+
+    Inputs (..., p−1), (..., p−2), (..., p−3); leading axes are a batch. Returns (..., p, 3).
+    """
+    lengths, angle, dihedral = np.asarray(lengths), np.asarray(angle), np.asarray(dihedral)
+    batch = lengths.shape[:-1]
+    p = lengths.shape[-1] + 1
+    x = np.zeros(batch + (p, 3))
+    x[..., 1, 0] = lengths[..., 0]
+    x[..., 2, 0] = lengths[..., 0] - lengths[..., 1] * np.cos(angle[..., 0])
+    x[..., 2, 1] = lengths[..., 1] * np.sin(angle[..., 0])
     for i in range(3, p):
-        a, b, c = x[i - 3], x[i - 2], x[i - 1]
-        bc = (c - b) / np.linalg.norm(c - b)
+        a, b, c = x[..., i - 3, :], x[..., i - 2, :], x[..., i - 1, :]
+        bc = c - b
+        bc /= np.linalg.norm(bc, axis=-1, keepdims=True)
         n = np.cross(b - a, bc)
-        n /= np.linalg.norm(n)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
         m = np.cross(n, bc)
-        ang, tor, r = angle[i - 2], dihedral[i - 3], lengths[i - 1]
-        x[i] = c + r * (-np.cos(ang) * bc + np.sin(ang) * np.cos(tor) * m + np.sin(ang) * np.sin(tor) * n)
+        ang, tor, r = angle[..., i - 2, None], dihedral[..., i - 3, None], lengths[..., i - 1, None]
+        x[..., i, :] = c + r * (-np.cos(ang) * bc + np.sin(ang) * np.cos(tor) * m
+                                + np.sin(ang) * np.sin(tor) * n)
     return x
 
 
-def closest_pair(x: np.ndarray, min_sep: int) -> float:
-    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
-    iu = np.triu_indices(len(x), k=min_sep)
-    return float(d[iu].min())
+def closest_pair(x: np.ndarray, min_sep: int) -> np.ndarray:
+    """Closest distance between beads ≥ min_sep apart, for each conformation in (..., p, 3)."""
+    p = x.shape[-2]
+    best = np.full(x.shape[:-2], np.inf)
+    for s in range(min_sep, p):
+        d = np.linalg.norm(x[..., s:, :] - x[..., :-s, :], axis=-1).min(axis=-1)
+        best = np.minimum(best, d)
+    return best
 
 
 def check_path(models: list[np.ndarray], substeps: int = 10, min_sep: int = 2) -> dict:
     """Per step: largest move (superposed; head frame) and closest swept non-bonded approach."""
-    moves, head_moves, closest = [], [], []
-    for a, b in zip(models[:-1], models[1:]):
-        moves.append(kabsch_max_move(a, b))
-        la, aa, da = internal(a)
-        lb, ab, db = internal(b)
-        dd = (db - da + np.pi) % (2 * np.pi) - np.pi  # each step turns a dihedral by far less than π
-        xa, xb = build(la, aa, da), build(lb, ab, db)
-        head_moves.append(float(np.max(np.linalg.norm(xb - xa, axis=1))))
-        best = np.inf
-        for s in range(1, substeps + 1):
-            t = s / substeps
-            xt = build(la + t * (lb - la), aa + t * (ab - aa), da + t * dd)
-            best = min(best, closest_pair(xt, min_sep))
-        closest.append(best)
-    return {"max_move": np.array(moves), "head_move": np.array(head_moves),
-            "closest": np.array(closest)}
+    moves = np.array([kabsch_max_move(a, b) for a, b in zip(models[:-1], models[1:])])
+    la, aa, da = (np.stack(v) for v in zip(*(internal(m) for m in models)))
+    head = build(la, aa, da)
+    head_moves = np.linalg.norm(head[1:] - head[:-1], axis=-1).max(axis=-1)
+    dd = (da[1:] - da[:-1] + np.pi) % (2 * np.pi) - np.pi  # a step turns a dihedral far less than π
+    closest = np.full(len(models) - 1, np.inf)
+    chunk = max(1, 20000 // (substeps * max(1, la.shape[1])))
+    for lo in range(0, len(models) - 1, chunk):
+        hi = min(lo + chunk, len(models) - 1)
+        t = (np.arange(1, substeps + 1) / substeps)[None, :, None]
+        lt = la[lo:hi, None] + t * (la[lo + 1:hi + 1, None] - la[lo:hi, None])
+        at = aa[lo:hi, None] + t * (aa[lo + 1:hi + 1, None] - aa[lo:hi, None])
+        dt = da[lo:hi, None] + t * dd[lo:hi, None]
+        closest[lo:hi] = closest_pair(build(lt, at, dt), min_sep).min(axis=1)
+    return {"max_move": moves, "head_move": head_moves, "closest": closest}

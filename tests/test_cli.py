@@ -1,5 +1,7 @@
 import gzip
 import json
+
+import numpy as np
 import subprocess
 import sys
 
@@ -64,7 +66,6 @@ EXPECT = {
     "hetatm.pdb": "no protein chain",
     "dna.pdb": "no protein chain",
     "short.pdb": "at least 5",
-    "break.pdb": "chain break between residues A:29 and A:34",
     "text.pdb": "not a PDB structure",
 }
 
@@ -163,18 +164,41 @@ def test_id_offline_is_one_line(tmp_path, capsys, monkeypatch):
     assert code == 0  # found in data/
 
 
-def test_fold_of_a_long_chain_defaults_to_the_k_escape(tmp_path, capsys):
+def test_chain_breaks_bridged_refused_or_split(tmp_path, data_dir, capsys):
+    files = _bad_files(tmp_path, data_dir)
+    brk = files["break.pdb"]  # residues 30-33 removed
+    code, _, err = run_cli(["fold", brk, "--gaps", "refuse", "--out", tmp_path / "r"], capsys)
+    assert code == 2 and "chain break between residues A:29 and A:34" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
+    code, _, err = run_cli(["fold", brk, "--out", tmp_path / "b"], capsys)
+    s = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert code == 0 and s["status"] == "converged" and s["n_residues"] == 56
+    assert s["breaks"] == [dict(after="A:29", before="A:34", length=s["breaks"][0]["length"],
+                                missing=4, kind="gap")]
+    assert 4.2 < s["breaks"][0]["length"] < 20 and "bridged" in err
+    # contacts across the gap count the missing residues (29 and 34 are 5 apart, not 1): the
+    # contact set is exactly the one read off the file by residue numbers
+    contacts = (tmp_path / "b" / "contacts.csv").read_text().splitlines()[1:]
+    pairs = {(int(r.split(",")[2]), int(r.split(",")[3])) for r in contacts}
+    ca = {int(l[22:26]): np.array([float(l[30:38]), float(l[38:46]), float(l[46:54])])
+          for l in brk.read_text().splitlines() if l.startswith("ATOM") and l[12:16] == " CA "}
+    want = {(a, b) for a in ca for b in ca if b - a >= 3 and np.linalg.norm(ca[a] - ca[b]) < 7}
+    assert pairs == want and any(a <= 29 < 34 <= b for a, b in want)
+    code, _, err = run_cli(["fold", brk, "--gaps", "longest", "--out", tmp_path / "l", "--quiet"], capsys)
+    s = json.loads((tmp_path / "l" / "summary.json").read_text())
+    assert code == 0 and s["residues"] == "1-29" and s["breaks"] == []
+    assert any("longest unbroken segment" in n for n in s["notes"])
+
+
+def test_fold_uses_the_library_defaults_for_every_length(tmp_path, capsys):
+    """One policy: `foldpath fold` records exactly FoldParams()'s values, also for 300 residues."""
+    from foldpath.protein import FoldParams
     from foldpath.protein.synthetic import main as synth
 
     pdb = tmp_path / "syn300.pdb"
     assert synth(["300", "--out", str(pdb)]) == 0
-    code, _, err = run_cli(["fold", pdb, "--out", tmp_path / "a", "--frames", "50", "--max-steps", "1500"], capsys)
+    code, _, err = run_cli(["fold", pdb, "--out", tmp_path / "a", "--frames", "50", "--max-steps", "30"],
+                           capsys)
     summary = json.loads((tmp_path / "a" / "summary.json").read_text())
-    assert code == 0 and summary["status"] == "converged"
-    assert summary["parameters"]["escape"] == "k" and summary["parameters"]["stall_window"] == 20
-    # without it the run crawls (1739 steps), and the notes say what to do
-    code, _, err = run_cli(["fold", pdb, "--escape", "none", "--out", tmp_path / "b", "--frames", "50",
-                            "--max-steps", "1500"], capsys)
-    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
-    assert code == 0 and summary["status"] == "max_steps" and summary["parameters"]["stall_window"] == 100
-    assert "--escape k --stall-window 20" in err
+    want = FoldParams(max_steps=30, frame_stride=50).as_dict()
+    assert code == 0 and summary["parameters"] == want

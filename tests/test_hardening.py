@@ -92,7 +92,7 @@ EXPECT = {
     "duplicate_atoms.pdb": ("ok", "A", 60, "1", "60"),
     "nan.pdb": ("error", "non-finite"),
     "huge.pdb": ("error", "beyond"),
-    "break.pdb": ("error", "chain break between residues A:19 and A:23"),
+    "break.pdb": ("ok", "A", 57, "1", "60"),  # bridged by a virtual link (--gaps bridge)
     "altloc_equal.pdb": ("ok", "A", 60, "1", "60"),
     "insertion_codes.pdb": ("ok", "A", 60, "1", "58"),
     "gz.pdb.gz": ("ok", "A", 60, "1", "60"),

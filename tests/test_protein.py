@@ -16,20 +16,33 @@ from foldpath.protein.structure import SSE, sses_from_ranges
 THESIS_FIVE = ["1BDD", "1GB1", "1SRL", "1SHG", "1UBQ"]
 
 
-def test_protein_a_gives_table_4_1(chains):
+THESIS_RULE = dict(bead_cap=0.0)  # the thesis's step rule (--motion thesis, --preset thesis)
+
+
+@pytest.mark.parametrize("motion", [THESIS_RULE, {}], ids=["thesis-rule", "continuous"])
+def test_protein_a_gives_table_4_1(chains, motion):
     ch = apply_regions(chains("1BDD"), preset="thesis")
-    for sep in (2, 3):  # SPEC §4: either rule gives Table 4.1's order
-        res = fold(ch, FoldParams(min_separation=sep))
+    for sep in (2, 3):  # either contact rule gives Table 4.1's order, under either step rule
+        res = fold(ch, FoldParams(min_separation=sep, **motion))
         assert res.status == "converged" and res.final_rmsd < 0.5
-        assert [pretty(s) for s in res.sequence] == ["α3", "α1", "α2", "α2-α3", "α1-α3"]
         names = [s.name for s in ch.sses]
+        seq = [pretty(s) for s in res.sequence]
+        if not motion and sep == 3:  # continuous motion: α1 and α3 form within 0.1 step (a tie)
+            t = res.table_dict()
+            assert abs(t["a1"] - t["a3"]) < 1.0 and set(seq[:2]) == {"α1", "α3"}
+            seq[:2] = ["α3", "α1"]
+        assert seq == ["α3", "α1", "α2", "α2-α3", "α1-α3"]
         assert np.isnan(res.table[names.index("a1"), names.index("a2")])  # α1-α2 is N/A
-    assert abs(res.steps - 193) <= 5  # SPEC §3, measured
+    if motion:
+        assert abs(res.steps - 193) <= 5  # the thesis rule's path, measured
+    else:
+        assert res.run.series["max_move"][1:].max() <= 1.0 + 1e-9
 
 
-def test_protein_g_pair_order_of_table_4_5(chains):
+@pytest.mark.parametrize("motion", [THESIS_RULE, {}], ids=["thesis-rule", "continuous"])
+def test_protein_g_pair_order_of_table_4_5(chains, motion):
     ch = apply_regions(chains("1GB1"), preset="thesis")
-    res = fold(ch, FoldParams(min_separation=2))  # what --preset thesis uses
+    res = fold(ch, FoldParams(min_separation=2, **motion))  # what --preset thesis uses
     pairs = [s for s in res.sequence if s in ("b3-b4", "b1-b2", "b1-b4")]
     assert pairs == ["b3-b4", "b1-b2", "b1-b4"]
     assert "a" in res.sequence

@@ -39,14 +39,15 @@ def test_protein_sized_chain_through_this_api_is_the_fold_path(chains):
     from foldpath.protein import FoldParams, fold
 
     ch = chains("1BDD")
-    res = fold(ch, FoldParams(escape="none"))
+    res = fold(ch, FoldParams(escape="none", bead_cap=0.0))  # the core's default rule
     m, run = run_robot_chain(res.start, ch.torsions, ch.n_residues, link=3.8, radius=1.5)
     # same kernel; the robot API uses a uniform λ, so compare with the protein at λ = 3.8
     ref = run_chain(res.start, ch.torsions, np.full(ch.n_residues - 1, 3.8), np.full(ch.n_residues, 1.5))
     assert run.steps == ref.steps
     np.testing.assert_array_equal(run.series["gamma"], ref.series["gamma"])
     # and with the native's own bond lengths run_chain is exactly `foldpath fold`'s path
-    direct = run_chain(res.start, ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5))
+    direct = run_chain(res.start, ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5),
+                       rule=FoldParams(bead_cap=0.0).step_rule())
     np.testing.assert_array_equal(direct.series["gamma"], res.run.series["gamma"])
 
 

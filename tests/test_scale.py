@@ -78,17 +78,16 @@ def test_lever_caps_bound_every_swing():
     assert caps[0] < 0.01 * 0.5  # the first angles swing the whole chain: tightly capped
 
 
-def test_k_escape_folds_a_bundle_that_flips_cannot():
+def test_k_escape_folds_a_bundle_that_stalls():
     """300 beads from the extended start: the repulsion of all pairs balances the attraction
-    long before the goal (stalled with escapes off or flips); doubling k at the stall folds it."""
+    long before the goal (stalled with escapes off); doubling k at the stall folds it."""
     from foldpath.core import geometry as G
 
     ch = helix_bundle(300)
     args = (extended_start(ch), ch.torsions, ch.lengths, np.full(300, 1.5))
     rule = StepRule(max_steps=3000)
-    for strategy in ("none", "flip"):
-        r = run_chain(*args, rule=rule, escape=EscapePolicy(strategy=strategy, stall_window=20))
-        assert r.status == "stalled" and r.final_gamma > 1e6
+    r = run_chain(*args, rule=rule, escape=EscapePolicy(strategy="none", stall_window=20))
+    assert r.status == "stalled" and r.final_gamma > 1e6
     r = run_chain(*args, rule=rule, escape=EscapePolicy(strategy="k", stall_window=20), frame_stride=10)
     assert r.status == "converged" and r.escapes and all(e["strategy"] == "k" for e in r.escapes)
     k = r.series["k"]

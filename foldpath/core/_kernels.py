@@ -34,7 +34,7 @@ NUMERICAL = 4
 ESCAPE_NONE = 0
 ESCAPE_RANDOM_WALK = 1
 ESCAPE_FLIP = 2
-ESCAPE_AUTO = 3  # flip first; after a rolled-back attempt, alternate with a random walk
+ESCAPE_AUTO = 3  # flip first; after rolled-back attempts, a random walk, then k
 ESCAPE_K = 4  # double k at a stall: attraction must outweigh the repulsive terms (Appendix A)
 K_RELAX_AFTER = 2  # under ESCAPE_K, a step that needed more halvings than this halves k
 
@@ -560,6 +560,16 @@ def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
 
 
 @jit
+def _halved_share(series, s, window):
+    """Share of the last ``window`` steps that the collision guard had to halve."""
+    n = 0
+    for q in range(s - window + 1, s + 1):
+        if series[q, 6] > 0.0:
+            n += 1
+    return n / window
+
+
+@jit
 def run_chain(
     w0, w_goal, lengths, radii, n_theta, min_sep, wrap_phi,
     rule, step_cap, near_goal, dt, gamma_tol, max_steps, max_halvings, reach,
@@ -581,8 +591,12 @@ def run_chain(
     s accepted steps. frames (F, n) angles every frame_stride steps and at the end.
     esc_rec (max_escapes, 6): stall step, strategy, γ at stall, γ at next stall/end, accepted,
     steps spent.
-    motion (4,): bead cap (Å; ≤ 0: off), sub-step length (Å), lever power, the margin (Å) the
-    caller added to every radius for the barrier (the swept guarantee is for radii − margin). With a bead cap every
+    motion (5 + a,): bead cap (Å; ≤ 0: off), sub-step length (Å), lever power, the margin (Å) the
+    caller added to every radius for the barrier (the swept guarantee is for radii − margin), and
+    crawl windows: a window in which γ fell too little but the guard halved most steps while the
+    lowest γ still crept down is a collision-limited crawl, not a stall, this many times in a row
+    before it counts; then auto's strategies, in the order tried at one stall.
+    After an escape is rolled back the plain descent goes on for a window before the next one. With a bead cap every
     step (descent, walk) is shrunk until no bead moves more than the cap after superposition and
     is accepted only if the whole straight torsion-space motion is certified free of overlap
     (``_motion.swept_clearance``); the descent direction's angle i is divided by its lever norm
@@ -638,6 +652,11 @@ def run_chain(
              np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
     move = 0.0
     clearance = np.nan
+    crawl_windows = int(motion[4])
+    n_auto = motion.shape[0] - 5  # auto's strategies, in the order tried at one stall
+    crawl_left = crawl_windows
+    best_g = np.empty(series.shape[0])  # lowest γ on the path up to each step
+    blocked = False  # the guard found no step: handled as a stall
 
     # snapshot for escapes that are rolled back
     s_w = w.copy()
@@ -689,6 +708,7 @@ def run_chain(
         series[s, 4] = k
         series[s, 5] = q
         series[s, 6] = halvings
+        best_g[s] = gamma if s == 0 else min(gamma, best_g[s - 1])
         if s % frame_stride == 0 and (n_frames == 0 or frame_steps[n_frames - 1] != s):
             frames[n_frames, :] = w
             frame_steps[n_frames] = s
@@ -701,9 +721,20 @@ def run_chain(
             status = MAX_STEPS
             break
         # ---- stall detection and escapes
-        if walk_left == 0 and s - window_start >= stall_window:
-            g_then = series[s - stall_window, 0]
-            if gamma > (1.0 - stall_fraction) * g_then:
+        if walk_left == 0 and (blocked or s - window_start >= stall_window):
+            g_then = series[max(s - stall_window, 0), 0]
+            flat = blocked or gamma > (1.0 - stall_fraction) * g_then
+            creeping = best_g[s] < (1.0 - 0.05 * stall_fraction) * best_g[max(s - stall_window, 0)]
+            if not blocked and flat and crawl_left > 0 and creeping and _halved_share(series, s, stall_window) > 0.5:
+                # collision-limited crawl, not a minimum: the guard is steering the chain past
+                # an obstacle; give the plain descent more windows before calling it a stall
+                crawl_left -= 1
+                window_start = s
+                flat = False
+            elif not flat:
+                crawl_left = crawl_windows
+            blocked = False
+            if flat:
                 if pending >= 0:
                     esc_rec[pending, 3] = gamma
                     esc_rec[pending, 5] = work - esc_rec[pending, 5]
@@ -722,6 +753,12 @@ def run_chain(
                         goal_offsets(w, goal, n_theta, wrap_phi, diff)
                         gamma = gamma_deg2(diff)
                         S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw)
+                        pending = -1
+                        if n_esc < max_escapes:
+                            # let the plain descent go on from the stall for a window first
+                            window_start = s
+                            crawl_left = crawl_windows
+                            continue
                     pending = -1
                 if escape == ESCAPE_NONE or n_esc >= max_escapes:
                     status = STALLED
@@ -736,8 +773,8 @@ def run_chain(
                 s_frames = n_frames
                 s_gamma = gamma
                 strategy = escape
-                if escape == ESCAPE_AUTO:
-                    strategy = ESCAPE_FLIP if tries_here % 2 == 0 else ESCAPE_RANDOM_WALK
+                if escape == ESCAPE_AUTO:  # what has not yet failed at this stall
+                    strategy = int(motion[5 + tries_here % n_auto])
                 tries_here += 1
                 esc_rec[n_esc, 0] = s
                 esc_rec[n_esc, 1] = strategy
@@ -864,6 +901,9 @@ def run_chain(
                 work += 1
                 if walk_left == 0:
                     window_start = s
+                continue
+            if escape != ESCAPE_NONE and (n_esc < max_escapes or pending >= 0):
+                blocked = True  # no step can be taken: a stall like any other (escape or roll back)
                 continue
             status = STUCK
             break

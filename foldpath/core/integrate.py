@@ -98,7 +98,11 @@ class EscapePolicy:
     to halve more than twice (never below the φ̂ > 1 floor), so the repulsive tier can steer round
     the obstacle. "k" with a short window (20 steps) is what folds chains of 1000 beads. An
     escape is kept when the next stall lies lower than the one it left, else the path is rolled
-    back to the stall and another is tried.
+    back to the stall and the plain descent goes on for a window before another is tried.
+    auto_order : the strategies "auto" tries at one stall, in turn, after each rolled-back one.
+    crawl_windows : a window in which γ fell less than stall_fraction while the collision guard
+        halved most steps is a crawl past an obstacle, not a minimum: up to this many such windows
+        in a row are given to the plain descent before it counts as a stall (0: the old test).
     """
 
     strategy: str = "random-walk"
@@ -109,10 +113,14 @@ class EscapePolicy:
     walk_step_deg: float = 1.0
     n_flip: int = 3
     seed: int = 0
+    crawl_windows: int = 0
+    auto_order: tuple = ("flip", "random-walk")
 
     def __post_init__(self):
         if self.strategy not in ESCAPES:
             raise ValueError(f"unknown escape strategy {self.strategy!r}: {', '.join(ESCAPES)}")
+        if not self.auto_order or any(a not in ESCAPES or a in ("auto", "none") for a in self.auto_order):
+            raise ValueError(f"auto_order takes strategies of {', '.join(ESCAPES)} but auto and none")
         if self.stall_window < 1 or not (0 <= self.stall_fraction < 1):
             raise ValueError("stall_window must be ≥ 1 and stall_fraction in [0, 1)")
 
@@ -249,7 +257,8 @@ def run_chain(
         int(escape.n_flip), int(escape.seed) % (2**32),
         series, frames, frame_steps, frame_pose, first, esc_rec,
         mode, bounds, partial, mu, float(noise_std), k_rob, angle_path, counts,
-        np.array([rule.bead_cap, rule.sub_step, rule.lever_power, margin]),
+        np.array([rule.bead_cap, rule.sub_step, rule.lever_power, margin, escape.crawl_windows]
+                 + [ESCAPES[a] for a in escape.auto_order], dtype=float),
     )
     names = {v: k for k, v in ESCAPES.items()}
     escapes = [

@@ -27,12 +27,16 @@ __all__ = [
 ]
 
 
-def native_contacts(coords: np.ndarray, cutoff: float = 7.0, min_separation: int = 3) -> np.ndarray:
-    """Pairs (i, j), i < j, j − i ≥ min_separation, with native distance < cutoff.
+def native_contacts(coords: np.ndarray, cutoff: float = 7.0, min_separation: int = 3,
+                    positions: np.ndarray | None = None) -> np.ndarray:
+    """Pairs (i, j), i < j, at least min_separation apart in sequence, native distance < cutoff.
 
     Parameters
     ----------
     coords : ndarray, shape (p, 3), Å
+    positions : ndarray (p,), int, optional
+        Sequence positions (``Chain.positions``): across a bridged gap or a chain join, beads
+        next to each other in the chain are far apart in sequence. Default: the bead indices.
 
     Returns
     -------
@@ -40,7 +44,13 @@ def native_contacts(coords: np.ndarray, cutoff: float = 7.0, min_separation: int
     """
     x = np.asarray(coords, dtype=float)
     p = len(x)
-    i, j = np.triu_indices(p, k=max(1, int(min_separation)))
+    if positions is None:
+        i, j = np.triu_indices(p, k=max(1, int(min_separation)))
+    else:
+        i, j = np.triu_indices(p, k=1)
+        pos = np.asarray(positions)
+        far = pos[j] - pos[i] >= max(1, int(min_separation))
+        i, j = i[far], j[far]
     d = np.linalg.norm(x[i] - x[j], axis=1)
     keep = d < cutoff
     return np.stack([i[keep], j[keep]], axis=1).astype(np.int64)

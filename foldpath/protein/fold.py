@@ -17,7 +17,8 @@ from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 
-LONG_CHAIN = 300  # residues; from here on `foldpath fold` defaults to the k escape (README, Scale)
+# the k escape with a short window, which folds the synthetic helix bundles of 1000 beads under
+# the thesis's rule (README, Scale); no longer a default: `auto` reaches k at a stubborn stall
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
 
 
@@ -33,7 +34,7 @@ class FoldParams:
     """
 
     # the step and escape defaults are the core's (StepRule, EscapePolicy), not copies of them
-    max_steps: int = StepRule.max_steps
+    max_steps: int = 20000  # escapes need room: benchmarks/benchmark_escape.py
     cutoff: float = 7.0
     min_separation: int = 3
     radius: float = 1.5
@@ -50,14 +51,16 @@ class FoldParams:
     lever_power: float = 0.0
     start_theta_deg: float = 170.0
     start_phi_deg: float = 180.0
-    escape: str = "flip"  # chosen from benchmarks/benchmark_escape.py
+    escape: str = "auto"  # chosen from benchmarks/benchmark_escape.py over every structure
     stall_window: int = EscapePolicy.stall_window
     stall_fraction: float = EscapePolicy.stall_fraction
-    max_escapes: int = EscapePolicy.max_escapes
+    max_escapes: int = 100
     walk_steps: int = EscapePolicy.walk_steps
     walk_step_deg: float = EscapePolicy.walk_step_deg
     n_flip: int = EscapePolicy.n_flip
     seed: int = EscapePolicy.seed
+    crawl_windows: int = 4
+    auto_order: tuple = ("flip", "random-walk")
     frame_stride: int = 1
 
     def __post_init__(self):
@@ -86,10 +89,12 @@ class FoldParams:
 
     def escape_policy(self) -> EscapePolicy:
         return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,
-                            self.walk_steps, self.walk_step_deg, self.n_flip, self.seed)
+                            self.walk_steps, self.walk_step_deg, self.n_flip, self.seed,
+                            self.crawl_windows, tuple(self.auto_order))
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """Every parameter, JSON-ready (tuples as lists), so a run can be redone from it."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
 
 @dataclass
@@ -110,6 +115,7 @@ class FoldResult:
     radius: float
     start_label: str
     notes: list = field(default_factory=list)
+    best_rmsd: float = math.nan  # smallest C-alpha RMSD over the stored frames, Å
 
     @property
     def status(self) -> str:
@@ -218,7 +224,8 @@ def fold(
     if note:
         notes.append(note)
         warnings.warn(note, stacklevel=2)
-    contacts = native_contacts(chain.coords, params.cutoff, params.min_separation)
+    contacts = native_contacts(chain.coords, params.cutoff, params.min_separation,
+                               positions=chain.positions if chain.breaks else None)
     nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
     radii = np.full(p, radius)
     warm_up()
@@ -232,16 +239,21 @@ def fold(
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
-    elif run.status != "converged" and p >= LONG_CHAIN and params.escape != "k":
-        hint = "--escape {escape} --stall-window {stall_window}".format(**LONG_CHAIN_ESCAPE)
-        notes.append(f"{p} residues: on long chains the repulsion of all pairs balances the "
-                     f"attraction before the goal; try {hint}")
     table, count, _ = formation_table(contacts, run.first_step, chain.sses, p)
     seq = formation_sequence(table, chain.sses)
     nt = p - 2
     xf = G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:])
+    final_rmsd = G.rmsd(xf, chain.coords)
+    best = final_rmsd
+    if run.status != "converged":
+        best = min(G.rmsd(G.local_coords(chain.lengths, w[:nt], w[nt:]), chain.coords)
+                   for w in run.frames)
+        tried = sorted({e["strategy"] for e in run.escapes})
+        notes.append(f"not converged ({run.status}): best RMSD on the path {best:.2f} Å, final "
+                     f"{final_rmsd:.2f} Å; escapes tried: {', '.join(tried) or 'none'} "
+                     f"({len(run.escapes)} attempts)")
     return FoldResult(
         chain=chain, params=params, run=run, start=w0, contacts=contacts, native_distance=nd,
-        table=table, table_count=count, sequence=seq, final_rmsd=G.rmsd(xf, chain.coords),
-        run_seconds=seconds, radius=radius, start_label=label, notes=notes,
+        table=table, table_count=count, sequence=seq, final_rmsd=final_rmsd,
+        run_seconds=seconds, radius=radius, start_label=label, notes=notes, best_rmsd=best,
     )

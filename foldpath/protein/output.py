@@ -89,10 +89,28 @@ def summary_dict(res: FoldResult) -> dict:
         "n_escapes": sum(e["accepted"] for e in run.escapes),
         "n_escape_attempts": len(run.escapes),
         "radius": res.radius,
+        "motion": _motion_summary(res),
+        "breaks": [dict(after=b.left, before=b.right, length=round(b.length, 3), missing=b.missing,
+                        kind=b.kind) for b in ch.breaks],
+        "best_rmsd": round(res.best_rmsd, 4),
         "parameters": res.params.as_dict(),
         "seed": res.params.seed,
         "notes": list(res.notes),
         "versions": versions(),
+    }
+
+
+def _motion_summary(res: FoldResult) -> dict:
+    """What the path guarantees, and the extremes measured along it."""
+    s = res.run.series
+    moves = s["max_move"][1:]
+    clear = s["swept_clearance"][1:]
+    cont = res.params.bead_cap > 0
+    return {
+        "rule": "continuous" if cont else "thesis",
+        "bead_cap": res.params.bead_cap if cont else None,
+        "max_bead_move": _num(np.nanmax(moves)) if len(moves) else None,
+        "min_swept_clearance": _num(np.nanmin(clear)) if cont and len(clear) else None,
     }
 
 
@@ -155,13 +173,18 @@ def _write_series(res: FoldResult, path: Path) -> None:
     s = res.run.series
     started = {e["step"]: e["strategy"] for e in res.run.escapes if e["accepted"]}
     with open(path, "w") as fh:
-        fh.write("step,gamma,log_beta,log_phi_hat,phi_check,k,Q,halvings,escape\n")
+        fh.write("step,gamma,log_beta,log_phi_hat,phi_check,k,Q,halvings,max_move,"
+                 "swept_clearance,escape\n")
         for t in range(len(s["gamma"])):
             fh.write(
                 f"{t},{s['gamma'][t]:.10g},{s['log_beta'][t]:.10g},{s['log_phi_hat'][t]:.10g},"
                 f"{s['phi_check'][t]:.10g},{s['k'][t]:.10g},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
-                f"{started.get(t, '')}\n"
+                f"{_cell(s['max_move'][t])},{_cell(s['swept_clearance'][t])},{started.get(t, '')}\n"
             )
+
+
+def _cell(v: float) -> str:
+    return "" if not math.isfinite(v) else f"{v:.6g}"
 
 
 def _helix_records(ch) -> str:

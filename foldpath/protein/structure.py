@@ -5,8 +5,14 @@ Rules (issue 2, SPEC §1):
 - standard amino acids and common modified ones (MSE, SEP, …: Biopython's extended table);
 - alternate locations: the highest occupancy wins (ties: the first listed, Biopython's rule);
 - residues keep their PDB numbers and insertion codes;
-- consecutive C-alpha atoms more than 4.2 Å apart are a chain break, an error naming both
-  residues, unless ``residues`` restricts the range to one side of it;
+- consecutive C-alpha atoms more than 4.2 Å apart are a chain break. By default (``gaps=
+  "bridge"``) the two sides are joined by a virtual link of the observed C-alpha distance (the
+  kinematic model takes any fixed link length) and the break is recorded in ``Chain.breaks``;
+  ``gaps="refuse"`` makes it an error naming both residues, ``gaps="longest"`` keeps the longest
+  unbroken segment;
+- several chains (``chain="A,B"``) are joined in the order given by virtual links, recorded
+  the same way;
+- residues named UNK with a C-alpha are residues of unknown type (X);
 - gzip-compressed files are read transparently.
 """
 
@@ -25,12 +31,31 @@ import numpy as np
 from ..core.geometry import bond_lengths, torsions_from_coords
 from ..errors import SelectionError, StructureError
 
-__all__ = ["Chain", "SSE", "load_chain", "read_structure_text", "BREAK_DISTANCE", "MIN_RESIDUES"]
+__all__ = ["Chain", "SSE", "Break", "load_chain", "read_structure_text", "BREAK_DISTANCE",
+           "MIN_RESIDUES", "GAP_MODES"]
 
 BREAK_DISTANCE = 4.2  # Å, consecutive C-alpha farther apart = chain break
 MIN_BOND = 2.5  # Å, consecutive C-alpha closer than this is not a peptide bond
 MIN_RESIDUES = 5
 MAX_COORD = 9999.0  # Å; PDB columns hold at most 8 characters
+GAP_MODES = ("bridge", "refuse", "longest")
+JOIN_SEPARATION = 10_000  # sequence positions between joined chains: never a local pair
+
+
+@dataclass(frozen=True)
+class Break:
+    """A virtual link after bead ``index`` (0-based): a chain break bridged or a chain join.
+
+    length : the observed C-alpha distance, Å (the link's fixed length); missing : residues
+    absent between the two sides by their numbers (0 if unknown); kind : "gap" or "join".
+    """
+
+    index: int
+    length: float
+    missing: int
+    kind: str
+    left: str
+    right: str
 
 
 @dataclass(frozen=True)
@@ -73,10 +98,20 @@ class Chain:
     sses: tuple = ()
     sse_source: str = "none"
     notes: tuple = field(default_factory=tuple)
+    breaks: tuple = ()
 
     @property
     def n_residues(self) -> int:
         return len(self.sequence)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Sequence position of every bead (p,): its index plus the residues missing before it
+        (gaps), and JOIN_SEPARATION per chain join, so sequence separations stay true."""
+        pos = np.arange(self.n_residues, dtype=np.int64)
+        for b in self.breaks:
+            pos[b.index + 1:] += JOIN_SEPARATION if b.kind == "join" else b.missing
+        return pos
 
     @property
     def n_dof(self) -> int:
@@ -197,7 +232,7 @@ def _amino_residues(chain, table) -> list:
     for res in chain:
         het, _, _ = res.id
         name = res.get_resname().strip().upper()
-        if het == "W" or name not in table:
+        if het == "W" or (name not in table and name != "UNK"):
             continue
         if "CA" not in res:
             continue
@@ -371,26 +406,93 @@ def _pdb_id(text: str, path: Path, fmt: str) -> str:
     return m.group(1).upper() if m else stem
 
 
+def _pick_chains(mdl, chain: str | None, table, where: str) -> list:
+    chains = list(mdl)
+    if chain is None:
+        picked = next((c for c in chains if _amino_residues(c, table)), None)
+        if picked is None:
+            raise StructureError("no protein chain (no amino-acid residue with a C-alpha atom)", where)
+        return [picked]
+    out = []
+    for cid in [c.strip() for c in chain.split(",")]:
+        picked = next((c for c in chains if c.id == cid), None)
+        if picked is None:
+            have = ", ".join(repr(c.id) for c in chains) or "none"
+            raise SelectionError(f"no chain {cid!r} (chains: {have})", where)
+        if picked in out:
+            raise SelectionError(f"chain {cid!r} named twice", where)
+        out.append(picked)
+    return out
+
+
+def _chain_residues(picked, table, residues: str | None, where: str) -> list:
+    res = _amino_residues(picked, table)
+    if not res:
+        raise StructureError(f"chain {picked.id!r} holds no amino acids", where)
+    if residues is not None:
+        lo, hi = parse_residue_range(residues)
+        res = [r for r in res if lo <= _rkey(_rid(r)) <= hi]
+        if not res:
+            raise SelectionError(f"no residues {residues} in chain {picked.id!r}", where)
+    return res
+
+
+def _links(coords, labels, chain_of, ids, gaps: str, where: str):
+    """Breaks (virtual links) between consecutive beads; raises for refused breaks and for
+    residues too close to be bonded."""
+    d = np.linalg.norm(np.diff(coords, axis=0), axis=1)
+    breaks = []
+    for i, g in enumerate(d):
+        join = chain_of[i] != chain_of[i + 1]
+        if g < MIN_BOND and not join:
+            raise StructureError(
+                f"residues {labels[i]} and {labels[i + 1]} have C-alpha atoms only {g:.2f} Å "
+                "apart (duplicated or overlapping residues)", where)
+        if g < MIN_BOND and join:
+            raise StructureError(
+                f"chains join at {labels[i]} and {labels[i + 1]} with C-alpha atoms only "
+                f"{g:.2f} Å apart", where)
+        if join or g > BREAK_DISTANCE:
+            if gaps == "refuse" and not join:
+                raise StructureError(
+                    f"chain break between residues {labels[i]} and {labels[i + 1]} (C-alpha "
+                    f"{g:.1f} Å apart); choose a contiguous range with --residues, or bridge it "
+                    "with --gaps bridge", where)
+            missing = 0
+            if not join:
+                missing = max(0, _rkey(ids[i + 1])[0] - _rkey(ids[i])[0] - 1)
+            breaks.append(Break(i, float(g), int(missing), "join" if join else "gap",
+                                labels[i], labels[i + 1]))
+    return breaks
+
+
 def load_chain(
     path: str | Path,
     chain: str | None = None,
     model: int | None = None,
     residues: str | None = None,
+    gaps: str = "bridge",
 ) -> Chain:
-    """Load the C-alpha trace of one chain.
+    """Load the C-alpha trace of one chain (or of several, joined).
 
     Parameters
     ----------
     path : PDB or mmCIF file, optionally gzipped.
-    chain : chain identifier (author's); the first chain with amino acids by default.
+    chain : chain identifier (author's), or several separated by commas (``"A,B"``): folded as
+        one order-constrained chain joined by virtual links; the first chain with amino acids
+        by default.
     model : 1-based model number (position in the file); 1 by default.
-    residues : ``"START-END"`` in PDB residue numbers, inclusive.
+    residues : ``"START-END"`` in PDB residue numbers, inclusive (applied to every chain).
+    gaps : "bridge" (default: a virtual link of the observed length across each chain break),
+        "refuse" (a break is an error) or "longest" (keep the longest unbroken segment).
 
     Raises
     ------
     StructureError, SelectionError
         With the file named, for every input that does not give a usable chain.
     """
+    if gaps not in GAP_MODES:
+        raise SelectionError(f"unknown gap mode {gaps!r} ({', '.join(GAP_MODES)})", str(path))
     path = Path(path)
     where = str(path)
     text = read_structure_text(path)
@@ -401,64 +503,67 @@ def load_chain(
     model = 1 if model is None else int(model)
     if not 1 <= model <= len(models):
         raise SelectionError(f"model {model} does not exist (the file has {len(models)})", where)
-    mdl = models[model - 1]
     table = _amino_acid_table()
-    chains = list(mdl)
-    if chain is None:
-        picked = next((c for c in chains if _amino_residues(c, table)), None)
-        if picked is None:
-            raise StructureError("no protein chain (no amino-acid residue with a C-alpha atom)", where)
-    else:
-        picked = next((c for c in chains if c.id == chain), None)
-        if picked is None:
-            have = ", ".join(repr(c.id) for c in chains) or "none"
-            raise SelectionError(f"no chain {chain!r} (chains: {have})", where)
-    res = _amino_residues(picked, table)
-    if not res:
-        raise StructureError(f"chain {picked.id!r} holds no amino acids", where)
-    if residues is not None:
-        lo, hi = parse_residue_range(residues)
-        res = [r for r in res if lo <= _rkey(_rid(r)) <= hi]
-        if not res:
-            raise SelectionError(f"no residues {residues} in chain {picked.id!r}", where)
+    picked = _pick_chains(models[model - 1], chain, table, where)
+    res, chain_of = [], []
+    for c in picked:
+        r = _chain_residues(c, table, residues, where)
+        res += r
+        chain_of += [c.id] * len(r)
     ids = [_rid(r) for r in res]
-    if len(res) < MIN_RESIDUES:
-        raise StructureError(
-            f"chain {picked.id!r} has {len(res)} residues with a C-alpha; at least {MIN_RESIDUES} are needed",
-            where,
-        )
+    labels = [f"{c}:{i}" for c, i in zip(chain_of, ids)]
     coords = np.array([r["CA"].coord for r in res], dtype=float)
     if not np.all(np.isfinite(coords)):
-        bad = ids[int(np.where(~np.all(np.isfinite(coords), axis=1))[0][0])]
-        raise StructureError(f"residue {picked.id}:{bad} has a non-finite C-alpha coordinate", where)
+        bad = labels[int(np.where(~np.all(np.isfinite(coords), axis=1))[0][0])]
+        raise StructureError(f"residue {bad} has a non-finite C-alpha coordinate", where)
     if np.abs(coords).max() > MAX_COORD:
         raise StructureError("C-alpha coordinates beyond ±9999 Å", where)
-    gaps = np.linalg.norm(np.diff(coords, axis=0), axis=1)
-    for i, g in enumerate(gaps):
-        if g > BREAK_DISTANCE:
-            raise StructureError(
-                f"chain break between residues {picked.id}:{ids[i]} and {picked.id}:{ids[i + 1]} "
-                f"(C-alpha {g:.1f} Å apart); choose a contiguous range with --residues",
-                where,
-            )
-        if g < MIN_BOND:
-            raise StructureError(
-                f"residues {picked.id}:{ids[i]} and {picked.id}:{ids[i + 1]} have C-alpha atoms "
-                f"only {g:.2f} Å apart (duplicated or overlapping residues)",
-                where,
-            )
+    notes = []
+    breaks = _links(coords, labels, chain_of, ids, gaps, where) if len(res) > 1 else []
+    if gaps == "longest" and any(b.kind == "gap" for b in breaks):
+        cuts = [-1] + [b.index for b in breaks if b.kind == "gap"] + [len(res) - 1]
+        lo, hi = max(((a + 1, b) for a, b in zip(cuts[:-1], cuts[1:])), key=lambda t: t[1] - t[0])
+        notes.append(f"{sum(b.kind == 'gap' for b in breaks)} chain break(s): folding the longest "
+                     f"unbroken segment, {labels[lo]}-{labels[hi]}")
+        res, chain_of, ids, labels = res[lo:hi + 1], chain_of[lo:hi + 1], ids[lo:hi + 1], labels[lo:hi + 1]
+        coords = coords[lo:hi + 1]
+        breaks = [replace(b, index=b.index - lo) for b in breaks if lo <= b.index < hi]
+    if len(res) < MIN_RESIDUES:
+        what = f"chain {picked[0].id!r}" if len(picked) == 1 else "the chains"
+        raise StructureError(
+            f"{what} has {len(res)} residues with a C-alpha; at least {MIN_RESIDUES} are needed",
+            where,
+        )
+    for b in breaks:
+        if b.kind == "gap":
+            gap_note = f", {b.missing} residues missing" if b.missing else ""
+            notes.append(f"chain break {b.left} → {b.right} ({b.length:.1f} Å{gap_note}) bridged "
+                         "by a virtual link of that length")
+        else:
+            notes.append(f"chains joined {b.left} → {b.right} by a virtual link of {b.length:.1f} Å")
     names = tuple(r.get_resname().strip().upper() for r in res)
     seq = "".join(table.get(n, "X") for n in names)
+    if "UNK" in names:
+        notes.append(f"{names.count('UNK')} residue(s) named UNK: unknown type (X)")
     theta, phi = torsions_from_coords(coords)
     if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(phi))):
         raise StructureError("degenerate geometry (collinear C-alpha atoms)", where)
-    keys = [_rkey(i) for i in ids]
-    recs = _sse_records_cif(text, picked.id) if fmt == "mmcif" else _sse_records_pdb(text, picked.id)
-    sses = sses_from_ranges(_ranges_to_indices(recs, keys), len(ids))
+    sses = []
+    offset = 0
+    for c in picked:  # SSE records per chain, mapped onto that chain's beads
+        n_c = chain_of.count(c.id)
+        if not n_c:
+            continue
+        keys = [_rkey(i) for i, o in zip(ids, chain_of) if o == c.id]
+        recs = _sse_records_cif(text, c.id) if fmt == "mmcif" else _sse_records_pdb(text, c.id)
+        sses += [(kind, lo + offset, hi + offset, *tag)
+                 for kind, lo, hi, *tag in _ranges_to_indices(recs, keys)]
+        offset += n_c
+    sses = sses_from_ranges(sses, len(ids))
     return Chain(
         pdb_id=_pdb_id(text, path, fmt),
         source=where,
-        chain_id=picked.id,
+        chain_id=",".join(c.id for c in picked),
         model=model,
         sequence=seq,
         residue_names=names,
@@ -469,6 +574,8 @@ def load_chain(
         phi=_frozen(phi),
         sses=tuple(sses),
         sse_source="file records" if sses else "none",
+        notes=tuple(notes),
+        breaks=tuple(breaks),
     )
 
 

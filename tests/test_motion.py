@@ -1,0 +1,118 @@
+"""Pathways are motions: the bead-move cap and the swept guard, checked independently.
+
+The checker (tests/pathcheck.py) shares no code with the kernels: it reads the written
+trajectory.pdb, superposes consecutive frames with its own Kabsch, and walks every step's straight
+torsion-space segment in 10 sub-steps rebuilt by its own numpy NeRF.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from pathcheck import check_path, kabsch_max_move, read_models
+
+from foldpath.cli import main
+from foldpath.core._motion import superposed_max_move, swept_clearance
+from foldpath.core._kinematics import nerf
+from foldpath.protein import FoldParams, fold
+
+TWO_RHO = 3.0
+
+
+def _fold_cli(path, out, *extra):
+    code = main(["fold", str(path), "--out", str(out), "--quiet", *map(str, extra)])
+    assert code == 0
+    return json.loads((out / "summary.json").read_text()), read_models(out / "trajectory.pdb")
+
+
+@pytest.mark.parametrize("pid", ["1BDD", "2PTL", "1BF4"])
+def test_default_path_is_a_motion(pid, data_dir, tmp_path):
+    s, models = _fold_cli(data_dir / f"{pid}.pdb", tmp_path / "o")
+    assert s["status"] == "converged" and len(models) == s["steps"] + 1
+    c = check_path(models)
+    # 1.0 Å cap; the written coordinates carry 0.0005 Å of rounding per atom
+    assert c["max_move"].max() <= 1.0 + 2e-3
+    assert c["closest"].min() > TWO_RHO - 2e-3
+    assert s["motion"]["rule"] == "continuous" and s["motion"]["max_bead_move"] <= 1.0
+    assert s["motion"]["min_swept_clearance"] > 0
+
+
+def test_escapes_and_rollbacks_keep_the_guarantee(data_dir, tmp_path):
+    """1BF4 needs escapes (flip, walk) with rolled-back attempts: the recorded path stays a
+    motion, because a rolled-back attempt is cut out and the path resumes at its stall, a state
+    already on the path."""
+    s, models = _fold_cli(data_dir / "1BF4.pdb", tmp_path / "o")
+    esc = s["escapes"]
+    assert any(not e["accepted"] for e in esc) and {"flip", "random-walk"} & {e["strategy"] for e in esc}
+    c = check_path(models)
+    assert c["max_move"].max() <= 1.0 + 2e-3 and c["closest"].min() > TWO_RHO - 2e-3
+    for e in esc:  # each escape starts from a state on the recorded path
+        assert e["step"] <= s["steps"]
+
+
+def test_thesis_rule_jumps_and_the_checker_sees_it(data_dir, tmp_path):
+    """The checker can fail: the thesis's rule moves protein A's beads by up to 3.3 Å a step."""
+    s, models = _fold_cli(data_dir / "1BDD.pdb", tmp_path / "o", "--motion", "thesis")
+    c = check_path(models)
+    assert s["motion"]["rule"] == "thesis" and s["steps"] == 193
+    assert c["max_move"].max() > 2.0
+
+
+def test_bead_cap_is_configurable_and_recorded(chains):
+    res = fold(chains("1BDD"), FoldParams(bead_cap=0.5))
+    moves = res.run.series["max_move"][1:]
+    assert res.status == "converged" and moves.max() <= 0.5 + 1e-9
+    assert res.params.as_dict()["bead_cap"] == 0.5
+    ref = [kabsch_max_move(a, b) for a, b in zip(res.trajectory()[1:], res.trajectory()[:-1])]
+    np.testing.assert_allclose(moves, ref, atol=1e-6)
+
+
+def test_superposed_move_matches_svd_kabsch():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        a = rng.normal(size=(30, 3)) * 8
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        q *= np.sign(np.linalg.det(q))
+        b = a @ q.T + rng.normal(size=3) + rng.normal(size=(30, 3)) * rng.uniform(0.01, 2)
+        assert abs(superposed_max_move(a, b) - kabsch_max_move(a, b)) < 1e-9
+
+
+def _chain(p, rng):
+    lengths = np.full(p - 1, 3.8)
+    theta = rng.uniform(1.4, 2.2, p - 2)
+    phi = rng.uniform(0, 2 * np.pi, p - 3)
+    return lengths, np.concatenate([theta, phi])
+
+
+def _work(p, n):
+    return (np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty(64),
+            np.empty((p * p, 2), dtype=np.int64), np.empty(p * p))
+
+
+def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
+    """Against a dense walk of the segment (200 sub-steps): the certificate never exceeds the
+    true closest approach, and is close to it for small steps."""
+    rng = np.random.default_rng(3)
+    p, nt = 25, 23
+    radii = np.full(p, 1.5)
+    checked = 0
+    for _ in range(60):
+        lengths, w = _chain(p, rng)
+        dw = rng.normal(size=w.size) * rng.uniform(0.002, 0.05)
+        x0, x1 = np.empty((p, 3)), np.empty((p, 3))
+        nerf(lengths, w[:nt], w[nt:], x0)
+        nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
+        clr, _, _ = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 2, 0.25, 0.0, _work(p, w.size))
+        dense = np.inf
+        for t in np.linspace(0, 1, 201):
+            x = np.empty((p, 3))
+            wt = w + t * dw
+            nerf(lengths, wt[:nt], wt[nt:], x)
+            i, j = np.triu_indices(p, 2)
+            dense = min(dense, (np.linalg.norm(x[i] - x[j], axis=1) - 3.0).min())
+        assert clr <= dense + 1e-9
+        if np.isfinite(clr) and dense < 3:
+            # a pair far enough apart is certified with the margin 2·(largest move) + sub-step
+            assert dense - clr <= 2 * superposed_max_move(x1, x0) + 0.25 + 1e-6
+            checked += 1
+    assert checked > 10
