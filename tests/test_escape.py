@@ -40,3 +40,42 @@ def test_escape_on_and_off_identical_for_thesis_proteins(chains, pid):
     on, off = fold(chains(pid)), fold(chains(pid), FoldParams(escape="none"))
     assert on.sequence == off.sequence and on.steps == off.steps
     np.testing.assert_array_equal(on.run.first_step, off.run.first_step)
+
+
+def test_stall_verdict_tells_a_crawl_from_a_minimum():
+    """The stall test reads the window's γ, lowest γ and guard halvings (issue 15)."""
+    from foldpath.core._kernels import CRAWL, PROGRESS, STALL, _stall_verdict
+
+    n = 201
+    series = np.zeros((n, 9))
+    gamma = np.linspace(1000.0, 990.0, n)  # fell 1 % over 200 steps: 0.5 % per 100-step window
+    series[:, 0] = gamma
+    best = np.minimum.accumulate(gamma)
+    series[:, 6] = 0.0
+    assert _stall_verdict(series, best, 200, 100, 0.01) == STALL  # flat, free steps: a minimum
+    series[101:, 6] = 3.0  # the guard halved every step of the window
+    assert _stall_verdict(series, best, 200, 100, 0.01) == CRAWL  # creeping past an obstacle
+    series[101::3, 6] = 0.0  # a third free: still mostly halved
+    assert _stall_verdict(series, best, 200, 100, 0.01) == CRAWL
+    series[101:, 6] = 0.0
+    series[101::3, 6] = 2.0  # only a third halved: not collision-limited
+    assert _stall_verdict(series, best, 200, 100, 0.01) == STALL
+    flat = np.full(n, 500.0)
+    series[:, 0] = flat
+    series[101:, 6] = 3.0
+    assert _stall_verdict(series, flat, 200, 100, 0.01) == STALL  # halved but not creeping: a jam
+    series[:, 0] = np.linspace(1000.0, 900.0, n)
+    assert _stall_verdict(series, series[:, 0], 200, 100, 0.01) == PROGRESS
+
+
+def test_a_rolled_back_attempt_is_followed_by_plain_descent(chains):
+    """After an attempt is rolled back to its stall, the next one starts a whole stall window
+    later: the plain descent went on from the stall first."""
+    res = fold(chains("1BF4"))
+    esc = res.run.escapes
+    window = res.params.stall_window
+    rolled = [i for i, e in enumerate(esc[:-1]) if not e["accepted"]]
+    assert rolled, "1BF4 needs rolled-back attempts"
+    for i in rolled:
+        assert esc[i + 1]["step"] >= esc[i]["step"] + window
+    assert res.status == "converged"

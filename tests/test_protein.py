@@ -130,3 +130,56 @@ def test_start_from_pdb_and_from_native(chains):
     assert res.status == "converged" and res.steps == 0 and res.final_rmsd < 1e-6
     res = fold(chains("2GB1"), start=ch)
     assert res.status == "converged" and res.final_rmsd < 0.5
+
+
+def _rewrite(src, dst, edit):
+    lines = src.read_text().splitlines(keepends=True)
+    dst.write_text("".join(edit(l) if l.startswith("ATOM") else l for l in lines))
+    return dst
+
+
+def test_two_chains_fold_as_one_joined_chain(data_dir, tmp_path):
+    from foldpath.protein import load_chain
+
+    def split(line):  # residues 31-60 become chain B, numbered 1-30
+        n = int(line[22:26])
+        return line if n <= 30 else line[:21] + "B" + f"{n - 30:4d}" + line[26:]
+
+    f = _rewrite(data_dir / "1BDD.pdb", tmp_path / "ab.pdb", split)
+    ref = load_chain(data_dir / "1BDD.pdb")
+    ab = load_chain(f, chain="A,B")
+    assert ab.chain_id == "A,B" and ab.n_residues == 60
+    np.testing.assert_allclose(ab.coords, ref.coords)
+    (join,) = ab.breaks
+    assert (join.kind, join.index, join.left, join.right) == ("join", 29, "A:30", "B:1")
+    assert abs(join.length - np.linalg.norm(ref.coords[30] - ref.coords[29])) < 1e-9
+    assert ab.positions[30] - ab.positions[29] > 1000  # never a local pair across a join
+    res = fold(ab)
+    assert res.status == "converged" and res.final_rmsd < 0.5
+    assert load_chain(f, chain="A").n_residues == 30
+
+
+def test_unk_residues_are_residues_of_unknown_type(data_dir, tmp_path):
+    from foldpath.protein import load_chain
+
+    def unk(line):
+        return line[:17] + "UNK" + line[20:] if 10 <= int(line[22:26]) <= 12 else line
+
+    ch = load_chain(_rewrite(data_dir / "1BDD.pdb", tmp_path / "unk.pdb", unk))
+    ref = load_chain(data_dir / "1BDD.pdb")
+    assert ch.n_residues == 60 and ch.sequence[9:12] == "XXX"
+    assert ch.sequence[:9] == ref.sequence[:9] and any("UNK" in n for n in ch.notes)
+
+
+def test_gap_positions_count_missing_residues(data_dir, tmp_path):
+    from foldpath.protein import load_chain
+
+    f = _rewrite(data_dir / "1BDD.pdb", tmp_path / "gap.pdb",
+                 lambda l: "" if 30 <= int(l[22:26]) <= 33 else l)
+    ch = load_chain(f)
+    (b,) = ch.breaks
+    assert (b.kind, b.missing, b.left, b.right) == ("gap", 4, "A:29", "A:34")
+    assert ch.positions[b.index + 1] - ch.positions[b.index] == 5
+    with pytest.raises(Exception, match="chain break"):
+        load_chain(f, gaps="refuse")
+    assert load_chain(f, gaps="longest").n_residues == 29

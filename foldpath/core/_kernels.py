@@ -559,6 +559,27 @@ def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
     return m
 
 
+PROGRESS = 0
+CRAWL = 1
+STALL = 2
+
+
+@jit
+def _stall_verdict(series, best_g, s, window, fraction):
+    """Why γ did or did not fall over the last ``window`` steps (series rows s − window … s).
+
+    PROGRESS: γ fell by at least ``fraction``. CRAWL: it did not, but the collision guard halved
+    most of those steps and the lowest γ so far still crept down (by ≥ fraction/20): the chain is
+    being steered past an obstacle. STALL: γ flat with free steps (a minimum or a cycle).
+    """
+    then = max(s - window, 0)
+    if series[s, 0] <= (1.0 - fraction) * series[then, 0]:
+        return PROGRESS
+    if best_g[s] < (1.0 - 0.05 * fraction) * best_g[then] and _halved_share(series, s, window) > 0.5:
+        return CRAWL
+    return STALL
+
+
 @jit
 def _halved_share(series, s, window):
     """Share of the last ``window`` steps that the collision guard had to halve."""
@@ -722,17 +743,16 @@ def run_chain(
             break
         # ---- stall detection and escapes
         if walk_left == 0 and (blocked or s - window_start >= stall_window):
-            g_then = series[max(s - stall_window, 0), 0]
-            flat = blocked or gamma > (1.0 - stall_fraction) * g_then
-            creeping = best_g[s] < (1.0 - 0.05 * stall_fraction) * best_g[max(s - stall_window, 0)]
-            if not blocked and flat and crawl_left > 0 and creeping and _halved_share(series, s, stall_window) > 0.5:
+            verdict = STALL if blocked else _stall_verdict(series, best_g, s, stall_window, stall_fraction)
+            crawling = verdict == CRAWL and crawl_left > 0
+            if crawling:
                 # collision-limited crawl, not a minimum: the guard is steering the chain past
                 # an obstacle; give the plain descent more windows before calling it a stall
                 crawl_left -= 1
                 window_start = s
-                flat = False
-            elif not flat:
+            elif verdict == PROGRESS:
                 crawl_left = crawl_windows
+            flat = verdict != PROGRESS and not crawling
             blocked = False
             if flat:
                 if pending >= 0:

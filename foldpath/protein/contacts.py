@@ -49,7 +49,8 @@ def native_contacts(coords: np.ndarray, cutoff: float = 7.0, min_separation: int
     else:
         i, j = np.triu_indices(p, k=1)
         pos = np.asarray(positions)
-        far = pos[j] - pos[i] >= max(1, int(min_separation))
+        # beads next to each other are held by a fixed (virtual) link: never a contact
+        far = (pos[j] - pos[i] >= max(1, int(min_separation))) & (j - i >= min(2, int(min_separation)))
         i, j = i[far], j[far]
     d = np.linalg.norm(x[i] - x[j], axis=1)
     keep = d < cutoff
