@@ -1,12 +1,12 @@
 """Every structure we have, folded with the defaults and with each escape strategy (issue 15).
 
-For every structure in data/, and in ../shared/data/pdb/ and ../shared/data/pdb-large/ where that
-folder exists (or the folders given with --dirs): residues, status, final RMSD, steps of the path,
+For every structure in data/ and in any further folders of PDB files given with --dirs: residues, status, final RMSD, steps of the path,
 work steps (including rolled-back attempts), escapes kept / attempted, run and wall time, and,
 with --check, the path checker's largest bead move and closest swept approach. Prints a Markdown
 table per strategy; asserts nothing.
 
     python benchmarks/benchmark_escape.py                       # the defaults (what `fold` does)
+    python benchmarks/benchmark_escape.py --dirs MORE_PDB_DIR   # and every structure there
     python benchmarks/benchmark_escape.py --strategies default flip random-walk k none
     python benchmarks/benchmark_escape.py --motion thesis       # the thesis's step rule
 """
@@ -48,13 +48,13 @@ def main() -> None:
     ap.add_argument("--check", action="store_true", help="run the independent path checker too")
     ap.add_argument("--max-residues", type=int, default=100000)
     args = ap.parse_args()
-    shared = ROOT.parent / "shared" / "data"
-    dirs = args.dirs or [ROOT / "data"] + [d for d in (shared / "pdb", shared / "pdb-large") if d.is_dir()]
+    dirs = [ROOT / "data"] + list(args.dirs or [])
     warm_up()
     for strategy in args.strategies:
         print(f"\n### {strategy} ({args.motion} motion, seed {args.seed})\n")
-        head = "| structure | residues | status | RMSD Å | steps | work | escapes kept/tried | run s | wall s |"
-        print(head + (" max move Å | closest swept Å |" if args.check else ""))
+        head = ("| structure | residues | status | RMSD Å | steps | work | escapes kept/tried | run s | "
+                "wall s | max move Å | min swept clearance Å |")
+        print(head + (" checker: max move Å | checker: closest swept Å |" if args.check else ""))
         print("|" + "---|" * (head.count("|") - 1 + (2 if args.check else 0)))
         for path in structures(dirs):
             with warnings.catch_warnings():
@@ -71,8 +71,11 @@ def main() -> None:
                 r = fold(ch, params)
                 wall = time.perf_counter() - t0
             kept = sum(e["accepted"] for e in r.run.escapes)
+            moves, clear = r.run.series["max_move"][1:], r.run.series["swept_clearance"][1:]
+            clr = f"{np.nanmin(clear):.3f}" if np.isfinite(clear).any() else "–"
             row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {r.final_rmsd:.2f} | {r.steps} | "
-                   f"{r.run.work_steps} | {kept}/{len(r.run.escapes)} | {r.run_seconds:.2f} | {wall:.1f} |")
+                   f"{r.run.work_steps} | {kept}/{len(r.run.escapes)} | {r.run_seconds:.2f} | {wall:.1f} | "
+                   f"{np.nanmax(moves):.2f} | {clr} |")
             if args.check:
                 from pathcheck import check_path
 

@@ -1,8 +1,10 @@
 """Benchmark of `foldpath fold` on protein A (1BDD) from the extended start.
 
-Prints: steps, wall time of the run after JIT warm-up, µs per step, pair evaluations per second,
-the same algorithm in plain numpy (tests/reference.py) and the ratio, and the end-to-end time of
-the command once the JIT cache is warm. Asserts nothing: timings never fail CI.
+Prints, for the thesis's step rule and for the continuous rule (the default: 1 Å bead cap and the
+swept guard) side by side: steps, wall time of the run after JIT warm-up, µs per step and the
+largest bead move per step; then pair evaluations per second, the thesis rule in plain numpy
+(tests/reference.py) and the ratio, and the end-to-end time of the command once the JIT cache is
+warm. Asserts nothing: timings never fail CI.
 
     python benchmarks/benchmark_fold.py
 """
@@ -22,7 +24,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import reference  # noqa: E402
 
-from foldpath.core import run_chain  # noqa: E402
+from foldpath.core import StepRule, run_chain  # noqa: E402
 from foldpath.protein import extended_start, load_chain, native_contacts  # noqa: E402
 from foldpath.protein.fold import warm_up  # noqa: E402
 
@@ -43,14 +45,20 @@ def main() -> None:
     contacts = native_contacts(ch.coords, 7.0, 3)
     warm_up()
     run_chain(w0, goal, ch.lengths, radii, contacts=contacts)  # JIT warm-up
-    t_run, run = best_of(lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts), 20)
+    print(f"1BDD (p = {p}, {ch.n_dof} DOF) from the extended start")
+    print(f"  {'':24s}{'thesis rule':>14s}{'continuous':>14s}")
+    rows = {}
+    for name, rule in (("thesis", StepRule()), ("continuous", StepRule(bead_cap=1.0))):
+        rows[name] = best_of(lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts, rule=rule), 20)
+    (t_run, run), (t_cont, cont) = rows["thesis"], rows["continuous"]
+    print(f"  {'steps':24s}{run.steps:>14d}{cont.steps:>14d}")
+    print(f"  {'run ms (target ≤ 10)':24s}{t_run * 1e3:>14.2f}{t_cont * 1e3:>14.2f}")
+    print(f"  {'per step µs':24s}{t_run / run.steps * 1e6:>14.1f}{t_cont / cont.steps * 1e6:>14.1f}")
+    print(f"  {'largest bead move Å':24s}{np.nanmax(run.series['max_move']):>14.2f}"
+          f"{np.nanmax(cont.series['max_move']):>14.2f}")
     steps = run.steps
     pairs = (p - 1) * (p - 2) / 2  # pairs with j − i ≥ 2, one evaluation per step (guard included)
-    print(f"1BDD (p = {p}, {ch.n_dof} DOF) from the extended start")
-    print(f"  steps                   {steps}  ({run.status})")
-    print(f"  run (numba, after JIT)  {t_run * 1e3:8.2f} ms   (target ≤ 50 ms)")
-    print(f"  per step                {t_run / steps * 1e6:8.1f} µs")
-    print(f"  pair evaluations / s    {pairs * (steps + 1) / t_run:10.3e}")
+    print(f"  pair evaluations / s    {pairs * (steps + 1) / t_run:10.3e}  (thesis rule)")
     t_np, ref = best_of(lambda: reference.run(w0, goal, ch.lengths, radii), 1)
     print(f"  plain numpy, same path  {t_np * 1e3:8.1f} ms   ({ref[1]} steps, {ref[0]})")
     print(f"  numba speed-up          {t_np / t_run:8.1f} ×   (target ≥ 50 ×)")

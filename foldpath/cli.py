@@ -164,6 +164,14 @@ def cmd_fold(args) -> int:
     return 0
 
 
+def cmd_warm_up(args) -> int:
+    from .protein.fold import warm_up
+
+    seconds = warm_up(announce=False)
+    print(f"foldpath: kernels ready ({seconds:.1f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="foldpath",
@@ -202,6 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "(PNG and SVG, Figs. 4.1-4.4)")
     o.add_argument("--quiet", action="store_true", help="print nothing (files are still written)")
     f.set_defaults(func=cmd_fold)
+    w = sub.add_parser("warm-up", help="compile the numba kernels now (once after an install)",
+                       description="Compile (or load from the on-disk cache) the numba kernels, so "
+                                   "the first fold does not wait 20-40 s for them.")
+    w.set_defaults(func=cmd_warm_up)
     from .cli_commands import add_batch_commands
 
     add_batch_commands(sub)

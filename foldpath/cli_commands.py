@@ -154,7 +154,7 @@ def add_batch_commands(sub) -> None:
 
     b = sub.add_parser(
         "batch", help="statistics over perturbed starts (Tables 4.3, 4.4, Fig. 4.9)",
-        description="Fold many perturbed starts (SPEC §5: a member of the first 40%% of the "
+        description="Fold many perturbed starts (docs/method.md §5: a member of the first 40% of the "
                     "extended run, N_P random angles perturbed by a total magnitude M) on every "
                     "core or on a Dask cluster, appending each finished start to DIR/starts.csv. "
                     "Rerun the same command to resume. Writes sequences.csv, formation_table.csv, "

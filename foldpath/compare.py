@@ -74,7 +74,7 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
     from .errors import FoldpathError
     from .protein import fold, load_chain, resolve
     from .protein.batch import BatchSpec, run_batch
-    from .protein.stats import _frame, sequence_counts
+    from .protein.stats import read_starts, sequence_counts
 
     table = thesis_table()
     rows = []
@@ -93,7 +93,7 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
         if starts and out is not None:
             bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{chain.pdb_id}-batch",
                              workers=workers, progress=progress)
-            seqs, total = sequence_counts(_frame(bdir))
+            seqs, total = sequence_counts(read_starts(bdir))
             if seqs:
                 row.majority, row.majority_pct = seqs[0][0].split(), round(seqs[0][2], 1)
         ref = table.get(chain.pdb_id)

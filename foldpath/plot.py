@@ -1,4 +1,4 @@
-"""Figures of a fold and of a batch (thesis Figs. 4.1-4.4, 4.9), matplotlib with the Agg backend.
+"""Figures of a fold and of a batch (thesis Figs. 4.1-4.4, 4.9) as matplotlib Figure objects.
 
 Each plot function takes a :class:`FoldRecord` (arrays, no library objects) and returns a
 ``matplotlib.figure.Figure``; :func:`save_fold_figures` writes them as PNG and SVG. A record comes
@@ -23,13 +23,12 @@ FOLD_FIGURES = ("contact_map", "snapshots", "time_series", "contact_formation")
 _SSE_COLORS = {"a": "#d62728", "b": "#1f77b4"}
 
 
-def _mpl():
-    import matplotlib
+def _figure(**kw):
+    """A matplotlib Figure made without pyplot: no backend is chosen or changed, so a notebook's
+    own backend stays as it was; the CLI alone writes files (``Figure.savefig``)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure(**kw)
 
 
 def _greek(name: str) -> str:
@@ -122,9 +121,9 @@ def _sse_bands(ax, sses, p, axis="both"):
 def contact_map(rec: FoldRecord):
     """Native contact map (Fig. 4.1 right): lower triangle the native contacts, upper triangle
     coloured by the step each first formed; SSEs marked along both axes."""
-    plt = _mpl()
     p = len(rec.native)
-    fig, ax = plt.subplots(figsize=(5.6, 5), dpi=110)
+    fig = _figure(figsize=(5.6, 5), dpi=110)
+    ax = fig.subplots()
     i, j = rec.contacts[:, 0], rec.contacts[:, 1]
     ax.scatter(i, j, s=9, marker="s", color="#444444", label="native contact")
     formed = rec.first_step >= 0
@@ -156,11 +155,10 @@ def _colors_by_sse(p, sses):
 
 def snapshots(rec: FoldRecord, fractions=(0.0, 0.2, 0.4, 0.6, 0.8, 1.0)):
     """C-alpha trace at chosen fractions of the run, coloured by SSE, native faint (Fig. 4.2)."""
-    plt = _mpl()
     p = len(rec.native)
     last = int(rec.frame_steps[-1]) if len(rec.frame_steps) else 0
     cols = _colors_by_sse(p, rec.sses)
-    fig = plt.figure(figsize=(3.2 * len(fractions), 3.4), dpi=100)
+    fig = _figure(figsize=(3.2 * len(fractions), 3.4), dpi=100)
     for n, frac in enumerate(fractions):
         want = frac * last
         f = int(np.argmin(np.abs(rec.frame_steps - want)))
@@ -180,10 +178,10 @@ def snapshots(rec: FoldRecord, fractions=(0.0, 0.2, 0.4, 0.6, 0.8, 1.0)):
 
 def time_series(rec: FoldRecord):
     """γ, β (as log β), φ̌ and k on shared step axes (Fig. 4.3)."""
-    plt = _mpl()
     s = rec.series
     steps = np.arange(len(s["gamma"]))
-    fig, axes = plt.subplots(4, 1, figsize=(6, 7), dpi=110, sharex=True)
+    fig = _figure(figsize=(6, 7), dpi=110)
+    axes = fig.subplots(4, 1, sharex=True)
     axes[0].semilogy(steps, s["gamma"], color="#1f77b4")
     axes[0].set_ylabel("γ (deg²)")
     axes[1].plot(steps, s["log_beta"], color="#2ca02c")
@@ -217,14 +215,14 @@ def _pair_rows(rec: FoldRecord):
 def contact_formation(rec: FoldRecord):
     """For every element pair the fraction of its native contacts formed at each stored frame
     (blue → red, Fig. 4.4), and Q(t) below."""
-    plt = _mpl()
     rows = _pair_rows(rec)
     keys = list(rows)
     x = rec.frames
     d = np.linalg.norm(x[:, rec.contacts[:, 0]] - x[:, rec.contacts[:, 1]], axis=2) if len(rec.contacts) else np.zeros((len(x), 0))
     formed = d < rec.cutoff
     heat = np.array([formed[:, rows[k]].mean(axis=1) for k in keys]) if keys else np.zeros((1, len(x)))
-    fig, (ax, axq) = plt.subplots(2, 1, figsize=(7, 1.2 + 0.32 * max(len(keys), 3) + 2), dpi=110,
+    fig = _figure(figsize=(7, 1.2 + 0.32 * max(len(keys), 3) + 2), dpi=110)
+    ax, axq = fig.subplots(2, 1,
                                   sharex=True, gridspec_kw={"height_ratios": [max(len(keys), 3), 3]})
     steps = rec.frame_steps
     extent = (steps[0] - 0.5, steps[-1] + 0.5, len(keys) - 0.5, -0.5)
@@ -242,10 +240,10 @@ def contact_formation(rec: FoldRecord):
 
 def sequence_bars(sequences: list[tuple[str, int, float]], title: str):
     """Bar chart of sequence frequencies over a batch."""
-    plt = _mpl()
     labels = [", ".join(_greek(s) for s in seq.split()) for seq, _, _ in sequences]
     pct = [p for _, _, p in sequences]
-    fig, ax = plt.subplots(figsize=(7, 0.6 + 0.42 * max(len(labels), 2)), dpi=110)
+    fig = _figure(figsize=(7, 0.6 + 0.42 * max(len(labels), 2)), dpi=110)
+    ax = fig.subplots()
     ax.barh(range(len(labels)), pct, color="#4a7fb5")
     ax.set_yticks(range(len(labels)))
     ax.set_yticklabels(labels, fontsize=8)
@@ -257,13 +255,11 @@ def sequence_bars(sequences: list[tuple[str, int, float]], title: str):
 
 
 def _save(fig, folder: Path, name: str) -> list[Path]:
-    plt = _mpl()
     out = []
     for ext in ("png", "svg"):
         f = folder / f"{name}.{ext}"
         fig.savefig(f, dpi=110 if ext == "png" else None)
         out.append(f)
-    plt.close(fig)
     return out
 
 
@@ -276,9 +272,9 @@ def save_fold_figures(rec: FoldRecord, folder: str | Path) -> list[Path]:
 
 
 def save_batch_figures(folder: str | Path) -> list[Path]:
-    from .protein.stats import _frame, sequence_counts
+    from .protein.stats import read_starts, sequence_counts
 
     folder = Path(folder)
-    rows, total = sequence_counts(_frame(folder))
+    rows, total = sequence_counts(read_starts(folder))
     return _save(sequence_bars(rows[:15], f"Formation sequences over {total} converged starts"),
                  folder, "sequence_bars")

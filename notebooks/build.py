@@ -48,7 +48,7 @@ NOTEBOOKS = {
     ],
     "02_statistics": [
         md("# Protein G over perturbed starts: Table 4.4 and Fig. 4.9\n\n"
-           "SPEC §5 starts (first 40 % of the extended run, total magnitude 4π), the thesis's contact "
+           "method §5 starts (first 40 % of the extended run, total magnitude 4π), the thesis's contact "
            "rule |i−j| ≥ 2 and regions (`--preset thesis`)."),
         code(SETUP),
         code("from foldpath.protein import load_chain, apply_regions, FoldParams\n"
@@ -146,12 +146,12 @@ NOTEBOOKS = {
            "40 % `α3, α1, α2, α2-α3, α1-α3`); protein G, 248 starts, **four** sequences, all with the pair "
            "order `α-β2, β3-β4, β1-β2, β1-β4`. The perturbation's total magnitude is printed as \"20φ radians\" "
            "(garbled). Here: sequence frequencies against the total magnitude M and the contact rule "
-           "(|i−j| ≥ 2, as the thesis's diagonal strand entries imply, or ≥ 3), SPEC §5 pool, 100 starts "
+           "(|i−j| ≥ 2, as the thesis's diagonal strand entries imply, or ≥ 3), method §5 pool, 100 starts "
            "per point, seed 1."),
         code(SETUP),
         code("from foldpath.protein import load_chain, apply_regions, FoldParams, pretty\n"
              "from foldpath.protein.batch import BatchSpec, run_batch\n"
-             "from foldpath.protein.stats import _frame, sequence_counts\n"
+             "from foldpath.protein.stats import read_starts, sequence_counts\n"
              "MAGS = {'π': math.pi, '4π': 4*math.pi} if SMALL else {'π': math.pi, '2π': 2*math.pi, '4π': 4*math.pi, '8π': 8*math.pi, '20π': 20*math.pi}\n"
              "N = 10 if SMALL else 100\nrows = []\n"
              "for pid in ['1BDD', '1GB1']:\n"
@@ -159,7 +159,7 @@ NOTEBOOKS = {
              "    for sep in (2, 3):\n"
              "        for label, M in MAGS.items():\n"
              "            out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'{pid}-{sep}-{label}', progress=False)\n"
-             "            seqs, total = sequence_counts(_frame(out))\n"
+             "            seqs, total = sequence_counts(read_starts(out))\n"
              "            pairs = {' '.join(s for s in seq.split() if '-' in s) for seq, _, _ in seqs}\n"
              "            rows.append(dict(protein=pid, sep=sep, M=label, converged=total, n_sequences=len(seqs),\n"
              "                             top=', '.join(pretty(s) for s in seqs[0][0].split()), top_pct=round(seqs[0][2], 1),\n"
@@ -171,7 +171,7 @@ NOTEBOOKS = {
              "for sep in (2, 3):\n"
              "    for label, M in MAGS.items():\n"
              "        out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'file-{sep}-{label}', progress=False)\n"
-             "        seqs, total = sequence_counts(_frame(out))\n"
+             "        seqs, total = sequence_counts(read_starts(out))\n"
              "        rows2.append(dict(sep=sep, M=label, n_sequences=len(seqs), top=', '.join(pretty(s) for s in seqs[0][0].split()),\n"
              "                          top_pct=round(seqs[0][2], 1), second=', '.join(pretty(s) for s in seqs[1][0].split()) if len(seqs) > 1 else '',\n"
              "                          second_pct=round(seqs[1][2], 1) if len(seqs) > 1 else 0.0))\n"

@@ -1,4 +1,4 @@
-"""Slow, plain-numpy reference of the SPEC §2-3 algorithm: independent of the numba kernels.
+"""Slow, plain-numpy reference of the method §2-3 algorithm: independent of the numba kernels.
 
 Forward kinematics by explicit rotation matrices, the pair term by a vectorised distance matrix,
 angle gradients by rotating the downstream part about each axis (no suffix sums), and the same

@@ -20,7 +20,7 @@ from foldpath.errors import FetchError
 from foldpath.protein import FoldParams, fold, load_chain
 from foldpath.protein import fetch as F
 
-SHARED = Path(__file__).resolve().parents[1] / "data"  # byte copies of ../shared/data/pdb
+SHARED = Path(__file__).resolve().parents[1] / "data"  # the shipped real entries (data/SOURCES.md)
 
 
 def _lines(data_dir, pid="1BDD"):
@@ -97,7 +97,7 @@ EXPECT = {
     "insertion_codes.pdb": ("ok", "A", 60, "1", "58"),
     "gz.pdb.gz": ("ok", "A", 60, "1", "60"),
 }
-SHARED_EXPECT = {  # the real entries of ../shared/data/pdb
+SHARED_EXPECT = {  # the real entries shipped in data/
     "1LMB.pdb": ("A"[:0] + "3", 87, "6", "92"),  # legacy format, DNA chains first
     "2PTL.pdb": ("A", 78, "1", "78"),  # NMR, 21 models
     "1BF4.pdb": ("A", 63, "2", "64"),  # DNA chains B, C listed first

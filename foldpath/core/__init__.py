@@ -1,7 +1,7 @@
 """foldpath.core: the shared numerics (numpy + numba only).
 
 Knows nothing of proteins or robots: chain geometry, the log-domain APF and the integrator that
-both the protein and the robotics subpackages drive. Units: Å and radians; γ in deg² (SPEC §2).
+both the protein and the robotics subpackages drive. Units: Å and radians; γ in deg² (method §2).
 """
 
 from .geometry import (

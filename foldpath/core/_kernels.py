@@ -2,7 +2,7 @@
 
 Kernels take arrays and scalars only; the public wrappers in ``geometry``, ``potential`` and
 ``integrate`` validate their input. All lengths are Å, all angles radians, except γ, which the
-thesis (and SPEC §2) measures in squared degrees.
+thesis (docs/method.md §2) measures in squared degrees.
 
 Nothing here is compiled at import time: ``numba.njit`` compiles lazily on first call and caches
 the machine code on disk (``cache=True``).
@@ -246,7 +246,7 @@ def goal_offsets(w, w_goal, n_theta, wrap_phi, out):
 
 @jit
 def gamma_deg2(diff):
-    """γ = Σ (w − w_g)² in squared degrees (SPEC §2)."""
+    """γ = Σ (w − w_g)² in squared degrees (method §2)."""
     g = 0.0
     for i in range(diff.shape[0]):
         g += diff[i] * diff[i]
@@ -271,7 +271,7 @@ def phi_check(log_phat, k):
 
 @jit
 def adapt_k(gamma, k, log_beta, gamma_tol):
-    """Appendix A as SPEC §2 reads it: while φ̂ ≤ 1 and γ > 1 deg², double k."""
+    """Appendix A as method §2 reads it: while φ̂ ≤ 1 and γ > 1 deg², double k."""
     if gamma > gamma_tol and gamma > 1.0:  # for γ ≤ 1 doubling k lowers φ̂: it would never end
         while log_phi_hat(gamma, k, log_beta) <= 0.0 and k < K_MAX:
             k *= 2.0
@@ -301,7 +301,7 @@ def _max_abs(a, factor):
 
 @jit
 def scaled_step(direction, cap, out):
-    """Scale direction so that max |out_i| = cap (SPEC §3 default rule). Returns False if zero."""
+    """Scale direction so that max |out_i| = cap (method §3 default rule). Returns False if zero."""
     big = _max_abs(direction, 1.0)
     if not (big > 0.0) or not math.isfinite(big):
         return False
@@ -603,7 +603,7 @@ def run_chain(
 ):
     """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
 
-    rule 0: SPEC §3 normalised step, max |Δw_i| = min(step_cap, near_goal·√γ °);
+    rule 0: method §3 normalised step, max |Δw_i| = min(step_cap, near_goal·√γ °);
     rule 1: literal first order, Δw = −dt ∇φ̌ (radians).
     Every accepted step keeps all pairs with j − m ≥ min_sep apart (δ > ρ_m + ρ_j): a trial step
     that overlaps is halved, at most max_halvings times, then the run stops as STUCK.

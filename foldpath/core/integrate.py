@@ -37,7 +37,7 @@ SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "ha
 
 @dataclass(frozen=True)
 class StepRule:
-    """How a step is taken (SPEC §3).
+    """How a step is taken (method §3).
 
     rule : "normalized" (default: max |Δw_i| = min(step_deg, near_goal·√γ) degrees along
         −∇ log φ̂), "fixed" (the literal first-order rule Δw = −dt ∇φ̌, radians) or "clipped"

@@ -3,7 +3,7 @@
 φ̌ = σ_d(σ(φ̂)), σ(x) = x/(1+x), σ_d(x) = x^(1/k), φ̂ = 1000 γ^k / β, with γ = Σ (w − w_g)² in
 squared degrees and β = Π (δ² − ρ²) over all bead pairs two or more apart along the chain (the
 bonded pairs have a fixed distance, so their factor is a constant and is left out). β itself is
-never formed: ``log φ̂ = log 1000 + k log γ − Σ log(δ² − ρ²)`` (SPEC §2).
+never formed: ``log φ̂ = log 1000 + k log γ − Σ log(δ² − ρ²)`` (method §2).
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ class ChainPotential:
     min_separation : int
         Pairs m < j enter β when j − m ≥ this (2: every pair whose distance can change).
     wrap_phi : bool
-        Take φ differences on the shortest arc instead of plainly (SPEC §2 option).
+        Take φ differences on the shortest arc instead of plainly (method §2 option).
     """
 
     def __init__(self, goal, lengths, radii, min_separation: int = 2, wrap_phi: bool = False):
@@ -112,5 +112,5 @@ class ChainPotential:
 
 
 def adapt_k(gamma: float, k: float, log_beta: float, gamma_tol: float = 1.0) -> float:
-    """Appendix A as SPEC §2 reads it: while φ̂ ≤ 1 and γ > gamma_tol (deg²), double k."""
+    """Appendix A as method §2 reads it: while φ̂ ≤ 1 and γ > gamma_tol (deg²), double k."""
     return K.adapt_k(float(gamma), float(k), float(log_beta), float(gamma_tol))

@@ -23,7 +23,7 @@ from .structure import Chain
 
 __all__ = ["BatchSpec", "run_batch", "batch_columns", "read_rows", "DEFAULT_MAGNITUDE"]
 
-DEFAULT_MAGNITUDE = 4 * math.pi  # SPEC §5: gives Table 4.3's two sequences for protein A
+DEFAULT_MAGNITUDE = 4 * math.pi  # method §5: gives Table 4.3's two sequences for protein A
 FIXED_COLUMNS = ["start", "seed", "pool_index", "n_perturbed", "start_gamma", "tries", "steps",
                  "status", "final_rmsd", "n_escapes", "sequence", "reason"]
 

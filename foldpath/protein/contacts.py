@@ -1,4 +1,4 @@
-"""Native contacts, their first formation along a path, and formation-order tables (SPEC §4).
+"""Native contacts, their first formation along a path, and formation-order tables (method §4).
 
 A native contact is a bead pair whose native C-alpha distance is below ``cutoff`` (7 Å) and
 whose sequence separation is at least ``min_separation``. It forms at the first step its distance
@@ -137,7 +137,7 @@ def formation_table(contacts: np.ndarray, first_step: np.ndarray, sses, p: int):
 
 
 def formation_sequence(mean: np.ndarray, sses) -> list[str]:
-    """SSEs sorted by their own mean time, then SSE pairs by theirs (SPEC §4).
+    """SSEs sorted by their own mean time, then SSE pairs by theirs (method §4).
 
     Entries without a formed native contact are left out. Ties: by sequence position of the
     element (pairs: of the first, then the second element), so the order is deterministic.

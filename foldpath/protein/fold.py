@@ -149,7 +149,7 @@ class FoldResult:
 
 
 def extended_start(chain: Chain, theta_deg: float = 170.0, phi_deg: float = 180.0) -> np.ndarray:
-    """The extended start: every θ = theta_deg, every φ = phi_deg (SPEC §3), radians."""
+    """The extended start: every θ = theta_deg, every φ = phi_deg (method §3), radians."""
     p = chain.n_residues
     return np.concatenate([np.full(p - 2, math.radians(theta_deg)),
                            np.full(p - 3, math.radians(phi_deg) % (2 * math.pi))])
@@ -158,18 +158,44 @@ def extended_start(chain: Chain, theta_deg: float = 170.0, phi_deg: float = 180.
 _WARM = False
 
 
-def warm_up() -> None:
-    """Load (or compile) the run kernel once, so ``run_seconds`` measures the run alone."""
+def warm_up(announce: bool = True) -> float:
+    """Load (or compile) the run kernel once, so ``run_seconds`` measures the run alone.
+
+    The first call after an install compiles the numba kernels (20–40 s on 2 cores) and caches
+    them on disk; later processes load them in well under a second. With ``announce``, a call that
+    takes longer than a second says so on stderr, and how long it took. Returns the seconds spent.
+    """
     global _WARM
     if _WARM:
-        return
+        return 0.0
+    import sys
+    import threading
+
+    said = []
+
+    def tell():
+        said.append(True)
+        print("foldpath: compiling the numba kernels once (20-40 s; cached for later runs) ...",
+              file=sys.stderr, flush=True)
+
+    timer = threading.Timer(1.0, tell) if announce else None
+    t0 = time.perf_counter()
+    if timer:
+        timer.daemon = True
+        timer.start()
     p = 8
     lengths = np.full(p - 1, 3.8)
     start = np.concatenate([np.full(p - 2, math.radians(170)), np.full(p - 3, math.pi)])
     goal = np.concatenate([np.full(p - 2, math.radians(100)), np.full(p - 3, 1.0)])
     run_chain(start, goal, lengths, np.full(p, 1.5), contacts=np.array([[0, 4]]),
-              rule=StepRule(max_steps=3), escape=EscapePolicy(strategy="none"))
+              rule=StepRule(max_steps=3, bead_cap=1.0), escape=EscapePolicy(strategy="none"))
+    seconds = time.perf_counter() - t0
+    if timer:
+        timer.cancel()
+    if said:
+        print(f"foldpath: kernels ready in {seconds:.1f} s", file=sys.stderr, flush=True)
     _WARM = True
+    return seconds
 
 
 def choose_radius(chain: Chain, radius: float, beta_separation: int,

@@ -143,44 +143,41 @@ def fold_line(res: FoldResult) -> str:
     )
 
 
-def _write_csv_table(res: FoldResult, path: Path) -> None:
+def _write_csv_table(res: FoldResult, fh) -> None:
     ch = res.chain
     names = [s.name for s in ch.sses]
-    with open(path, "w") as fh:
-        fh.write("element,region," + ",".join(names) + "\n")
-        for a, s in enumerate(ch.sses):
-            cells = [
-                "N/A" if not math.isfinite(res.table[a, b]) else f"{res.table[a, b]:.3f}"
-                for b in range(len(names))
-            ]
-            fh.write(f"{s.name},{ch.residue_ids[s.start]}-{ch.residue_ids[s.end]}," + ",".join(cells) + "\n")
+    fh.write("element,region," + ",".join(names) + "\n")
+    for a, s in enumerate(ch.sses):
+        cells = [
+            "N/A" if not math.isfinite(res.table[a, b]) else f"{res.table[a, b]:.3f}"
+            for b in range(len(names))
+        ]
+        fh.write(f"{s.name},{ch.residue_ids[s.start]}-{ch.residue_ids[s.end]}," + ",".join(cells) + "\n")
 
 
-def _write_contacts(res: FoldResult, path: Path) -> None:
+def _write_contacts(res: FoldResult, fh) -> None:
     ch = res.chain
     el = element_of(ch.n_residues, ch.sses)
     names = [s.name for s in ch.sses]
-    with open(path, "w") as fh:
-        fh.write("i,j,res_i,res_j,element_i,element_j,native_distance,first_step\n")
-        for (i, j), d, f in zip(res.contacts, res.native_distance, res.run.first_step):
-            ei = names[el[i]] if el[i] >= 0 else ""
-            ej = names[el[j]] if el[j] >= 0 else ""
-            fs = "" if f < 0 else str(int(f))
-            fh.write(f"{i + 1},{j + 1},{ch.residue_ids[i]},{ch.residue_ids[j]},{ei},{ej},{d:.3f},{fs}\n")
+    fh.write("i,j,res_i,res_j,element_i,element_j,native_distance,first_step\n")
+    for (i, j), d, f in zip(res.contacts, res.native_distance, res.run.first_step):
+        ei = names[el[i]] if el[i] >= 0 else ""
+        ej = names[el[j]] if el[j] >= 0 else ""
+        fs = "" if f < 0 else str(int(f))
+        fh.write(f"{i + 1},{j + 1},{ch.residue_ids[i]},{ch.residue_ids[j]},{ei},{ej},{d:.3f},{fs}\n")
 
 
-def _write_series(res: FoldResult, path: Path) -> None:
+def _write_series(res: FoldResult, fh) -> None:
     s = res.run.series
     started = {e["step"]: e["strategy"] for e in res.run.escapes if e["accepted"]}
-    with open(path, "w") as fh:
-        fh.write("step,gamma,log_beta,log_phi_hat,phi_check,k,Q,halvings,max_move,"
-                 "swept_clearance,escape\n")
-        for t in range(len(s["gamma"])):
-            fh.write(
-                f"{t},{s['gamma'][t]:.10g},{s['log_beta'][t]:.10g},{s['log_phi_hat'][t]:.10g},"
-                f"{s['phi_check'][t]:.10g},{s['k'][t]:.10g},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
-                f"{_cell(s['max_move'][t])},{_cell(s['swept_clearance'][t])},{started.get(t, '')}\n"
-            )
+    fh.write("step,gamma,log_beta,log_phi_hat,phi_check,k,Q,halvings,max_move,"
+             "swept_clearance,escape\n")
+    for t in range(len(s["gamma"])):
+        fh.write(
+            f"{t},{s['gamma'][t]:.10g},{s['log_beta'][t]:.10g},{s['log_phi_hat'][t]:.10g},"
+            f"{s['phi_check'][t]:.10g},{s['k'][t]:.10g},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
+            f"{_cell(s['max_move'][t])},{_cell(s['swept_clearance'][t])},{started.get(t, '')}\n"
+        )
 
 
 def _cell(v: float) -> str:
@@ -228,6 +225,22 @@ def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
                   f"FOLDPATH TRAJECTORY {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA ONLY")
 
 
+TABLE_FILES = {
+    "formation_table.csv": _write_csv_table,
+    "contacts.csv": _write_contacts,
+    "series.csv": _write_series,
+}
+
+
+def table_text(res: FoldResult, name: str) -> str:
+    """The text of one of a fold folder's CSV files, made by the writer that writes the file."""
+    import io
+
+    buf = io.StringIO()
+    TABLE_FILES[name](res, buf)
+    return buf.getvalue()
+
+
 def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Path:
     """Write summary.json, formation_table.csv, contacts.csv, series.csv, trajectory.pdb,
     native.pdb, and with ``plots`` the four figures (PNG and SVG)."""
@@ -236,9 +249,9 @@ def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Pat
         ch = res.chain
         _write_models(tmp / "native.pdb", ch, [ch.coords], [0], f"NATIVE {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA")
         (tmp / "summary.json").write_text(json.dumps(summary_dict(res), indent=2) + "\n")
-        _write_csv_table(res, tmp / "formation_table.csv")
-        _write_contacts(res, tmp / "contacts.csv")
-        _write_series(res, tmp / "series.csv")
+        for name, writer in TABLE_FILES.items():
+            with open(tmp / name, "w") as fh:
+                writer(res, fh)
         write_trajectory_pdb(res, tmp / "trajectory.pdb")
         if plots:
             from ..plot import FoldRecord, save_fold_figures

@@ -16,11 +16,13 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
 def data_dir() -> Path:
-    """The shipped ``data/`` folder (``FOLDPATH_DATA`` overrides)."""
+    """The shipped data (structures, presets, the thesis's tables) inside the package, so a wheel
+    works anywhere (``FOLDPATH_DATA`` overrides)."""
     import os
+    from importlib.resources import files
 
     env = os.environ.get("FOLDPATH_DATA")
-    return Path(env) if env else Path(__file__).resolve().parents[2] / "data"
+    return Path(env) if env else Path(str(files("foldpath") / "data"))
 
 
 def parse_regions(text: str, chain: Chain) -> list[SSE]:

@@ -1,4 +1,4 @@
-"""Perturbed starts (SPEC §5, thesis Ch. 4.4.4).
+"""Perturbed starts (method §5, thesis Ch. 4.4.4).
 
 Pool: the conformations of the first 40 % of the extended → native run. A start: draw a pool
 member; draw N_P uniformly in [1, 2p − 5]; pick N_P distinct angles; give each a random weight;

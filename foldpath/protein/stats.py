@@ -20,7 +20,8 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _frame(out: Path):
+def read_starts(out: Path):
+    """starts.csv of a batch folder as a DataFrame (one row per start)."""
     import pandas as pd
 
     f = out / "starts.csv"
@@ -55,7 +56,7 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     import numpy as np
 
     out = Path(out)
-    df = _frame(out)
+    df = read_starts(out)
     rows, total = sequence_counts(df)
     _atomic_write(out / "sequences.csv", "sequence,sequence_pretty,count,percentage\n" + "".join(
         f"{seq},\"{', '.join(pretty(s) for s in seq.split())}\",{n},{pct:.2f}\n" for seq, n, pct in rows))
@@ -89,13 +90,11 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
 
 
 def _gamma_hist(df, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     g = df["start_gamma"].astype(float).dropna()
-    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=120)
+    fig = Figure(figsize=(5, 3.5), dpi=120)
+    ax = fig.subplots()
     ax.hist(g, bins=30, color="#4a7fb5", edgecolor="white")
     ax.set_xlabel("γ of the start against the native (deg²)")
     ax.set_ylabel("starts")
@@ -103,7 +102,6 @@ def _gamma_hist(df, path: Path) -> None:
     fig.tight_layout()
     tmp = path.with_name(path.stem + ".tmp.png")
     fig.savefig(tmp)
-    plt.close(fig)
     os.replace(tmp, path)
 
 
@@ -112,7 +110,7 @@ def load_stats(out: str | Path) -> tuple[str, dict]:
     out = Path(out)
     if not out.is_dir():
         raise ParameterError("not a folder", str(out))
-    df = _frame(out)
+    df = read_starts(out)
     rows, total = sequence_counts(df)
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
     return format_sequences(rows, total), summary

@@ -1,6 +1,6 @@
 """PDB / mmCIF → one frozen :class:`Chain` of C-alpha atoms (the only Biopython importer).
 
-Rules (issue 2, SPEC §1):
+Rules (docs/method.md §1, §10):
 - model 1 and the first chain holding amino acids, unless ``model`` / ``chain`` say otherwise;
 - standard amino acids and common modified ones (MSE, SEP, …: Biopython's extended table);
 - alternate locations: the highest occupancy wins (ties: the first listed, Biopython's rule);
@@ -350,7 +350,7 @@ def _partners(tag_a, tag_b) -> bool:
 
 
 def sses_from_ranges(kind_ranges: list, p: int) -> list[SSE]:
-    """Merge and name index ranges (SPEC §4).
+    """Merge and name index ranges (method §4).
 
     ``kind_ranges``: (kind, start, end[, tag]) with kind "a" or "b", 0-based inclusive indices and
     an optional SHEET tag (sheet id, strand number). Strand segments that overlap or lie ≤ 2

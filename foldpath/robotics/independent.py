@@ -294,16 +294,13 @@ def summarize(out: Path, spec: ExperimentSpec):
 
 
 def plot_sweep(summ, xlabel: str, path: Path, metrics=("nrl",), x="value"):
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.6), dpi=110, squeeze=False)
+    fig = Figure(figsize=(4.6 * len(metrics), 3.6), dpi=110)
+    axes = fig.subplots(1, len(metrics), squeeze=False)
     for ax, m in zip(axes[0], metrics):
         ax.errorbar(summ[x], summ[f"{m}_mean"], yerr=summ[f"{m}_std"].fillna(0), marker="o", capsize=4)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(f"{m} (mean ± std)")
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)

@@ -1,0 +1,289 @@
+"""The Python API: load a structure, fold it, run batches and comparisons, read results back.
+
+Everything the command line does goes through these calls, so a script and ``foldpath fold`` take
+the same path with the same defaults. Tables come back as pandas DataFrames, trajectories as
+arrays (frames × p × 3, Å), figures as ``matplotlib.figure.Figure`` objects (no backend is set).
+
+>>> import foldpath
+>>> path = foldpath.fold("1BDD")                     # a shipped ID, a file, or a Chain
+>>> path.status, path.sequence                       # doctest: +SKIP
+('converged', ['a1', 'a3', 'a2', 'a2-a3', 'a1-a3'])
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import tempfile
+from dataclasses import fields, replace
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["load", "fold", "batch", "compare", "read", "Pathway", "BatchResult", "FoldParams"]
+
+from .protein.fold import FoldParams  # noqa: E402  (re-exported: every parameter of a fold)
+
+TABLES = ("formation_table.csv", "contacts.csv", "series.csv")
+
+
+def load(path_or_id, chain: str | None = None, residues: str | None = None,
+         regions: str | None = None, preset: str | None = None, model: int | None = None,
+         gaps: str = "bridge"):
+    """A :class:`~foldpath.protein.Chain` from a PDB/mmCIF file or an ID.
+
+    Parameters
+    ----------
+    path_or_id : a file (.pdb, .cif, .gz too) or an ID: a shipped structure (``"1BDD"``), the
+        cache (``FOLDPATH_CACHE``) or RCSB.
+    chain : chain ID; several as ``"A,B"`` are joined by virtual links into one chain.
+    residues : ``"START-END"`` in PDB numbering.
+    regions : secondary-structure elements, e.g. ``"a1=9-18,b1=24-30"`` (PDB numbers).
+    preset : ``"thesis"``: the thesis's own regions for 1BDD and 1GB1.
+    gaps : chain breaks: ``"bridge"`` (virtual link), ``"refuse"`` or ``"longest"``.
+    """
+    from .protein import apply_regions, load_chain, resolve
+
+    ch = load_chain(resolve(path_or_id), chain=chain, model=model, residues=residues, gaps=gaps)
+    return apply_regions(ch, regions=regions, preset=preset)
+
+
+def _chain(chain_or_path):
+    from .protein import Chain
+
+    return chain_or_path if isinstance(chain_or_path, Chain) else load(chain_or_path)
+
+
+def _params(params: FoldParams | None, overrides: dict) -> FoldParams:
+    from .errors import ParameterError
+
+    base = params or FoldParams()
+    known = {f.name for f in fields(FoldParams)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ParameterError(f"unknown fold parameter(s): {', '.join(unknown)}")
+    return replace(base, **overrides)
+
+
+def fold(chain_or_path, start=None, params: FoldParams | None = None, **overrides) -> "Pathway":
+    """Fold a chain from the extended start (or ``start``) to its native structure.
+
+    Parameters
+    ----------
+    chain_or_path : a Chain, a file, or an ID (see :func:`load`).
+    start : torsions (2p − 5,) in radians, or a Chain of the same residues.
+    params : :class:`FoldParams`; keyword overrides (``escape="flip"``, ``bead_cap=0.5``,
+        ``bead_cap=0`` for the thesis's rule, …) replace single fields.
+    """
+    import warnings
+
+    from .protein.fold import fold as fold_chain
+
+    ch = _chain(chain_or_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = fold_chain(ch, _params(params, overrides), start=start)
+    return Pathway.from_result(res)
+
+
+class Pathway:
+    """One folding pathway: its summary, tables, trajectory and figures.
+
+    Attributes
+    ----------
+    summary : dict, what ``summary.json`` holds (status, steps, RMSD, sequence, parameters, …).
+    trajectory : ndarray (frames, p, 3), Å, every stored frame superposed on the native.
+    frame_steps : ndarray (frames,), the step of each frame.
+    native : ndarray (p, 3), Å.
+    result : the in-memory :class:`~foldpath.protein.fold.FoldResult` (None when read back).
+    """
+
+    def __init__(self, summary: dict, tables: dict, trajectory: np.ndarray, frame_steps: np.ndarray,
+                 native: np.ndarray, result=None, folder: Path | None = None):
+        self.summary = summary
+        self._tables = tables
+        self.trajectory = trajectory
+        self.frame_steps = frame_steps
+        self.native = native
+        self.result = result
+        self._folder = folder
+
+    @classmethod
+    def from_result(cls, res) -> "Pathway":
+        from .protein.output import summary_dict, table_text
+
+        tables = {name: table_text(res, name) for name in TABLES}
+        return cls(summary_dict(res), tables, res.trajectory(), np.asarray(res.run.frame_steps),
+                   np.asarray(res.chain.coords), result=res)
+
+    # -- summary
+    @property
+    def status(self) -> str:
+        return self.summary["status"]
+
+    @property
+    def sequence(self) -> list:
+        """Formation sequence, ASCII names (``a1``, ``b1-b2``)."""
+        return list(self.summary["sequence"])
+
+    @property
+    def steps(self) -> int:
+        return int(self.summary["steps"])
+
+    @property
+    def final_rmsd(self) -> float:
+        return float(self.summary["final_rmsd"])
+
+    @property
+    def notes(self) -> list:
+        return list(self.summary["notes"])
+
+    # -- tables
+    def _frame(self, name: str):
+        import pandas as pd
+
+        return pd.read_csv(io.StringIO(self._tables[name]), keep_default_na=False,
+                           na_values=["", "N/A"])
+
+    @property
+    def table(self):
+        """Formation table (Table 4.1 layout): mean first-formation step, NaN for N/A."""
+        return self.formation_table()
+
+    def formation_table(self):
+        return self._frame("formation_table.csv").set_index("element")
+
+    def contacts(self):
+        """Native contacts: i, j (1-based), residue IDs, elements, native distance (Å), first step."""
+        return self._frame("contacts.csv")
+
+    def series(self):
+        """Per step: γ (deg²), log β, log φ̂, φ̌, k, Q, halvings, largest bead move and swept
+        clearance (Å), the escape kept at that step."""
+        return self._frame("series.csv")
+
+    # -- files and figures
+    def save(self, folder) -> Path:
+        """Write the result folder (summary.json, the CSV tables, trajectory.pdb, native.pdb)."""
+        from .protein.output import write_fold
+
+        if self.result is not None:
+            return write_fold(self.result, folder)
+        folder = Path(folder)
+        if folder.resolve() != Path(self._folder).resolve():
+            shutil.copytree(self._folder, folder, dirs_exist_ok=True)
+        return folder
+
+    def plot(self, kind: str = "contact_formation"):
+        """One of the fold figures as a matplotlib Figure: contact_map, snapshots, time_series,
+        contact_formation."""
+        from . import plot as P
+        from .errors import ParameterError
+
+        if kind not in P.FOLD_FIGURES:
+            raise ParameterError(f"unknown figure {kind!r} ({', '.join(P.FOLD_FIGURES)})")
+        rec = P.FoldRecord.from_result(self.result) if self.result is not None else \
+            P.FoldRecord.from_dir(self._folder)
+        return getattr(P, kind)(rec)
+
+    def __repr__(self) -> str:
+        return (f"<Pathway {self.summary['pdb']} chain {self.summary['chain']}: {self.status}, "
+                f"{self.steps} steps, RMSD {self.final_rmsd:.2f} Å, {', '.join(self.sequence)}>")
+
+
+def read(folder):
+    """Read a result folder back: a fold folder → :class:`Pathway`, a batch folder →
+    :class:`BatchResult`."""
+    from .errors import ParameterError
+    from .plot import read_multimodel_ca
+
+    folder = Path(folder)
+    if (folder / "starts.csv").exists():
+        return BatchResult.from_dir(folder)
+    if not (folder / "summary.json").exists():
+        raise ParameterError("not a foldpath result folder (no summary.json)", str(folder))
+    summary = json.loads((folder / "summary.json").read_text())
+    tables = {name: (folder / name).read_text() for name in TABLES}
+    frames, steps = read_multimodel_ca(folder / "trajectory.pdb")
+    native, _ = read_multimodel_ca(folder / "native.pdb")
+    return Pathway(summary, tables, frames, steps, native[0], folder=folder)
+
+
+class BatchResult:
+    """A batch over perturbed starts: ``starts`` (one row per start), ``sequences`` (each distinct
+    formation sequence with its count and percentage over converged starts), ``summary``."""
+
+    def __init__(self, starts, summary: dict, folder: Path | None):
+        self.starts = starts
+        self.summary = summary
+        self.folder = folder
+
+    @classmethod
+    def from_dir(cls, folder) -> "BatchResult":
+        from .protein.stats import read_starts
+
+        folder = Path(folder)
+        summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}
+        return cls(read_starts(folder), summary, folder)
+
+    @property
+    def sequences(self):
+        import pandas as pd
+
+        from .protein.stats import sequence_counts
+
+        rows, total = sequence_counts(self.starts)
+        return pd.DataFrame([dict(sequence=s, count=n, percent=pct) for s, n, pct in rows],
+                            columns=["sequence", "count", "percent"])
+
+    def __repr__(self) -> str:
+        return f"<BatchResult {len(self.starts)} starts, {len(self.sequences)} distinct sequences>"
+
+
+def batch(chain_or_path, starts: int = 100, seed: int = 0, magnitude: float | None = None,
+          workers: int | None = None, scheduler: str | None = None, client=None, out=None,
+          params: FoldParams | None = None, progress: bool = False, **overrides) -> BatchResult:
+    """Fold ``starts`` perturbed starts (docs/method.md §5); resumable when ``out`` is given.
+
+    magnitude : total perturbation M, radians (default 4π). Local processes by default; a Dask
+    cluster with ``scheduler`` (an address, e.g. ``"tcp://host:8786"``) or ``client``. The result
+    does not depend on which, nor on ``workers``. Without ``out`` the batch runs in a temporary folder that is removed afterwards.
+    """
+    from .protein.batch import DEFAULT_MAGNITUDE, BatchSpec, run_batch
+
+    ch = _chain(chain_or_path)
+    spec = BatchSpec(starts=starts, seed=seed,
+                     magnitude=DEFAULT_MAGNITUDE if magnitude is None else magnitude,
+                     params=_params(params, overrides))
+    if out is not None:
+        run_batch(ch, spec, Path(out), workers=workers, client=client, scheduler=scheduler,
+                  progress=progress)
+        return BatchResult.from_dir(out)
+    tmp = Path(tempfile.mkdtemp(prefix="foldpath-batch-"))
+    try:
+        run_batch(ch, spec, tmp / "batch", workers=workers, client=client, scheduler=scheduler,
+                  progress=progress)
+        res = BatchResult.from_dir(tmp / "batch")
+        res.folder = None
+        return res
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def compare(targets, starts: int = 0, params: FoldParams | None = None, workers=None, out=None,
+            **overrides):
+    """Table 4.5 for ``targets`` (files or IDs): each protein's formation sequence, Kendall τ
+    against the thesis's APF and PRM orders where the thesis lists it. Returns a DataFrame."""
+    import pandas as pd
+
+    from .compare import compare_proteins
+
+    out_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="foldpath-compare-"))
+    try:
+        rows = compare_proteins(list(targets), _params(params, overrides), starts=starts,
+                                out=out_dir, workers=workers)
+    finally:
+        if out is None:
+            shutil.rmtree(out_dir, ignore_errors=True)
+    return pd.DataFrame([r.__dict__ for r in rows])
