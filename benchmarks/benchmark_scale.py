@@ -5,9 +5,10 @@ fitted exponent, steps to converge and whole-run time. Prints a table; asserts n
 
 p = 60 and 108 are real chains (1BDD, 1A2P); the others are synthetic helix-bundle natives built
 with the kinematics (foldpath.protein.synthetic). Per-step cost is timed over 40 steps from the
-extended start with escapes off. --fold also folds every size from the extended start with the
-default step rule and the k escape (stall window 20, the long-chain setting), and reports the
-largest bead move per step after superposing consecutive frames (median, Å). --cli times
+extended start with escapes off (the thesis's step rule). --fold also folds every size from the
+extended start with `foldpath fold`'s defaults (continuous motion, auto escapes; --thesis-rule:
+the thesis's rule with the k escape and a 20-step window) and reports the largest bead move per
+step after superposing consecutive frames (median and max, Å). --cli times
 ``foldpath fold`` end to end on the 1000-bead bundle written as a PDB file, with its peak memory.
 """
 
@@ -51,13 +52,16 @@ def per_step(ch, parallel, steps=40):
     return best
 
 
-def fold_row(ch):
-    r = fold(ch, FoldParams(**LONG_CHAIN_ESCAPE))
+def fold_row(ch, thesis_rule=False):
+    """Fold with the defaults (`foldpath fold`'s), or the thesis's step rule with the k escape
+    and a 20-step window (the long-chain settings of the thesis rule)."""
+    r = fold(ch, FoldParams(bead_cap=0.0, **LONG_CHAIN_ESCAPE) if thesis_rule else FoldParams())
     nt = ch.n_residues - 2
     xs = [G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in r.run.frames]
     moves = [np.linalg.norm(G.superpose(b, a) - a, axis=1).max() for a, b in zip(xs, xs[1:])]
+    mx = max(moves) if moves else 0.0
     return (f"  {r.steps:5d}  {r.status:9s} {r.final_rmsd:6.2f} {r.run_seconds:7.2f}"
-            f" {len(r.run.escapes):4d} {np.median(moves) if moves else 0.0:9.1f}")
+            f" {len(r.run.escapes):4d} {np.median(moves) if moves else 0.0:9.2f} {mx:6.2f}")
 
 
 def cli_row(p=1000, seed=0):
@@ -65,7 +69,6 @@ def cli_row(p=1000, seed=0):
         pdb = f"{tmp}/SYN{p}.pdb"
         subprocess.run([sys.executable, "-m", "foldpath.protein.synthetic", str(p), "--seed", str(seed),
                         "--out", pdb], check=True)
-        # from LONG_CHAIN residues on, fold picks LONG_CHAIN_ESCAPE itself
         cmd = ["foldpath", "fold", pdb, "--frames", "100", "--out", f"{tmp}/out", "--quiet"]
         t0 = time.perf_counter()
         subprocess.run(cmd, check=True)
@@ -80,10 +83,12 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="*", default=[60, 120, 250, 500, 1000, 2000])
     ap.add_argument("--fold", action="store_true")
     ap.add_argument("--cli", action="store_true")
+    ap.add_argument("--thesis-rule", action="store_true",
+                    help="fold with the thesis's step rule (k escape, 20-step window) instead")
     args = ap.parse_args()
     print(f"threads: {numba.get_num_threads()}")
     print(f"{'p':>5s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
-          + ("  steps  status     RMSD   run s  esc  move Å/step" if args.fold else ""))
+          + ("  steps  status     RMSD   run s  esc  move Å/step (median, max)" if args.fold else ""))
     rows = []
     for p in args.sizes:
         ch = chain_of(p)
@@ -92,7 +97,7 @@ def main() -> None:
         pairs = (p - 1) * (p - 2) / 2
         line = f"{p:5d} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
         if args.fold:
-            line += fold_row(ch)
+            line += fold_row(ch, args.thesis_rule)
         print(line, flush=True)
         rows.append((p, ts, tp))
     a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])

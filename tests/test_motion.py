@@ -85,7 +85,9 @@ def _chain(p, rng):
 
 
 def _work(p, n):
-    return (np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty(64),
+    from foldpath.core._motion import MAX_SUBSTEPS
+
+    return (np.empty(n), np.empty((MAX_SUBSTEPS + 1, p, 3)), np.empty(MAX_SUBSTEPS),
             np.empty((p * p, 2), dtype=np.int64), np.empty(p * p))
 
 
@@ -102,7 +104,9 @@ def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
         x0, x1 = np.empty((p, 3)), np.empty((p, 3))
         nerf(lengths, w[:nt], w[nt:], x0)
         nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
-        clr, _, _ = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 2, 0.25, 0.0, _work(p, w.size))
+        total = superposed_max_move(x1, x0)
+        clr, _, _ = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 2, 0.25, 0.0, total,
+                                    _work(p, w.size))
         dense = np.inf
         for t in np.linspace(0, 1, 201):
             x = np.empty((p, 3))

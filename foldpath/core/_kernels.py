@@ -17,7 +17,8 @@ import numpy as np
 
 from ._jit import jit
 from ._kinematics import _cross, nerf
-from ._motion import cap_bead_move, lever_norms, superposed_max_move, swept_clearance
+from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, superposed_max_move,
+                      swept_clearance)
 
 DEG = 180.0 / math.pi
 K_MAX = 2.0**60  # ceiling of the adaptive exponent
@@ -669,7 +670,8 @@ def run_chain(
     levers = np.empty(n)
     dwt = np.empty(n)
     n_close = min(p * (p - 1) // 2, 48 * p) if cont else 1
-    mwork = (np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty(64),
+    n_sub_max = MAX_SUBSTEPS + 1 if cont else 1
+    mwork = (np.empty(n), np.empty((n_sub_max, p, 3)), np.empty(MAX_SUBSTEPS),
              np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
     move = 0.0
     clearance = np.nan
@@ -891,7 +893,7 @@ def run_chain(
                 step[i] = -factor * grad[i]
         # ---- bead cap: no bead moves more than bead_cap (superposed)
         if cont:
-            cap_bead_move(w, step, lengths, n_theta, local, bead_cap, dwt, t_local)
+            move = cap_bead_move(w, step, lengths, n_theta, local, bead_cap, dwt, t_local)
         # ---- collision guard: halve until no pair overlaps (along the whole motion if cont)
         accepted = False
         halvings = 0
@@ -903,8 +905,10 @@ def run_chain(
             if cont and least > 0.0:
                 for i in range(n):
                     dwt[i] = trial[i] - w[i]
+                if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
+                    move = superposed_max_move(t_local, local)
                 clearance, _, _ = swept_clearance(w, dwt, lengths, n_theta, local, t_local, radii,
-                                                  min_sep, sub_len, 2.0 * margin, mwork)
+                                                  min_sep, sub_len, 2.0 * margin, move, mwork)
                 if not clearance > 0.0:
                     least = -1.0
             if least > 0.0 or not guard:
@@ -931,7 +935,8 @@ def run_chain(
             k *= 0.5  # collision-limited: let the repulsive tier steer again (adapt_k keeps φ̂ > 1)
         for i in range(n):
             angle_path[i] += abs(trial[i] - w[i])
-        move = superposed_max_move(t_local, local)
+        if not cont:
+            move = superposed_max_move(t_local, local)
         w[:] = trial
         local[:, :] = t_local
         if not guard:

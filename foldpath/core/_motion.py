@@ -133,18 +133,18 @@ def cap_bead_move(w, step, lengths, n_theta, x0, cap, wt, xt):
 
 
 @jit
-def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink, work):
+def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink, total, work):
     """Certified lower bound (Å) of min over the segment w → w + Δw of δ_mj − (ρ_m + ρ_j), over
     every pair with j − m ≥ min_sep; > 0 means the whole motion is free of overlap. ``shrink``
     (Å) is taken off every ρ_m + ρ_j first: the barrier's radii may carry a margin the guarantee
-    does not need.
+    does not need. ``total``: the step's largest superposed bead move (``superposed_max_move``).
 
-    x0, x1 : beads at the two ends. work : (wt (n,), xa (p, 3), xb (p, 3), eps (MAX_SUBSTEPS,),
-    close (cap, 2) int, dprev (cap,)). Returns (clearance, sub-steps, largest sub-step move).
+    x0, x1 : beads at the two ends. work : (wt (n,), subs (MAX_SUBSTEPS + 1, p, 3), eps
+    (MAX_SUBSTEPS,), close (cap, 2) int, dprev (cap,)). Returns (clearance, sub-steps, largest
+    sub-step move).
     """
-    wt, xa, xb, eps, close, dprev = work
+    wt, subs, eps, close, dprev = work
     p = x0.shape[0]
-    total = superposed_max_move(x1, x0)
     n_sub = int(math.ceil(total / sub_len)) if total > sub_len else 1
     if n_sub > MAX_SUBSTEPS:
         n_sub = MAX_SUBSTEPS
@@ -152,17 +152,16 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
     # superpositions (a rigid alignment, if not the best one), how far from x0 (reach)
     reach = 0.0
     eps_max = 0.0
-    xa[:, :] = x0
+    subs[0, :, :] = x0
     for k in range(1, n_sub + 1):
         if k == n_sub:
-            xb[:, :] = x1
+            subs[k, :, :] = x1
         else:
-            _configuration(w, dw, k / n_sub, lengths, n_theta, wt, xb)
-        e = superposed_max_move(xb, xa) if n_sub > 1 else total
+            _configuration(w, dw, k / n_sub, lengths, n_theta, wt, subs[k])
+        e = superposed_max_move(subs[k], subs[k - 1]) if n_sub > 1 else total
         eps[k - 1] = e
         eps_max = max(eps_max, e)
         reach += e
-        xa[:, :] = xb
     # pass 2: pairs that 2·reach + eps cannot bring into contact are certified here
     margin = 2.0 * reach + eps_max
     certified = np.inf
@@ -188,10 +187,7 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
     # pass 3: walk the near pairs through the sub-points
     worst = certified
     for k in range(1, n_sub + 1):
-        if k == n_sub:
-            xb[:, :] = x1
-        else:
-            _configuration(w, dw, k / n_sub, lengths, n_theta, wt, xb)
+        xb = subs[k]
         for c in range(n_close):
             m = close[c, 0]
             j = close[c, 1]
