@@ -48,24 +48,32 @@ def test_stall_verdict_tells_a_crawl_from_a_minimum():
 
     n = 201
     series = np.zeros((n, 9))
+    series[:, 7] = np.nan
     gamma = np.linspace(1000.0, 990.0, n)  # fell 1 % over 200 steps: 0.5 % per 100-step window
     series[:, 0] = gamma
     best = np.minimum.accumulate(gamma)
     series[:, 6] = 0.0
-    assert _stall_verdict(series, best, 200, 100, 0.01) == STALL  # flat, free steps: a minimum
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == STALL  # flat, free steps: a minimum
     series[101:, 6] = 3.0  # the guard halved every step of the window
-    assert _stall_verdict(series, best, 200, 100, 0.01) == CRAWL  # creeping past an obstacle
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == CRAWL  # creeping past an obstacle
     series[101::3, 6] = 0.0  # a third free: still mostly halved
-    assert _stall_verdict(series, best, 200, 100, 0.01) == CRAWL
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == CRAWL
     series[101:, 6] = 0.0
     series[101::3, 6] = 2.0  # only a third halved: not collision-limited
-    assert _stall_verdict(series, best, 200, 100, 0.01) == STALL
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == STALL
     flat = np.full(n, 500.0)
     series[:, 0] = flat
     series[101:, 6] = 3.0
-    assert _stall_verdict(series, flat, 200, 100, 0.01) == STALL  # halved but not creeping: a jam
+    assert _stall_verdict(series, flat, 200, 100, 0.01, 0.0) == STALL  # halved but not creeping: a jam
+    series[:, 0] = gamma
+    series[:, 6] = 0.0
+    series[:, 7] = 0.99  # free steps, but every one moved a bead by the full 1 Å cap
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == CRAWL
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == STALL  # no cap: a minimum
+    series[:, 7] = 0.5
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == STALL
     series[:, 0] = np.linspace(1000.0, 900.0, n)
-    assert _stall_verdict(series, series[:, 0], 200, 100, 0.01) == PROGRESS
+    assert _stall_verdict(series, series[:, 0], 200, 100, 0.01, 0.0) == PROGRESS
 
 
 def test_a_rolled_back_attempt_is_followed_by_plain_descent(chains):

@@ -566,27 +566,30 @@ STALL = 2
 
 
 @jit
-def _stall_verdict(series, best_g, s, window, fraction):
+def _stall_verdict(series, best_g, s, window, fraction, bead_cap):
     """Why γ did or did not fall over the last ``window`` steps (series rows s − window … s).
 
-    PROGRESS: γ fell by at least ``fraction``. CRAWL: it did not, but the collision guard halved
-    most of those steps and the lowest γ so far still crept down (by ≥ fraction/20): the chain is
-    being steered past an obstacle. STALL: γ flat with free steps (a minimum or a cycle).
+    PROGRESS: γ fell by at least ``fraction``. CRAWL: it did not, but most of those steps were
+    limited (the collision guard halved them, or they moved a bead by the full bead cap) and the
+    lowest γ so far still crept down (by ≥ fraction/20): the chain is being steered past an
+    obstacle, or travels as fast as the cap allows. STALL: γ flat with free steps (a minimum or a
+    cycle).
     """
     then = max(s - window, 0)
     if series[s, 0] <= (1.0 - fraction) * series[then, 0]:
         return PROGRESS
-    if best_g[s] < (1.0 - 0.05 * fraction) * best_g[then] and _halved_share(series, s, window) > 0.5:
+    if best_g[s] < (1.0 - 0.05 * fraction) * best_g[then] and \
+            _limited_share(series, s, window, bead_cap) > 0.5:
         return CRAWL
     return STALL
 
 
 @jit
-def _halved_share(series, s, window):
-    """Share of the last ``window`` steps that the collision guard had to halve."""
+def _limited_share(series, s, window, bead_cap):
+    """Share of the last ``window`` steps that the guard halved or the bead cap held back."""
     n = 0
-    for q in range(s - window + 1, s + 1):
-        if series[q, 6] > 0.0:
+    for q in range(max(s - window + 1, 1), s + 1):
+        if series[q, 6] > 0.0 or (bead_cap > 0.0 and series[q, 7] >= 0.9 * bead_cap):
             n += 1
     return n / window
 
@@ -745,7 +748,8 @@ def run_chain(
             break
         # ---- stall detection and escapes
         if walk_left == 0 and (blocked or s - window_start >= stall_window):
-            verdict = STALL if blocked else _stall_verdict(series, best_g, s, stall_window, stall_fraction)
+            verdict = STALL if blocked else _stall_verdict(series, best_g, s, stall_window,
+                                                                stall_fraction, bead_cap if cont else 0.0)
             crawling = verdict == CRAWL and crawl_left > 0
             if crawling:
                 # collision-limited crawl, not a minimum: the guard is steering the chain past
@@ -957,6 +961,17 @@ def run_chain(
         esc_rec[pending, 3] = gamma
         esc_rec[pending, 5] = work - esc_rec[pending, 5]
         esc_rec[pending, 4] = 1.0 if (status == CONVERGED or gamma < s_gamma) else 0.0
+        if esc_rec[pending, 4] == 0.0:
+            # the budget ran out inside an attempt that had not beaten its stall: the path ends at
+            # the stall (the best state it knows), not half-way through the attempt
+            w[:] = s_w
+            goal[:] = s_goal
+            first_step[:] = s_first
+            pose[:] = s_pose
+            s = s_step
+            n_frames = s_frames
+            goal_offsets(w, goal, n_theta, wrap_phi, diff)
+            gamma = gamma_deg2(diff)
     if n_frames == 0 or frame_steps[n_frames - 1] != s:
         frames[n_frames, :] = w
         frame_steps[n_frames] = s
