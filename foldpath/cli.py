@@ -111,7 +111,7 @@ def _params(args, preset_sep: bool, residues: int = 0):
         wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,
         max_escapes=args.max_escapes if args.max_escapes is not None else FoldParams.max_escapes,
         stall_window=window, seed=args.seed, bead_cap=bead_cap,
-        frame_stride=getattr(args, "frames", 1),
+        frame_stride=getattr(args, "frames", 0),
     )
 
 
@@ -202,8 +202,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run(f)
     o = f.add_argument_group("output")
     o.add_argument("--out", metavar="DIR", help="output folder (default foldpath-out/<ID>/)")
-    o.add_argument("--frames", type=_positive_int, default=1, metavar="N",
-                   help="keep every N-th step in trajectory.pdb (default 1)")
+    o.add_argument("--frames", type=_positive_int, default=0, metavar="N",
+                   help="keep every N-th step in trajectory.pdb (default: every step while the "
+                        "file holds at most 10 million C-alphas, i.e. up to 499 residues at 20000 "
+                        "steps; else the smallest stride that keeps that)")
     o.add_argument("--json", action="store_true", help="print summary.json instead of the tables")
     o.add_argument("--plots", action="store_true",
                    help="also draw contact_map, snapshots, time_series and contact_formation "

@@ -20,6 +20,14 @@ __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 # the k escape with a short window, which folds the synthetic helix bundles of 1000 beads under
 # the thesis's rule (README, Scale); no longer a default: `auto` reaches k at a stubborn stall
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
+MAX_FRAME_ATOMS = 10_000_000  # frames × residues kept by default (trajectory.pdb ≤ ~800 MB)
+
+
+def auto_stride(p: int, max_steps: int) -> int:
+    """The default frame stride: every step while at most MAX_FRAME_ATOMS C-alphas are kept
+    (every chain up to 499 residues at the default 20 000 steps), else the smallest stride that
+    keeps that bound. The path's guarantee is per step; written frames are this many steps apart."""
+    return max(1, math.ceil(p * (max_steps + 1) / MAX_FRAME_ATOMS))
 
 
 @dataclass(frozen=True)
@@ -61,7 +69,7 @@ class FoldParams:
     seed: int = EscapePolicy.seed
     crawl_windows: int = 4
     auto_order: tuple = ("flip", "random-walk")
-    frame_stride: int = 1
+    frame_stride: int = 0  # 0: every step up to MAX_FRAME_ATOMS stored atoms (auto_stride)
 
     def __post_init__(self):
         checks = [
@@ -71,7 +79,7 @@ class FoldParams:
             (self.radius >= 0, "radius must be ≥ 0 Å"),
             (self.beta_separation >= 2, "beta_separation must be ≥ 2"),
             (0 < self.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
-            (self.frame_stride >= 1, "frame stride must be ≥ 1"),
+            (self.frame_stride >= 0, "frame stride must be ≥ 1 (0: automatic)"),
         ]
         for ok, msg in checks:
             if not ok:
@@ -116,6 +124,7 @@ class FoldResult:
     start_label: str
     notes: list = field(default_factory=list)
     best_rmsd: float = math.nan  # smallest C-alpha RMSD over the stored frames, Å
+    frame_stride: int = 1  # steps between stored frames (the resolved value of params.frame_stride)
 
     @property
     def status(self) -> str:
@@ -255,12 +264,13 @@ def fold(
     nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
     radii = np.full(p, radius)
     warm_up()
+    stride = params.frame_stride or auto_stride(p, params.max_steps)
     t0 = time.perf_counter()
     run = run_chain(
         w0, chain.torsions, chain.lengths, radii,
         contacts=contacts, cutoff=params.cutoff, min_separation=params.beta_separation,
         wrap_phi=params.wrap_phi, rule=params.step_rule(), escape=params.escape_policy(),
-        frame_stride=params.frame_stride,
+        frame_stride=stride,
     )
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
@@ -282,4 +292,5 @@ def fold(
         chain=chain, params=params, run=run, start=w0, contacts=contacts, native_distance=nd,
         table=table, table_count=count, sequence=seq, final_rmsd=final_rmsd,
         run_seconds=seconds, radius=radius, start_label=label, notes=notes, best_rmsd=best,
+        frame_stride=stride,
     )

@@ -89,6 +89,7 @@ def summary_dict(res: FoldResult) -> dict:
         "n_escapes": sum(e["accepted"] for e in run.escapes),
         "n_escape_attempts": len(run.escapes),
         "radius": res.radius,
+        "frame_stride": res.frame_stride,
         "motion": _motion_summary(res),
         "breaks": [dict(after=b.left, before=b.right, length=round(b.length, 3), missing=b.missing,
                         kind=b.kind) for b in ch.breaks],
