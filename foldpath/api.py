@@ -271,18 +271,28 @@ def batch(chain_or_path, starts: int = 100, seed: int = 0, magnitude: float | No
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def compare(targets, starts: int = 0, params: FoldParams | None = None, workers=None, out=None,
-            **overrides):
+def compare(targets=(), starts: int = 0, params: FoldParams | None = None, workers=None, out=None,
+            experiments=None, **overrides):
     """Table 4.5 for ``targets`` (files or IDs): each protein's formation sequence, Kendall τ
-    against the thesis's APF and PRM orders where the thesis lists it. Returns a DataFrame."""
+    against the thesis's APF and PRM orders where the thesis lists it, and with ``experiments``
+    (an experiments CSV, e.g. ``data/experiments.csv``) the agreement with experiment
+    (``exp_score`` over ``exp_pairs``; every protein of the file when ``targets`` is empty).
+    Returns a DataFrame."""
     import pandas as pd
 
-    from .compare import compare_proteins
+    from .compare import compare_proteins, experiment_targets
+
+    units = None
+    if experiments is not None:
+        from .protein.experiments import read_experiments
+
+        units = read_experiments(experiments)
+        targets = list(targets) or experiment_targets(units)
 
     out_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="foldpath-compare-"))
     try:
         rows = compare_proteins(list(targets), _params(params, overrides), starts=starts,
-                                out=out_dir, workers=workers)
+                                out=out_dir, workers=workers, units=units)
     finally:
         if out is None:
             shutil.rmtree(out_dir, ignore_errors=True)

@@ -105,13 +105,21 @@ def cmd_compare(args) -> int:
     targets = list(args.targets)
     if args.list:
         targets += read_list(args.list)
+    units = None
+    if args.experiments:
+        from .compare import experiment_targets
+        from .protein.experiments import read_experiments
+
+        units = read_experiments(args.experiments)
+        if not targets:
+            targets = experiment_targets(units)
     if not targets:
-        raise ParameterError("name at least one structure (or --list FILE)")
+        raise ParameterError("name at least one structure (or --list FILE, or --experiments FILE)")
     params = _params(args, preset_sep=False)
     out = Path(args.out)
     log = (lambda m: print(m, file=sys.stderr)) if not args.quiet else None
     rows = compare_proteins(targets, params, starts=args.starts, out=out, workers=args.workers,
-                            progress=not args.quiet, log=log)
+                            progress=not args.quiet, log=log, units=units)
     write_compare(rows, out)
     if not args.quiet:
         print(markdown_table(rows))
@@ -219,6 +227,10 @@ def add_batch_commands(sub) -> None:
                                    "with Kendall's tau-b over the items both contain.")
     c.add_argument("targets", nargs="*", metavar="ID_OR_PDB")
     c.add_argument("--list", metavar="FILE", help="more IDs or paths, one per line")
+    c.add_argument("--experiments", metavar="FILE",
+                   help="score each path against experiment: a CSV of structural units called "
+                        "early or late (pdb, chain, unit, residues, stage, evidence, source; "
+                        "data/experiments.csv ships one); without targets, every protein in it")
     c.add_argument("--starts", type=int, default=0, help="perturbed starts per protein (default none)")
     c.add_argument("--workers", type=int, default=None)
     c.add_argument("--out", default="foldpath-out/compare", metavar="DIR")

@@ -65,12 +65,17 @@ class CompareRow:
     common_apf: int = 0
     tau_prm: float = math.nan
     common_prm: int = 0
+    exp_score: float = math.nan  # agreement with experiment (foldpath.protein.experiments)
+    exp_pairs: int = 0
+    exp_units: str = ""  # unit=stage:time, …
     note: str = ""
 
 
 def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, workers=None,
-                     progress=False, log=None):
-    """Fold every target (path or ID) from the extended start (and, with ``starts``, a batch)."""
+                     progress=False, log=None, units=None):
+    """Fold every target (path or ID, or (path or ID, chain)) from the extended start (and, with
+    ``starts``, a batch). With ``units`` (``read_experiments``), each protein's units are timed on
+    its path and its agreement with experiment scored (``exp_score`` over ``exp_pairs``)."""
     from .errors import FoldpathError
     from .protein import fold, load_chain, resolve
     from .protein.batch import BatchSpec, run_batch
@@ -79,8 +84,9 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
     table = thesis_table()
     rows = []
     for t in targets:
+        t, chain_id = t if isinstance(t, tuple) else (t, None)
         try:
-            chain = load_chain(resolve(t))
+            chain = load_chain(resolve(t), chain=chain_id)
         except FoldpathError as e:
             rows.append(CompareRow(pdb=str(t), p=0, dof=0, sequence=[], status="unavailable",
                                    rmsd=math.nan, note=str(e)))
@@ -90,6 +96,10 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
         res = fold(chain, params)
         row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
                          sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd)
+        if units is not None:
+            names = {chain.pdb_id.upper(), str(t).upper()}
+            _score(row, res, [u for u in units if u.pdb.upper() in names
+                              and u.chain in ("", chain.chain_id)])
         if starts and out is not None:
             bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{chain.pdb_id}-batch",
                              workers=workers, progress=progress)
@@ -105,6 +115,32 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             row.note = "not in Table 4.5"
         rows.append(row)
     return rows
+
+
+def _score(row, res, units) -> None:
+    from .protein.experiments import agreement, unit_times
+
+    times = unit_times(res.chain.residue_ids, res.contacts, res.run.first_step, units)
+    row.exp_score, row.exp_pairs = agreement(units, times)
+    row.exp_units = ", ".join(f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name][0]) else round(times[u.name][0], 1)}"
+                              for u in units)
+
+
+def experiment_targets(units) -> list:
+    """(pdb, chain) of every protein in an experiments file, in file order."""
+    seen = []
+    for u in units:
+        if (u.pdb, u.chain or None) not in seen:
+            seen.append((u.pdb, u.chain or None))
+    return seen
+
+
+def overall_agreement(rows) -> tuple[float, int]:
+    """Agreement pooled over every protein's (early, late) pairs."""
+    n = sum(r.exp_pairs for r in rows if math.isfinite(r.exp_score))
+    if not n:
+        return math.nan, 0
+    return sum(r.exp_score * r.exp_pairs for r in rows if math.isfinite(r.exp_score)) / n, n
 
 
 def _pretty_seq(items) -> str:
@@ -125,7 +161,7 @@ def _tau(v: float, n: int) -> str:
 
 def markdown_table(rows) -> str:
     head = ["PDB", "p (#DOF)", "foldpath (extended start)", "majority over starts", "thesis APF",
-            "τ vs APF (n)", "thesis PRM", "τ vs PRM (n)", "exp."]
+            "τ vs APF (n)", "thesis PRM", "τ vs PRM (n)", "thesis exp.", "Exp. (n pairs)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
@@ -133,8 +169,15 @@ def markdown_table(rows) -> str:
         lines.append("| " + " | ".join([
             r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj, _pretty_order(r.thesis_apf),
             _tau(r.tau_apf, r.common_apf), _pretty_order(r.thesis_prm), _tau(r.tau_prm, r.common_prm),
-            r.experiment]) + " |")
+            r.experiment, _tau_plain(r.exp_score, r.exp_pairs)]) + " |")
+    score, n = overall_agreement(rows)
+    if n:
+        lines.append(f"\nAgreement with experiment over all proteins: {score:.2f} ({n} pairs)")
     return "\n".join(lines)
+
+
+def _tau_plain(v: float, n: int) -> str:
+    return "" if not math.isfinite(v) else f"{v:.2f} ({n})"
 
 
 def write_compare(rows, out: Path) -> None:
@@ -143,14 +186,16 @@ def write_compare(rows, out: Path) -> None:
         w = csv.writer(fh)
         w.writerow(["pdb", "p", "dof", "status", "final_rmsd", "sequence", "majority", "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
-                    "experiment", "note"])
+                    "experiment", "exp_score", "exp_pairs", "exp_units", "note"])
         for r in rows:
             w.writerow([r.pdb, r.p, r.dof, r.status, f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
                         " ".join(r.sequence), " ".join(r.majority or []),
                         "" if r.majority_pct is None else r.majority_pct, r.thesis_apf,
                         "" if not math.isfinite(r.tau_apf) else f"{r.tau_apf:.4f}", r.common_apf,
                         r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
-                        r.common_prm, r.experiment, r.note])
+                        r.common_prm, r.experiment,
+                        "" if not math.isfinite(r.exp_score) else f"{r.exp_score:.4f}", r.exp_pairs,
+                        r.exp_units, r.note])
     text = ("# Comparative study (Table 4.5)\n\n" + markdown_table(rows) + "\n\n"
             "τ: Kendall's τ-b between foldpath's order and the thesis's, over the items both contain "
             "(their number in brackets); items in only one sequence are left out, the PRM column's ties "

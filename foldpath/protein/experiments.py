@@ -1,0 +1,130 @@
+"""Formation order against experiment: structural units that experiments call early or late.
+
+An experiments file (CSV, ``#`` comment lines allowed) has one row per unit:
+``pdb, chain, unit, residues, stage, evidence, source``. ``residues`` uses the structure file's
+own residue numbers: one range (``42-55``: the native contacts inside it) or two ranges
+(``1-8;50-56``: the native contacts between them). ``stage`` is ``early`` or ``late``.
+
+On a path, a unit's time is the mean first-formation step of its native contacts. The agreement
+score of a protein is the fraction of its (early, late) unit pairs that the path orders
+correctly (the early unit's time lower; a tie counts one half), with n, the number of pairs
+whose two units both have contacts.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError, SelectionError
+from .structure import _rkey, parse_residue_range
+
+__all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS"]
+
+COLUMNS = ("pdb", "chain", "unit", "residues", "stage", "evidence", "source")
+
+
+@dataclass(frozen=True)
+class Unit:
+    """A structural unit: ``ranges`` is one or two ((num, icode), (num, icode)) ranges."""
+
+    pdb: str
+    chain: str
+    name: str
+    ranges: tuple
+    stage: str
+    evidence: str = ""
+    source: str = ""
+
+
+def _ranges(text: str) -> tuple:
+    parts = [t for t in text.split(";") if t.strip()]
+    if not 1 <= len(parts) <= 2:
+        raise ValueError("give one range (a-b) or two (a-b;c-d)")
+    out = []
+    for t in parts:
+        try:
+            out.append(parse_residue_range(t))
+        except SelectionError as e:
+            raise ValueError(str(e).split(" (")[0].replace("residue range", "range"))
+    return tuple(out)
+
+
+def read_experiments(path: str | Path) -> list[Unit]:
+    """Every unit of an experiments file; a bad row is an error naming the file and the line."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError("no such experiments file", str(path))
+    lines = [(n, l) for n, l in enumerate(path.read_text().splitlines(), start=1)
+             if l.strip() and not l.lstrip().startswith("#")]
+    if not lines:
+        raise ParameterError("the experiments file is empty", str(path))
+    rows = list(csv.reader([l for _, l in lines]))
+    head = [h.strip().lower() for h in rows[0]]
+    missing = [c for c in COLUMNS[:5] if c not in head]
+    if missing:
+        raise ParameterError(f"missing column(s) {', '.join(missing)} (need {', '.join(COLUMNS)})",
+                             str(path))
+    units = []
+    for (line, _), row in zip(lines[1:], rows[1:]):
+        rec = dict(zip(head, (c.strip() for c in row)))
+        where = f"{path}, line {line}"
+        if len(row) < len(head):
+            raise ParameterError(f"expected {len(head)} fields, got {len(row)}", where)
+        stage = rec["stage"].lower()
+        if stage not in ("early", "late"):
+            raise ParameterError(f"stage must be early or late, not {rec['stage']!r}", where)
+        if not rec["pdb"] or not rec["unit"]:
+            raise ParameterError("pdb and unit must not be empty", where)
+        try:
+            ranges = _ranges(rec["residues"])
+        except ValueError as e:
+            raise ParameterError(f"residues {rec['residues']!r}: {e}", where)
+        units.append(Unit(rec["pdb"], rec["chain"], rec["unit"], ranges, stage,
+                          rec.get("evidence", ""), rec.get("source", "")))
+    return units
+
+
+def _inside(keys, rng) -> np.ndarray:
+    lo, hi = rng
+    return np.array([lo <= k <= hi for k in keys])
+
+
+def unit_contacts(residue_ids, contacts: np.ndarray, unit: Unit) -> np.ndarray:
+    """Indices (into ``contacts``) of the native contacts a unit covers."""
+    keys = [_rkey(r) for r in residue_ids]
+    i, j = contacts[:, 0], contacts[:, 1]
+    a = _inside(keys, unit.ranges[0])
+    if len(unit.ranges) == 1:
+        sel = a[i] & a[j]
+    else:
+        b = _inside(keys, unit.ranges[1])
+        sel = (a[i] & b[j]) | (b[i] & a[j])
+    return np.flatnonzero(sel)
+
+
+def unit_times(residue_ids, contacts: np.ndarray, first_step: np.ndarray, units) -> dict:
+    """{unit name: (mean first-formation step or NaN, number of contacts)} for ``units``."""
+    out = {}
+    for u in units:
+        idx = unit_contacts(residue_ids, contacts, u)
+        formed = first_step[idx][first_step[idx] >= 0]
+        out[u.name] = (float(formed.mean()) if len(formed) else math.nan, int(len(idx)))
+    return out
+
+
+def agreement(units, times: dict) -> tuple[float, int]:
+    """(fraction of (early, late) pairs ordered correctly, n pairs); NaN with no pair."""
+    early = [u.name for u in units if u.stage == "early" and math.isfinite(times[u.name][0])]
+    late = [u.name for u in units if u.stage == "late" and math.isfinite(times[u.name][0])]
+    score, n = 0.0, 0
+    for e in early:
+        for lt in late:
+            te, tl = times[e][0], times[lt][0]
+            score += 1.0 if te < tl else 0.5 if te == tl else 0.0
+            n += 1
+    return (score / n if n else math.nan), n

@@ -1,0 +1,82 @@
+"""Agreement with experiment: the file format, the unit times and the score."""
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from foldpath.cli import main
+from foldpath.errors import ParameterError
+from foldpath.protein.experiments import Unit, agreement, read_experiments, unit_contacts, unit_times
+
+HEAD = "pdb,chain,unit,residues,stage,evidence,source\n"
+
+
+def test_score_on_a_hand_built_case():
+    units = [Unit("X", "A", "e1", ((), ()), "early"), Unit("X", "A", "l1", ((), ()), "late"),
+             Unit("X", "A", "l2", ((), ()), "late"), Unit("X", "A", "l3", ((), ()), "late"),
+             Unit("X", "A", "none", ((), ()), "late")]
+    times = {"e1": (10.0, 3), "l1": (20.0, 2), "l2": (5.0, 1), "l3": (10.0, 4), "none": (math.nan, 0)}
+    # (e1, l1) right, (e1, l2) wrong, (e1, l3) a tie (one half); the unit without contacts is out
+    assert agreement(units, times) == (pytest.approx(1.5 / 3), 3)
+    assert math.isnan(agreement(units[:1], times)[0])
+
+
+def test_unit_contacts_inside_and_between_ranges():
+    ids = tuple(str(n) for n in range(1, 21))
+    contacts = np.array([[0, 4], [1, 14], [10, 14], [2, 3], [12, 18]])
+    inside = Unit("X", "A", "u", (((1, ""), (5, "")),), "early")
+    between = Unit("X", "A", "v", (((1, ""), (5, "")), ((11, ""), (15, ""))), "late")
+    assert unit_contacts(ids, contacts, inside).tolist() == [0, 3]
+    assert unit_contacts(ids, contacts, between).tolist() == [1]
+    first = np.array([7, 30, -1, 9, 2])
+    t = unit_times(ids, contacts, first, [inside, between])
+    assert t == {"u": (8.0, 2), "v": (30.0, 1)}
+
+
+def test_ranges_and_bad_rows(tmp_path):
+    f = tmp_path / "e.csv"
+    f.write_text("# comment\n" + HEAD + "1ABC,A,h,52A-60;70-75,early,phi,someone\n")
+    (u,) = read_experiments(f)
+    assert u.ranges == (((52, "A"), (60, "")), ((70, ""), (75, "")))
+    bad = {
+        "1ABC,A,h,60-52,early,phi,x\n": "ends before it starts",
+        "1ABC,A,h,1-5;6-9;10-12,early,phi,x\n": "one range",
+        "1ABC,A,h,1-5,soon,phi,x\n": "stage must be early or late",
+        "1ABC,A,h,five,early,phi,x\n": "residues 'five'",
+        ",A,h,1-5,early,phi,x\n": "must not be empty",
+    }
+    for row, msg in bad.items():
+        f.write_text(HEAD + row)
+        with pytest.raises(ParameterError, match=msg) as e:
+            read_experiments(f)
+        assert "line 2" in str(e.value)
+    f.write_text("pdb,unit,stage\n1ABC,h,early\n")
+    with pytest.raises(ParameterError, match="missing column"):
+        read_experiments(f)
+
+
+def test_compare_scores_a_user_file_for_an_unshipped_protein(tmp_path, data_dir, capsys):
+    """Any file in the format works: here a protein given by path, unknown to Table 4.5."""
+    prot = tmp_path / "myprotein.pdb"
+    prot.write_text("".join(l for l in (data_dir / "1GB1.pdb").read_text().splitlines(True)
+                            if l.startswith(("ATOM", "HELIX", "SHEET", "TER", "END"))))
+    exp = tmp_path / "mine.csv"
+    exp.write_text(HEAD + f"{prot},A,hairpin2,42-46;51-55,early,phi,x\n"
+                          f"{prot},A,hairpin1,2-8;13-19,late,phi,x\n")
+    code = main(["compare", "--experiments", str(exp), "--out", str(tmp_path / "c"), "--quiet"])
+    assert code == 0
+    (row,) = list(csv.DictReader(open(tmp_path / "c" / "compare.csv")))
+    assert row["exp_pairs"] == "1" and float(row["exp_score"]) in (0.0, 0.5, 1.0)
+    # the score is the path's own order of the two hairpins
+    times = dict(part.split("=") for part in row["exp_units"].split(", "))
+    t2, t1 = (float(times[k].split(":")[1]) for k in ("hairpin2", "hairpin1"))
+    assert float(row["exp_score"]) == (1.0 if t2 < t1 else 0.0 if t2 > t1 else 0.5)
+
+
+def test_shipped_experiments_file_reads_and_names_shipped_structures(data_dir):
+    units = read_experiments(data_dir / "experiments.csv")
+    shipped = {p.stem for p in data_dir.glob("*.pdb")}
+    assert units and {u.pdb for u in units} <= shipped
+    assert {u.stage for u in units} == {"early", "late"}
