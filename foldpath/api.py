@@ -25,7 +25,7 @@ __all__ = ["load", "fold", "batch", "compare", "read", "Pathway", "BatchResult",
 
 from .protein.fold import FoldParams  # noqa: E402  (re-exported: every parameter of a fold)
 
-TABLES = ("formation_table.csv", "contacts.csv", "series.csv")
+TABLES = ("formation_table.csv", "contacts.csv", "series.csv", "profile.csv")
 
 
 def load(path_or_id, chain: str | None = None, residues: str | None = None,
@@ -144,7 +144,7 @@ class Pathway:
         import pandas as pd
 
         return pd.read_csv(io.StringIO(self._tables[name]), keep_default_na=False,
-                           na_values=["", "N/A"])
+                           na_values=["", "N/A"], comment="#", dtype={"residue": str})
 
     @property
     def table(self):
@@ -162,6 +162,34 @@ class Pathway:
         """Per step: γ (deg²), log β, log φ̂, φ̌, k, Q, halvings, largest bead move and swept
         clearance (Å), the escape kept at that step."""
         return self._frame("series.csv")
+
+    def profile(self):
+        """Per residue: the fraction of its native contacts formed when Q first reaches 0.5
+        (index, residue, name, n_contacts, fraction; NaN without native contacts)."""
+        return self._frame("profile.csv")
+
+    def phi_correlation(self, phi_file) -> dict:
+        """Spearman and Pearson correlations of :meth:`profile` with experimental Φ-values.
+
+        ``phi_file``: CSV with columns ``residue`` (the structure's numbering) and ``phi``.
+        """
+        import pandas as pd
+        from scipy import stats
+
+        from .errors import ParameterError
+
+        try:
+            phi = pd.read_csv(phi_file, comment="#", dtype={"residue": str})
+        except (OSError, ValueError) as e:
+            raise ParameterError(f"cannot read Φ-values: {e}", str(phi_file))
+        if not {"residue", "phi"} <= set(phi.columns):
+            raise ParameterError("a Φ file needs the columns residue and phi", str(phi_file))
+        m = self.profile().merge(phi, on="residue").dropna(subset=["fraction", "phi"])
+        if len(m) < 3:
+            raise ParameterError(f"only {len(m)} residue(s) with both a Φ-value and native "
+                                 "contacts; need 3", str(phi_file))
+        return {"n": int(len(m)), "spearman": float(stats.spearmanr(m["fraction"], m["phi"])[0]),
+                "pearson": float(stats.pearsonr(m["fraction"], m["phi"])[0])}
 
     # -- files and figures
     def save(self, folder) -> Path:

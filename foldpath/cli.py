@@ -143,7 +143,14 @@ def cmd_fold(args) -> int:
         warnings.simplefilter("ignore")
         res = fold(chain, params, start=start)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
+    phi = None
+    if args.phi:  # checked before anything is written
+        from .api import Pathway
+
+        phi = Pathway.from_result(res).phi_correlation(args.phi)
     write_fold(res, out, plots=args.plots)
+    if phi:
+        (out / "phi_correlation.json").write_text(json.dumps(phi, indent=2) + "\n")
     if args.json:
         print(json.dumps(summary_dict(res), indent=2))
         return 0
@@ -160,6 +167,9 @@ def cmd_fold(args) -> int:
         print()
         print("Sequence: " + ", ".join(pretty(s) for s in res.sequence))
         print(fold_line(res))
+        if phi:
+            print(f"Formation profile at Q = 0.5 against Φ ({phi['n']} residues): Spearman "
+                  f"{phi['spearman']:+.2f}, Pearson {phi['pearson']:+.2f}")
         print(f"Wrote {out}/")
     return 0
 
@@ -207,6 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "file holds at most 10 million C-alphas, i.e. up to 499 residues at 20000 "
                         "steps; else the smallest stride that keeps that)")
     o.add_argument("--json", action="store_true", help="print summary.json instead of the tables")
+    o.add_argument("--phi", metavar="FILE",
+                   help="experimental Φ-values (CSV: residue, phi): correlate them with the "
+                        "per-residue formation profile at Q = 0.5 (profile.csv)")
     o.add_argument("--plots", action="store_true",
                    help="also draw contact_map, snapshots, time_series and contact_formation "
                         "(PNG and SVG, Figs. 4.1-4.4)")

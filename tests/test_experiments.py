@@ -80,3 +80,59 @@ def test_shipped_experiments_file_reads_and_names_shipped_structures(data_dir):
     shipped = {p.stem for p in data_dir.glob("*.pdb")}
     assert units and {u.pdb for u in units} <= shipped
     assert {u.stage for u in units} == {"early", "late"}
+
+
+def test_profile_matches_a_replay_of_the_stored_frames(chains, tmp_path):
+    """Recompute first formation, Q(t) and the Q = 0.5 snapshot from the written frames alone."""
+    import foldpath
+    from pathcheck import read_models
+
+    path = foldpath.fold(chains("1UBQ"))
+    folder = path.save(tmp_path / "u")
+    frames = np.array(read_models(folder / "trajectory.pdb"))  # every step, superposed
+    con = path.contacts()
+    i, j = con["i"].to_numpy() - 1, con["j"].to_numpy() - 1
+    d = np.linalg.norm(frames[:, i] - frames[:, j], axis=2)  # (frames, contacts)
+    formed = d < 7.0
+    first = np.where(formed.any(axis=0), formed.argmax(axis=0), -1)
+    q = formed.mean(axis=1)
+    t_star = int(np.flatnonzero(q >= 0.5)[0])
+    p = len(frames[0])
+    ok = (first >= 0) & (first <= t_star)
+    want = np.full(p, np.nan)
+    for r in range(p):
+        mine = (i == r) | (j == r)
+        if mine.any():
+            want[r] = ok[mine].mean()
+    prof = path.profile()
+    # the PDB's 3 decimals can move a contact at exactly 7 Å by a step: allow a few residues
+    diff = np.abs(np.nan_to_num(prof["fraction"].to_numpy() - want))
+    assert (diff > 1e-5).sum() <= 3 and np.isnan(prof["fraction"].to_numpy()).sum() == np.isnan(want).sum()
+
+
+def test_phi_correlation(chains, tmp_path):
+    import foldpath
+
+    path = foldpath.fold(chains("1GB1"))
+    prof = path.profile().dropna()
+    f = tmp_path / "phi.csv"
+    f.write_text("residue,phi\n" + "".join(f"{r},{v}\n" for r, v in zip(prof["residue"], prof["fraction"])))
+    c = path.phi_correlation(f)
+    assert c["n"] == len(prof) and c["spearman"] == pytest.approx(1.0) and c["pearson"] == pytest.approx(1.0)
+    f.write_text("res,phi\n1,0.5\n")
+    with pytest.raises(ParameterError, match="columns residue and phi"):
+        path.phi_correlation(f)
+
+
+def test_fold_phi_option(data_dir, tmp_path, capsys):
+    phi = tmp_path / "phi.csv"
+    phi.write_text("residue,phi\n" + "".join(f"{r},{(r % 5) / 5}\n" for r in range(1, 61)))
+    assert main(["fold", str(data_dir / "1BDD.pdb"), "--out", str(tmp_path / "a"), "--phi", str(phi)]) == 0
+    out = capsys.readouterr().out
+    import json
+
+    c = json.loads((tmp_path / "a" / "phi_correlation.json").read_text())
+    assert c["n"] > 40 and f"Spearman {c['spearman']:+.2f}" in out
+    phi.write_text("residue;phi\n")
+    assert main(["fold", str(data_dir / "1BDD.pdb"), "--out", str(tmp_path / "b"), "--phi", str(phi)]) == 2
+    assert not (tmp_path / "b").exists()

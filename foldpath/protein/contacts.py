@@ -168,3 +168,36 @@ def pretty(name: str) -> str:
 
 def sse_label(s: SSE, residue_ids) -> str:
     return f"{pretty(s.name)} ({residue_ids[s.start]}-{residue_ids[s.end]})"
+
+
+def formation_profile(p: int, contacts: np.ndarray, first_step: np.ndarray, q: np.ndarray,
+                      level: float = 0.5) -> tuple[np.ndarray, np.ndarray, int]:
+    """Per residue, the fraction of its native contacts formed when Q first reaches ``level``
+    (a transition-state-like snapshot, the quantity structure-based models compare with
+    Φ-values).
+
+    Parameters
+    ----------
+    p : residues; contacts : (c, 2) bead indices; first_step : (c,), −1 if never formed;
+    q : (steps + 1,) fraction of native contacts formed at each step.
+
+    Returns
+    -------
+    fraction : (p,), NaN for a residue without native contacts; n : (p,) its native contacts;
+    t_star : the step at which Q first reaches ``level`` (−1 if never: every fraction is then
+    over the whole path).
+    """
+    hit = np.flatnonzero(np.asarray(q) >= level)
+    t_star = int(hit[0]) if len(hit) else -1
+    limit = t_star if t_star >= 0 else np.iinfo(np.int64).max
+    formed = (first_step >= 0) & (first_step <= limit)
+    n = np.zeros(p, dtype=np.int64)
+    k = np.zeros(p)
+    for (i, j), f in zip(contacts, formed):
+        n[i] += 1
+        n[j] += 1
+        k[i] += f
+        k[j] += f
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fraction = np.where(n > 0, k / np.maximum(n, 1), np.nan)
+    return fraction, n, t_star

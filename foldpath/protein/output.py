@@ -226,10 +226,25 @@ def write_trajectory_pdb(res: FoldResult, path: Path) -> None:
                   f"FOLDPATH TRAJECTORY {ch.pdb_id} CHAIN {ch.chain_id}, C-ALPHA ONLY")
 
 
+def _write_profile(res: FoldResult, fh) -> None:
+    from .contacts import formation_profile
+
+    ch = res.chain
+    frac, n, t_star = formation_profile(ch.n_residues, res.contacts, res.run.first_step,
+                                        res.run.series["Q"])
+    fh.write(f"# fraction of each residue's native contacts formed when Q first reaches 0.5 "
+             f"(step {t_star})\n")
+    fh.write("index,residue,name,n_contacts,fraction\n")
+    for i in range(ch.n_residues):
+        v = "" if not np.isfinite(frac[i]) else f"{frac[i]:.6f}"
+        fh.write(f"{i + 1},{ch.residue_ids[i]},{ch.residue_names[i]},{n[i]},{v}\n")
+
+
 TABLE_FILES = {
     "formation_table.csv": _write_csv_table,
     "contacts.csv": _write_contacts,
     "series.csv": _write_series,
+    "profile.csv": _write_profile,
 }
 
 
@@ -243,7 +258,7 @@ def table_text(res: FoldResult, name: str) -> str:
 
 
 def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Path:
-    """Write summary.json, formation_table.csv, contacts.csv, series.csv, trajectory.pdb,
+    """Write summary.json, formation_table.csv, contacts.csv, series.csv, profile.csv, trajectory.pdb,
     native.pdb, and with ``plots`` the four figures (PNG and SVG)."""
     out_dir = Path(out_dir)
     with atomic_dir(out_dir) as tmp:
