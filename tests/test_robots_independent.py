@@ -134,3 +134,21 @@ def test_robots_cli(tmp_path, capsys):
     assert main(["robots", "independent", "--experiment", "range", "--runs", "2", "--robots", "6",
                  "--values", "5,50", "--tightness", "600", "--out", str(tmp_path / "r"), "--workers", "1", "--quiet"]) == 0
     assert (tmp_path / "r" / "range.png").exists()
+
+
+def test_experiment_results_in_memory(tmp_path):
+    """foldpath.robotics.experiment returns DataFrames, equal to the folder it can resume into."""
+    import pandas as pd
+
+    from foldpath.robotics import ChainExperimentSpec, chain_experiment, experiment, read_experiment
+
+    spec = ExperimentSpec(experiment="noise", runs=2, p=8, values=(0.0, 0.2), max_steps=2000,
+                          base_tightness=300.0)
+    mem = experiment(spec, workers=1)
+    disk = experiment(spec, out=tmp_path / "e", workers=1)
+    assert mem.folder is None and len(mem.runs) == 4
+    pd.testing.assert_frame_equal(mem.runs, disk.runs)
+    pd.testing.assert_frame_equal(read_experiment(tmp_path / "e").summary, disk.summary)
+    c = chain_experiment(ChainExperimentSpec(experiment="range", runs=1, values=(7.5,), max_steps=2000),
+                         workers=1)
+    assert len(c.runs) == 1 and "nal" in c.runs.columns

@@ -4,6 +4,10 @@
 - ``chain``: order-constrained robot chains with partial information (Ch. 3).
 """
 
+from .chain import ChainExperimentSpec
 from .independent import ExperimentSpec, make_scenarios, nrc, nrl, run_experiment, run_one, tightness
+from .results import ExperimentResult, chain_experiment, experiment, read_experiment
 
-__all__ = ["ExperimentSpec", "make_scenarios", "nrc", "nrl", "run_experiment", "run_one", "tightness"]
+__all__ = ["ExperimentSpec", "ChainExperimentSpec", "make_scenarios", "nrc", "nrl",
+           "run_experiment", "run_one", "tightness", "experiment", "chain_experiment",
+           "read_experiment", "ExperimentResult"]
