@@ -1,0 +1,83 @@
+"""The house's layering, read off the source: module-level imports only (imports inside functions
+are the deliberate lazy edges, e.g. the CLI loading a command's module on use)."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+PKG = Path(__file__).resolve().parents[1] / "foldpath"
+
+
+def _module(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _graph() -> dict:
+    graph = {}
+    for path in PKG.rglob("*.py"):
+        mod = _module(path)
+        pkg = mod if path.name == "__init__.py" else mod.rsplit(".", 1)[0]
+        deps = set()
+        for node in ast.parse(path.read_text()).body:  # module level only
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = pkg.split(".")
+                    base = base[: len(base) - (node.level - 1)]
+                    target = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    target = node.module or ""
+                names = [f"{target}.{a.name}" for a in node.names]
+                # `from . import x` depends on x, not on the package it sits in
+                cands = names if node.module is None else [target] + names
+                deps |= {t for t in cands if t.startswith("foldpath")}
+            elif isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names if a.name.startswith("foldpath")}
+        graph[mod] = deps
+    mods = set(graph)
+    return {m: {d for d in ds if d in mods and d != m} for m, ds in graph.items()}
+
+
+def test_no_import_cycle_at_module_level():
+    graph = _graph()
+    # the reader sees real edges (so the test can fail)
+    assert "foldpath.core.integrate" in graph["foldpath.protein.fold"]
+    assert "foldpath.core._kernels" in graph["foldpath.core.geometry"]
+    state = {}
+
+    def visit(m, stack):
+        state[m] = 1
+        for d in graph[m]:
+            if state.get(d) == 1:
+                raise AssertionError("import cycle: " + " → ".join(stack + [m, d]))
+            if not state.get(d):
+                visit(d, stack + [m])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if not state.get(m):
+            visit(m, [])
+
+
+def test_imports_point_down():
+    graph = _graph()
+    for m, deps in graph.items():
+        if m.startswith("foldpath.core"):
+            assert all(d.startswith("foldpath.core") for d in deps), (m, deps)
+        if m.startswith(("foldpath.protein", "foldpath.robotics")):
+            above = {d for d in deps if d.startswith(("foldpath.plot", "foldpath.cli", "foldpath.report",
+                                                      "foldpath.compare", "foldpath.api"))}
+            assert not above, (m, above)
+        if m.startswith("foldpath.robotics"):
+            assert not any(d.startswith("foldpath.protein") for d in deps), (m, deps)
+
+
+def test_light_imports():
+    code = ("import sys, foldpath.protein, foldpath.robotics;"
+            "print([m for m in ('matplotlib', 'foldpath.plot', 'foldpath.cli', 'pandas') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
