@@ -99,11 +99,12 @@ class Pathway:
     result : the in-memory :class:`~foldpath.protein.fold.FoldResult` (None when read back).
     """
 
-    def __init__(self, summary: dict, tables: dict, trajectory: np.ndarray, frame_steps: np.ndarray,
-                 native: np.ndarray, result=None, folder: Path | None = None):
+    def __init__(self, summary: dict, tables: dict, trajectory: np.ndarray | None,
+                 frame_steps: np.ndarray, native: np.ndarray, result=None,
+                 folder: Path | None = None):
         self.summary = summary
-        self._tables = tables
-        self.trajectory = trajectory
+        self._tables = tables  # file name → CSV text, made on first use for an in-memory result
+        self._trajectory = trajectory
         self.frame_steps = frame_steps
         self.native = native
         self.result = result
@@ -111,11 +112,24 @@ class Pathway:
 
     @classmethod
     def from_result(cls, res) -> "Pathway":
-        from .protein.output import summary_dict, table_text
+        from .protein.output import summary_dict
 
-        tables = {name: table_text(res, name) for name in TABLES}
-        return cls(summary_dict(res), tables, res.trajectory(), np.asarray(res.run.frame_steps),
+        return cls(summary_dict(res), {}, None, np.asarray(res.run.frame_steps),
                    np.asarray(res.chain.coords), result=res)
+
+    @property
+    def trajectory(self) -> np.ndarray:
+        """Every stored frame (frames, p, 3), Å, superposed on the native (made on first use)."""
+        if self._trajectory is None:
+            self._trajectory = self.result.trajectory()
+        return self._trajectory
+
+    def _text(self, name: str) -> str:
+        if name not in self._tables:
+            from .protein.output import table_text
+
+            self._tables[name] = table_text(self.result, name)
+        return self._tables[name]
 
     # -- summary
     @property
@@ -143,7 +157,7 @@ class Pathway:
     def _frame(self, name: str):
         import pandas as pd
 
-        return pd.read_csv(io.StringIO(self._tables[name]), keep_default_na=False,
+        return pd.read_csv(io.StringIO(self._text(name)), keep_default_na=False,
                            na_values=["", "N/A"], comment="#", dtype={"residue": str})
 
     @property

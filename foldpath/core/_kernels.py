@@ -566,6 +566,17 @@ STALL = 2
 
 
 @jit
+def _restore(w, goal, first_step, pose, s_w, s_goal, s_first, s_pose, n_theta, wrap_phi, diff):
+    """Roll the state back to the snapshot taken at a stall; returns γ there (deg²)."""
+    w[:] = s_w
+    goal[:] = s_goal
+    first_step[:] = s_first
+    pose[:] = s_pose
+    goal_offsets(w, goal, n_theta, wrap_phi, diff)
+    return gamma_deg2(diff)
+
+
+@jit
 def _stall_verdict(series, best_g, s, window, fraction, bead_cap):
     """Why γ did or did not fall over the last ``window`` steps (series rows s − window … s).
 
@@ -769,15 +780,11 @@ def run_chain(
                         tries_here = 0
                     else:  # roll back to the stall this escape started from
                         esc_rec[pending, 4] = 0.0
-                        w[:] = s_w
-                        goal[:] = s_goal
-                        first_step[:] = s_first
-                        pose[:] = s_pose
+                        gamma = _restore(w, goal, first_step, pose, s_w, s_goal, s_first, s_pose,
+                                         n_theta, wrap_phi, diff)
                         k = s_k
                         s = s_step
                         n_frames = s_frames
-                        goal_offsets(w, goal, n_theta, wrap_phi, diff)
-                        gamma = gamma_deg2(diff)
                         S, least = _chain_state(w, lengths, radii, min_sep, n_theta, local, forces, pw)
                         pending = -1
                         if n_esc < max_escapes:
@@ -964,14 +971,10 @@ def run_chain(
         if esc_rec[pending, 4] == 0.0:
             # the budget ran out inside an attempt that had not beaten its stall: the path ends at
             # the stall (the best state it knows), not half-way through the attempt
-            w[:] = s_w
-            goal[:] = s_goal
-            first_step[:] = s_first
-            pose[:] = s_pose
+            gamma = _restore(w, goal, first_step, pose, s_w, s_goal, s_first, s_pose,
+                             n_theta, wrap_phi, diff)
             s = s_step
             n_frames = s_frames
-            goal_offsets(w, goal, n_theta, wrap_phi, diff)
-            gamma = gamma_deg2(diff)
     if n_frames == 0 or frame_steps[n_frames - 1] != s:
         frames[n_frames, :] = w
         frame_steps[n_frames] = s

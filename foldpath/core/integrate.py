@@ -82,6 +82,12 @@ class StepRule:
         if not (self.bead_cap >= 0 and self.sub_step > 0 and self.lever_power >= 0):
             raise ValueError("bead_cap and lever_power must be ≥ 0 and sub_step > 0")
 
+    @property
+    def barrier_margin(self) -> float:
+        """Å added to every pair's ρ_m + ρ_j in the barrier (not in the guarantee): one sub-step
+        under the continuous rule, 0 under the thesis's."""
+        return self.sub_step if self.bead_cap > 0 else 0.0
+
 
 @dataclass(frozen=True)
 class EscapePolicy:
@@ -243,7 +249,7 @@ def run_chain(
     counts = np.zeros(1, dtype=np.int64)
     # continuous motion: the barrier keeps pairs a sub-step further apart than the guarantee
     # needs, so a pair at the barrier can still slide past in whole sub-steps (no crawl)
-    margin = 0.5 * rule.sub_step if rule.bead_cap > 0 and noise_std == 0 else 0.0
+    margin = 0.5 * rule.barrier_margin if noise_std == 0 else 0.0
     radii = radii + margin
     status, steps, nf, n_esc, work, final_gamma = K.run_chain(
         start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),

@@ -254,8 +254,8 @@ def fold(
         if w0.shape != (2 * p - 5,):
             raise ParameterError(f"start must have 2p−5 = {2 * p - 5} angles")
         label = start_label or "custom"
-    margin = params.sub_step if params.bead_cap > 0 else 0.0
-    radius, note = choose_radius(chain, params.radius, params.beta_separation, margin)
+    radius, note = choose_radius(chain, params.radius, params.beta_separation,
+                                 params.step_rule().barrier_margin)
     if note:
         notes.append(note)
         warnings.warn(note, stacklevel=2)
