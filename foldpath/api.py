@@ -219,7 +219,7 @@ class Pathway:
 
     def plot(self, kind: str = "contact_formation"):
         """One of the fold figures as a matplotlib Figure: contact_map, snapshots, time_series,
-        contact_formation."""
+        contact_formation, profile."""
         from . import plot as P
         from .errors import ParameterError
 
@@ -256,18 +256,28 @@ class BatchResult:
     """A batch over perturbed starts: ``starts`` (one row per start), ``sequences`` (each distinct
     formation sequence with its count and percentage over converged starts), ``summary``."""
 
-    def __init__(self, starts, summary: dict, folder: Path | None):
+    def __init__(self, starts, summary: dict, folder: Path | None, profile=None):
         self.starts = starts
         self.summary = summary
         self.folder = folder
+        self._profile = profile
 
     @classmethod
     def from_dir(cls, folder) -> "BatchResult":
+        import pandas as pd
+
         from .protein.stats import read_starts
 
         folder = Path(folder)
         summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}
-        return cls(read_starts(folder), summary, folder)
+        prof = (pd.read_csv(folder / "profile.csv", comment="#", dtype={"residue": str})
+                if (folder / "profile.csv").exists() else None)
+        return cls(read_starts(folder), summary, folder, prof)
+
+    def profile(self):
+        """Per residue (DataFrame): the formation profile at Q = 0.5 averaged over the converged
+        starts (``fraction``), its ``std`` and ``n_starts``; None for an unfinished batch."""
+        return self._profile
 
     @property
     def sequences(self):

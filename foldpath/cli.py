@@ -222,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "per-residue formation profile at Q = 0.5 (profile.csv)")
     o.add_argument("--plots", action="store_true",
                    help="also draw contact_map, snapshots, time_series and contact_formation "
-                        "(PNG and SVG, Figs. 4.1-4.4)")
+                        "(PNG and SVG, Figs. 4.1-4.4) and the formation profile")
     o.add_argument("--quiet", action="store_true", help="print nothing (files are still written)")
     f.set_defaults(func=cmd_fold)
     w = sub.add_parser("warm-up", help="compile the numba kernels now (once after an install)",

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["thesis_table", "kendall_agreement", "CompareRow", "compare_proteins", "write_compare"]
 
 
@@ -68,6 +70,11 @@ class CompareRow:
     exp_score: float = math.nan  # agreement with experiment (foldpath.protein.experiments)
     exp_pairs: int = 0
     exp_units: str = ""  # unit=stage:time, …
+    exp_starts: int = 0  # converged perturbed starts scored
+    exp_score_starts: float = math.nan  # mean agreement over them
+    exp_ci: tuple = (math.nan, math.nan)  # its 95 % percentile bootstrap interval
+    exp_units_starts: str = ""  # unit=stage:mean time over starts, …
+    exp_start_scores: object = None  # per-start scores (for the pooled interval)
     note: str = ""
 
 
@@ -103,9 +110,13 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
         if starts and out is not None:
             bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{chain.pdb_id}-batch",
                              workers=workers, progress=progress)
-            seqs, total = sequence_counts(read_starts(bdir))
+            df = read_starts(bdir)
+            seqs, total = sequence_counts(df)
             if seqs:
                 row.majority, row.majority_pct = seqs[0][0].split(), round(seqs[0][2], 1)
+            if units is not None:
+                _score_starts(row, res, df, [u for u in units if u.pdb.upper() in names
+                                             and u.chain in ("", chain.chain_id)])
         ref = table.get(chain.pdb_id)
         if ref:
             row.thesis_apf, row.thesis_prm, row.experiment = ref["apf"], ref["prm"], ref["experiment"]
@@ -124,6 +135,30 @@ def _score(row, res, units) -> None:
     row.exp_score, row.exp_pairs = agreement(units, times)
     row.exp_units = ", ".join(f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name][0]) else round(times[u.name][0], 1)}"
                               for u in units)
+
+
+def _score_starts(row, res, df, units) -> None:
+    from .protein.experiments import bootstrap_interval, scores_over_starts
+    from .protein.stats import start_first_steps
+
+    per_start = start_first_steps(df, len(res.contacts))
+    scores, times = scores_over_starts(res.chain.residue_ids, res.contacts, per_start, units)
+    ok = scores[np.isfinite(scores)]
+    row.exp_start_scores = scores
+    row.exp_starts = int(len(ok))
+    row.exp_score_starts = float(ok.mean()) if len(ok) else math.nan
+    row.exp_ci = bootstrap_interval(ok)
+    row.exp_units_starts = ", ".join(
+        f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name]) else round(times[u.name], 1)}"
+        for u in units)
+
+
+def overall_over_starts(rows) -> tuple[float, float, float]:
+    """Pooled agreement over starts across proteins, with its bootstrap interval."""
+    from .protein.experiments import pooled_interval
+
+    return pooled_interval([(r.exp_start_scores, r.exp_pairs) for r in rows
+                            if r.exp_start_scores is not None and r.exp_pairs])
 
 
 def experiment_targets(units) -> list:
@@ -162,6 +197,9 @@ def _tau(v: float, n: int) -> str:
 def markdown_table(rows) -> str:
     head = ["PDB", "p (#DOF)", "foldpath (extended start)", "majority over starts", "thesis APF",
             "τ vs APF (n)", "thesis PRM", "τ vs PRM (n)", "thesis exp.", "Exp. (n pairs)"]
+    over = any(r.exp_start_scores is not None for r in rows)
+    if over:
+        head.append("Exp. over starts [95 % CI]")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
@@ -169,15 +207,31 @@ def markdown_table(rows) -> str:
         lines.append("| " + " | ".join([
             r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj, _pretty_order(r.thesis_apf),
             _tau(r.tau_apf, r.common_apf), _pretty_order(r.thesis_prm), _tau(r.tau_prm, r.common_prm),
-            r.experiment, _tau_plain(r.exp_score, r.exp_pairs)]) + " |")
+            r.experiment, _tau_plain(r.exp_score, r.exp_pairs)]
+            + ([_over_starts(r)] if over else [])) + " |")
     score, n = overall_agreement(rows)
     if n:
         lines.append(f"\nAgreement with experiment over all proteins: {score:.2f} ({n} pairs)")
+    if over:
+        point, lo, hi = overall_over_starts(rows)
+        if math.isfinite(point):
+            lines.append(f"Over perturbed starts: {point:.2f} [95 % CI {lo:.2f}, {hi:.2f}]")
     return "\n".join(lines)
+
+
+def _over_starts(r) -> str:
+    if not math.isfinite(r.exp_score_starts):
+        return ""
+    lo, hi = r.exp_ci
+    return f"{r.exp_score_starts:.2f} [{lo:.2f}, {hi:.2f}] ({r.exp_starts} starts)"
 
 
 def _tau_plain(v: float, n: int) -> str:
     return "" if not math.isfinite(v) else f"{v:.2f} ({n})"
+
+
+def _f4(v: float) -> str:
+    return "" if not math.isfinite(v) else f"{v:.4f}"
 
 
 def write_compare(rows, out: Path) -> None:
@@ -186,7 +240,8 @@ def write_compare(rows, out: Path) -> None:
         w = csv.writer(fh)
         w.writerow(["pdb", "p", "dof", "status", "final_rmsd", "sequence", "majority", "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
-                    "experiment", "exp_score", "exp_pairs", "exp_units", "note"])
+                    "experiment", "exp_score", "exp_pairs", "exp_units", "exp_starts",
+                    "exp_score_starts", "exp_ci_low", "exp_ci_high", "exp_units_starts", "note"])
         for r in rows:
             w.writerow([r.pdb, r.p, r.dof, r.status, f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
                         " ".join(r.sequence), " ".join(r.majority or []),
@@ -194,8 +249,9 @@ def write_compare(rows, out: Path) -> None:
                         "" if not math.isfinite(r.tau_apf) else f"{r.tau_apf:.4f}", r.common_apf,
                         r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
                         r.common_prm, r.experiment,
-                        "" if not math.isfinite(r.exp_score) else f"{r.exp_score:.4f}", r.exp_pairs,
-                        r.exp_units, r.note])
+                        _f4(r.exp_score), r.exp_pairs, r.exp_units, r.exp_starts,
+                        _f4(r.exp_score_starts), _f4(r.exp_ci[0]), _f4(r.exp_ci[1]),
+                        r.exp_units_starts, r.note])
     text = ("# Comparative study (Table 4.5)\n\n" + markdown_table(rows) + "\n\n"
             "τ: Kendall's τ-b between foldpath's order and the thesis's, over the items both contain "
             "(their number in brackets); items in only one sequence are left out, the PRM column's ties "

@@ -16,10 +16,11 @@ import numpy as np
 
 __all__ = [
     "FoldRecord", "contact_map", "snapshots", "time_series", "contact_formation",
-    "sequence_bars", "save_fold_figures", "save_batch_figures", "FOLD_FIGURES",
+    "sequence_bars", "save_fold_figures", "save_batch_figures", "FOLD_FIGURES", "profile",
+    "profile_plot", "read_profile",
 ]
 
-FOLD_FIGURES = ("contact_map", "snapshots", "time_series", "contact_formation")
+FOLD_FIGURES = ("contact_map", "snapshots", "time_series", "contact_formation", "profile")
 _SSE_COLORS = {"a": "#d62728", "b": "#1f77b4"}
 
 
@@ -238,6 +239,59 @@ def contact_formation(rec: FoldRecord):
     return fig
 
 
+def profile_plot(fraction, sses, title: str, std=None, labels=None):
+    """Per-residue formation profile at Q = 0.5 along the sequence, the SSE map beneath it.
+
+    fraction : (p,) in [0, 1], NaN for a residue without native contacts; std : (p,) or None
+    (over starts); sses : (name, start, end) 0-based; labels : residue numbers for the axis."""
+    fraction = np.asarray(fraction, dtype=float)
+    p = len(fraction)
+    fig = _figure(figsize=(7.5, 3.2), dpi=110)
+    ax, axs = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [6, 1]})
+    x = np.arange(p)
+    ok = np.isfinite(fraction)
+    ax.bar(x[ok], fraction[ok], width=0.85, color="#4a7fb5", label="fraction formed")
+    if std is not None:
+        std = np.asarray(std, dtype=float)
+        e = ok & np.isfinite(std)
+        ax.errorbar(x[e], fraction[e], yerr=std[e], fmt="none", ecolor="#333333", lw=0.6)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("native contacts\nformed at Q = 0.5", fontsize=8)
+    ax.set_title(f"{title}: formation profile", fontsize=10)
+    for name, a, b in sses:
+        color = _SSE_COLORS.get(name[:1], "#7f7f7f")
+        axs.axvspan(a - 0.5, b + 0.5, color=color)
+        axs.text((a + b) / 2, 0.5, _greek(name), ha="center", va="center", fontsize=7, color="white")
+    axs.set_yticks([])
+    axs.set_xlim(-0.5, p - 0.5)
+    axs.set_xlabel("residue")
+    if labels is not None:
+        ticks = x[:: max(1, p // 10)]
+        axs.set_xticks(ticks)
+        axs.set_xticklabels([str(labels[t]) for t in ticks], fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def profile(rec: FoldRecord):
+    """The formation profile of one fold (``contacts.formation_profile``)."""
+    from .protein.contacts import formation_profile
+
+    frac, _, t_star = formation_profile(len(rec.native), rec.contacts, rec.first_step, rec.series["Q"])
+    when = f" (step {t_star})" if t_star >= 0 else " (Q never reaches 0.5)"
+    return profile_plot(frac, rec.sses, rec.title + when)
+
+
+def read_profile(path: Path) -> dict:
+    """profile.csv of a fold or batch folder as arrays (residue, fraction, std or None)."""
+    with open(path) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    val = lambda r, k: float(r[k]) if r.get(k) else np.nan  # noqa: E731
+    out = {"residue": [r["residue"] for r in rows], "fraction": np.array([val(r, "fraction") for r in rows])}
+    out["std"] = np.array([val(r, "std") for r in rows]) if rows and "std" in rows[0] else None
+    return out
+
+
 def sequence_bars(sequences: list[tuple[str, int, float]], title: str):
     """Bar chart of sequence frequencies over a batch."""
     labels = [", ".join(_greek(s) for s in seq.split()) for seq, _, _ in sequences]
@@ -276,5 +330,12 @@ def save_batch_figures(folder: str | Path) -> list[Path]:
 
     folder = Path(folder)
     rows, total = sequence_counts(read_starts(folder))
-    return _save(sequence_bars(rows[:15], f"Formation sequences over {total} converged starts"),
-                 folder, "sequence_bars")
+    files = _save(sequence_bars(rows[:15], f"Formation sequences over {total} converged starts"),
+                  folder, "sequence_bars")
+    if (folder / "profile.csv").exists() and (folder / "batch.json").exists():
+        prof = read_profile(folder / "profile.csv")
+        ident = json.loads((folder / "batch.json").read_text())
+        sses = [(n, int(a), int(b)) for n, (a, b) in ident["elements"].items()]  # 0-based
+        files += _save(profile_plot(prof["fraction"], sses, f"{ident['pdb']}, mean over starts",
+                                    std=prof["std"], labels=prof["residue"]), folder, "profile")
+    return files

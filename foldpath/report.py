@@ -64,7 +64,36 @@ def _fold_section(folder: Path, figdir: Path, tag: str):
     table = [table[0][:2] + [pretty(c) for c in table[0][2:]]] + [[pretty(r[0])] + r[1:] for r in table[1:]]
     seq = ", ".join(s["sequence_pretty"])
     figs = [(name, tmp / f"{name}.png") for name in FOLD_FIGURES]
-    return f"Fold: {s['pdb']} ({folder})", facts, [("Formation table (mean first-formation step)", table)], seq, figs
+    ids = s["residue_ids"]
+    elements = {n: (ids.index(a), ids.index(b)) for n, (a, b) in s["elements"].items()}
+    tables = [("Formation table (mean first-formation step)", table)]
+    if (folder / "profile.csv").exists():
+        tables.append((PROFILE_CAPTION, _profile_rows(folder / "profile.csv", elements)))
+    return f"Fold: {s['pdb']} ({folder})", facts, tables, seq, figs
+
+
+PROFILE_CAPTION = "Formation profile: native contacts formed when Q first reaches 0.5, by element"
+
+
+def _profile_rows(path: Path, elements: dict) -> list[list[str]]:
+    """Per element (0-based start, end): its residues and the mean of the profile over them."""
+    import numpy as np
+
+    from .plot import read_profile
+    from .protein.contacts import pretty
+
+    prof = read_profile(path)
+    over = prof["std"] is not None
+    rows = [["element", "residues", "mean fraction formed"] + (["std over starts"] if over else [])]
+    for name, (a, b) in elements.items():
+        v = prof["fraction"][a:b + 1]
+        v = v[np.isfinite(v)]
+        sd = prof["std"][a:b + 1] if prof["std"] is not None else np.array([])
+        sd = sd[np.isfinite(sd)]
+        rows.append([pretty(name), f"{prof['residue'][a]}-{prof['residue'][b]}",
+                     f"{v.mean():.2f}" if len(v) else "N/A"]
+                    + ([f"{sd.mean():.2f}" if len(sd) else ""] if over else []))
+    return rows
 
 
 def _batch_section(folder: Path, figdir: Path, tag: str):
@@ -92,6 +121,11 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
     times = [times[0]] + [[pretty(r[0])] + [c if c else "N/A" for c in r[1:]] for r in times[1:]]
     tables = [("Sequences (Tables 4.3, 4.4)", seqs), ("Formation times over converged starts", times)]
     figs = [("sequence_bars", tmp / "sequence_bars.png"), ("gamma_hist", tmp / "gamma_hist.png")]
+    if (tmp / "profile.png").exists():
+        elements = {n: (int(a), int(e)) for n, (a, e) in b.get("elements", {}).items()}
+        tables.append((PROFILE_CAPTION + " (mean over converged starts)",
+                       _profile_rows(folder / "profile.csv", elements)))
+        figs.append(("profile", tmp / "profile.png"))
     return f"Batch: {b.get('pdb')} ({folder})", facts, tables, "", figs
 
 

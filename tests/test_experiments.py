@@ -82,6 +82,26 @@ def test_shipped_experiments_file_reads_and_names_shipped_structures(data_dir):
     assert {u.stage for u in units} == {"early", "late"}
 
 
+def test_every_shipped_unit_covers_native_contacts(data_dir, chains):
+    """Each row's ranges map onto residues of its file that make native contacts (C-alpha < 7 Å,
+    ≥ 3 apart), found here from the coordinates with a plain loop."""
+    for u in read_experiments(data_dir / "experiments.csv"):
+        ch = chains(u.pdb) if u.chain in ("", "A") else None
+        if ch is None:
+            from foldpath.protein import load_chain
+
+            ch = load_chain(data_dir / f"{u.pdb}.pdb", chain=u.chain)
+        nums = [int("".join(c for c in r if c.isdigit() or c == "-")) for r in ch.residue_ids]
+        x = ch.coords
+        (a0, a1), *rest = [(lo[0], hi[0]) for lo, hi in u.ranges]
+        b0, b1 = rest[0] if rest else (a0, a1)
+        n = sum(1 for i in range(len(x)) for j in range(i + 3, len(x))
+                if np.linalg.norm(x[i] - x[j]) < 7.0
+                and ((a0 <= nums[i] <= a1 and b0 <= nums[j] <= b1)
+                     or (b0 <= nums[i] <= b1 and a0 <= nums[j] <= a1)))
+        assert n > 0, (u.pdb, u.name)
+
+
 def test_profile_matches_a_replay_of_the_stored_frames(chains, tmp_path):
     """Recompute first formation, Q(t) and the Q = 0.5 snapshot from the written frames alone."""
     import foldpath
@@ -136,3 +156,94 @@ def test_fold_phi_option(data_dir, tmp_path, capsys):
     phi.write_text("residue;phi\n")
     assert main(["fold", str(data_dir / "1BDD.pdb"), "--out", str(tmp_path / "b"), "--phi", str(phi)]) == 2
     assert not (tmp_path / "b").exists()
+
+
+def test_bootstrap_interval_against_a_slow_loop_and_pooled_weights():
+    from foldpath.protein.experiments import bootstrap_interval, pooled_interval
+
+    assert bootstrap_interval([0.5] * 7) == (0.5, 0.5)
+    assert all(math.isnan(v) for v in bootstrap_interval([math.nan]))
+    v = np.array([0.0, 1.0] * 50)
+    lo, hi = bootstrap_interval(v, n_boot=4000, seed=3)
+    # the same percentile bootstrap, resampled one draw at a time
+    rng = np.random.default_rng(3)
+    idx = rng.integers(0, len(v), size=(4000, len(v)))
+    means = sorted(sum(v[k] for k in row) / len(v) for row in idx)
+    assert lo == pytest.approx(np.quantile(means, 0.025)) and hi == pytest.approx(np.quantile(means, 0.975))
+    assert 0.38 < lo < 0.45 and 0.55 < hi < 0.62  # ±1.96 · 0.05 around 0.5
+    # two proteins: all right with 1 pair, all wrong with 3 pairs → pooled 1/4, no spread
+    assert pooled_interval([(np.ones(5), 1), (np.zeros(4), 3)]) == (0.25, 0.25, 0.25)
+    point, lo, hi = pooled_interval([(v, 2), (np.ones(10), 2)])
+    assert point == pytest.approx(0.75) and lo < 0.75 < hi
+
+
+def test_batch_records_each_starts_contacts_and_the_profile_over_starts(chains, tmp_path):
+    """starts.csv's first_steps equal a fold of the same start made apart from the batch; the
+    batch's profile.csv is their mean profile, recomputed here by a plain loop."""
+    import pandas as pd
+
+    import foldpath
+    from foldpath.protein.fold import FoldParams, fold
+    from foldpath.protein.starts import perturbed_start, start_pool
+
+    ch = chains("1BDD")
+    res = foldpath.batch(ch, starts=4, seed=2, out=tmp_path / "b")
+    df = res.starts
+    ref = fold(ch, FoldParams(frame_stride=1))
+    pool = start_pool(ref.run.frames, ref.run.frame_steps, ref.run.steps, 0.4)
+    i, j = ref.contacts[:, 0], ref.contacts[:, 1]
+    per_start = []
+    for _, r in df[df["status"] == "converged"].iterrows():
+        st = perturbed_start(pool, ch.torsions, ch.lengths, 1.5, 4 * math.pi, 2, int(r["start"]), 3)
+        alone = foldpath.fold(ch, start=st.w, seed=st.seed)
+        first = np.array(r["first_steps"].split(), dtype=int)
+        q = alone.series()["Q"].to_numpy()
+        assert first.tolist() == alone.contacts()["first_step"].fillna(-1).astype(int).tolist()
+        assert int(r["q50_step"]) == int(np.flatnonzero(q >= 0.5)[0])
+        frac = []
+        for b in range(ch.n_residues):
+            mine = (i == b) | (j == b)
+            ok = (first[mine] >= 0) & (first[mine] <= int(r["q50_step"]))
+            frac.append(ok.mean() if mine.any() else np.nan)
+        per_start.append(frac)
+    assert len(per_start) >= 3
+    with pytest.warns(RuntimeWarning):  # residues without contacts: NaN in every start
+        want = np.nanmean(np.array(per_start, dtype=float), axis=0)
+    got = pd.read_csv(tmp_path / "b" / "profile.csv", comment="#")
+    assert np.allclose(got["fraction"].to_numpy(), want, atol=1e-6, equal_nan=True)
+    assert (got["n_starts"] == len(per_start)).all()
+    assert res.profile()["fraction"].to_numpy() == pytest.approx(got["fraction"].to_numpy(), nan_ok=True)
+
+
+def test_compare_over_starts_prints_scores_with_intervals(data_dir, tmp_path, capsys):
+    f = tmp_path / "e.csv"
+    f.write_text(HEAD + "1BDD,A,helix2,25-37,early,phi,x\n1BDD,A,helix1,10-19,late,phi,x\n"
+                 "1BDD,A,helix3,41-55,late,phi,x\n")
+    out = tmp_path / "c"
+    assert main(["compare", "--experiments", str(f), "--starts", "4", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "Exp. over starts [95 % CI]" in text and "Over perturbed starts:" in text
+    with open(out / "compare.csv") as fh:
+        row = next(csv.DictReader(fh))
+    # recompute each start's score from the recorded first_steps with the plain definitions
+    import pandas as pd
+
+    df = pd.read_csv(out / "1BDD-batch" / "starts.csv", dtype={"first_steps": str})
+    from foldpath.protein import load_chain
+
+    ch = load_chain(data_dir / "1BDD.pdb")
+    d = np.linalg.norm(ch.coords[:, None] - ch.coords[None], axis=2)
+    contacts = [(a, b) for a in range(len(d)) for b in range(a + 3, len(d)) if d[a, b] < 7.0]
+    ids = [int(r) for r in ch.residue_ids]
+    scores = []
+    for _, r in df[df["status"] == "converged"].iterrows():
+        first = np.array(r["first_steps"].split(), dtype=int)
+        t = {}
+        for name, (a, b) in {"helix2": (25, 37), "helix1": (10, 19), "helix3": (41, 55)}.items():
+            sel = [k for k, (x, y) in enumerate(contacts) if a <= ids[x] <= b and a <= ids[y] <= b]
+            t[name] = first[sel][first[sel] >= 0].mean()
+        s = [1.0 if t["helix2"] < t[lt] else 0.5 if t["helix2"] == t[lt] else 0.0 for lt in ("helix1", "helix3")]
+        scores.append(sum(s) / 2)
+    assert int(row["exp_starts"]) == len(scores)
+    assert float(row["exp_score_starts"]) == pytest.approx(np.mean(scores), abs=1e-4)
+    assert float(row["exp_ci_low"]) <= float(row["exp_score_starts"]) <= float(row["exp_ci_high"])

@@ -83,7 +83,7 @@ def test_report_embeds_decodable_figures_and_matches_summary(fold_dir, batch_dir
     assert main(["report", str(fold_dir), str(batch_dir), "--out", str(out)]) == 0
     p = _Imgs()
     p.feed((out / "report.html").read_text())
-    assert len(p.srcs) == 4 + 2
+    assert len(p.srcs) == 5 + 3  # fold: 4 thesis figures and the profile; batch: bars, γ, profile
     for src in p.srcs:
         assert src.startswith("data:image/png;base64,")
         img = mpimg.imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")
@@ -94,6 +94,7 @@ def test_report_embeds_decodable_figures_and_matches_summary(fold_dir, batch_dir
     assert ", ".join(s["sequence_pretty"]) in text
     b = json.loads((batch_dir / "summary.json").read_text())
     assert str(b["n_starts"]) in text
+    assert text.count("Formation profile") == 2  # the fold's and the batch's tables
     md = (out / "report.md").read_text()
     for line in md.splitlines():
         if line.startswith("!["):

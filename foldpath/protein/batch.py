@@ -26,6 +26,10 @@ __all__ = ["BatchSpec", "run_batch", "batch_columns", "read_rows", "DEFAULT_MAGN
 DEFAULT_MAGNITUDE = 4 * math.pi  # method §5: gives Table 4.3's two sequences for protein A
 FIXED_COLUMNS = ["start", "seed", "pool_index", "n_perturbed", "start_gamma", "tries", "steps",
                  "status", "final_rmsd", "n_escapes", "sequence", "reason"]
+# after the t_<element> columns: the step at which Q first reached 0.5 (method's formation
+# profile) and every native contact's first-formation step (−1: never), space-separated, in
+# the order of the reference fold's contacts.csv; they give unit times and profiles per start
+TAIL_COLUMNS = ["q50_step", "first_steps"]
 
 
 @dataclass(frozen=True)
@@ -55,7 +59,7 @@ def element_keys(chain: Chain) -> list[str]:
 
 
 def batch_columns(chain: Chain) -> list[str]:
-    return FIXED_COLUMNS + [f"t_{k}" for k in element_keys(chain)]
+    return FIXED_COLUMNS + [f"t_{k}" for k in element_keys(chain)] + TAIL_COLUMNS
 
 
 def identity(chain: Chain, spec: BatchSpec) -> dict:
@@ -92,7 +96,7 @@ def run_start(chain: Chain, params: FoldParams, pool: np.ndarray, seed: int, mag
                              index, params.beta_separation)
     except Exception as e:  # noqa: BLE001 - recorded, never stops the batch
         cells = [str(index), "", "", "", "", "", "", "error", "", "", "", _clean(e)]
-        return index, ",".join(cells + [""] * len(keys)) + "\n"
+        return index, ",".join(cells + [""] * (len(keys) + len(TAIL_COLUMNS))) + "\n"
     try:
         res = fold(chain, replace(params, seed=st.seed, frame_stride=max(params.max_steps, 1)),
                    start=st.w, start_label=f"perturbed:{index}")
@@ -103,11 +107,17 @@ def run_start(chain: Chain, params: FoldParams, pool: np.ndarray, seed: int, mag
                  _fmt(res.final_rmsd), str(sum(e["accepted"] for e in res.run.escapes)),
                  " ".join(res.sequence), reason]
         cells += [_fmt(table.get(k), "{:.3f}") for k in keys]
+        cells += [str(_q50_step(res)), " ".join(str(int(v)) for v in res.run.first_step)]
     except Exception as e:  # noqa: BLE001 - a numerical failure is a result, not a crash
         cells = [str(index), str(st.seed), str(st.pool_index), str(st.n_perturbed),
                  _fmt(st.gamma, "{:.4f}"), str(st.tries), "", "error", "", "", "", _clean(e)]
-        cells += [""] * len(keys)
+        cells += [""] * (len(keys) + len(TAIL_COLUMNS))
     return index, ",".join(cells) + "\n"
+
+
+def _q50_step(res) -> int:
+    hit = np.flatnonzero(np.asarray(res.run.series["Q"]) >= 0.5)
+    return int(hit[0]) if len(hit) else -1
 
 
 def _clean(e: Exception) -> str:

@@ -24,6 +24,8 @@ __all__ = [
     "formation_sequence",
     "pretty",
     "pair_name",
+    "formation_profile",
+    "profile_at",
 ]
 
 
@@ -189,6 +191,15 @@ def formation_profile(p: int, contacts: np.ndarray, first_step: np.ndarray, q: n
     """
     hit = np.flatnonzero(np.asarray(q) >= level)
     t_star = int(hit[0]) if len(hit) else -1
+    fraction, n = profile_at(p, contacts, first_step, t_star)
+    return fraction, n, t_star
+
+
+def profile_at(p: int, contacts: np.ndarray, first_step: np.ndarray, t_star: int
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Per residue, the fraction of its native contacts first formed at or before step
+    ``t_star`` (every formed contact when ``t_star`` is −1), and its number of native contacts."""
+    first_step = np.asarray(first_step)
     limit = t_star if t_star >= 0 else np.iinfo(np.int64).max
     formed = (first_step >= 0) & (first_step <= limit)
     n = np.zeros(p, dtype=np.int64)
@@ -200,4 +211,4 @@ def formation_profile(p: int, contacts: np.ndarray, first_step: np.ndarray, q: n
         k[j] += f
     with np.errstate(invalid="ignore", divide="ignore"):
         fraction = np.where(n > 0, k / np.maximum(n, 1), np.nan)
-    return fraction, n, t_star
+    return fraction, n

@@ -23,7 +23,8 @@ import numpy as np
 from ..errors import ParameterError, SelectionError
 from .structure import _rkey, parse_residue_range
 
-__all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS"]
+__all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS",
+           "scores_over_starts", "bootstrap_interval", "pooled_interval"]
 
 COLUMNS = ("pdb", "chain", "unit", "residues", "stage", "evidence", "source")
 
@@ -128,3 +129,54 @@ def agreement(units, times: dict) -> tuple[float, int]:
             score += 1.0 if te < tl else 0.5 if te == tl else 0.0
             n += 1
     return (score / n if n else math.nan), n
+
+
+def scores_over_starts(residue_ids, contacts: np.ndarray, per_start, units) -> tuple[np.ndarray, dict]:
+    """Agreement score of every start (``per_start``: (start, q50_step, first_steps) as from
+    ``stats.start_first_steps``), NaN for a start without a scored pair, and each unit's
+    mean time over the starts that form it."""
+    scores, times = [], {u.name: [] for u in units}
+    for _, _, first in per_start:
+        t = unit_times(residue_ids, contacts, first, units)
+        scores.append(agreement(units, t)[0])
+        for name, (v, _) in t.items():
+            if math.isfinite(v):
+                times[name].append(v)
+    mean_times = {k: (float(np.mean(v)) if v else math.nan) for k, v in times.items()}
+    return np.array(scores, dtype=float), mean_times
+
+
+def _rng(seed):
+    return np.random.default_rng(seed)
+
+
+def bootstrap_interval(values, level: float = 0.95, n_boot: int = 2000, seed: int = 0
+                       ) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of ``values`` (NaNs dropped); NaNs with none."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return math.nan, math.nan
+    means = v[_rng(seed).integers(0, len(v), size=(n_boot, len(v)))].mean(axis=1)
+    a = (1 - level) / 2
+    return float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
+
+
+def pooled_interval(groups, level: float = 0.95, n_boot: int = 2000, seed: int = 0
+                    ) -> tuple[float, float, float]:
+    """(pooled score, low, high) over proteins: ``groups`` is a list of (per-start scores,
+    n pairs); the pooled score weights each protein's mean by its n pairs, and the interval
+    resamples each protein's starts independently."""
+    groups = [(np.asarray(s, dtype=float)[np.isfinite(s)], n) for s, n in groups]
+    groups = [(s, n) for s, n in groups if len(s) and n > 0]
+    if not groups:
+        return math.nan, math.nan, math.nan
+    w = np.array([n for _, n in groups], dtype=float)
+    point = float(np.dot(w, [s.mean() for s, _ in groups]) / w.sum())
+    rng = _rng(seed)
+    boot = np.zeros(n_boot)
+    for (s, _), wi in zip(groups, w):
+        boot += wi * s[rng.integers(0, len(s), size=(n_boot, len(s)))].mean(axis=1)
+    boot /= w.sum()
+    a = (1 - level) / 2
+    return point, float(np.quantile(boot, a)), float(np.quantile(boot, 1 - a))

@@ -11,7 +11,7 @@ from pathlib import Path
 from ..errors import ParameterError
 from .contacts import pretty
 
-__all__ = ["write_stats", "load_stats", "format_sequences"]
+__all__ = ["write_stats", "load_stats", "format_sequences", "start_first_steps", "profile_over_starts"]
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -27,7 +27,8 @@ def read_starts(out: Path):
     f = out / "starts.csv"
     if not f.exists():
         raise ParameterError("no starts.csv here: not a batch folder", str(out))
-    return pd.read_csv(f, dtype={"sequence": str, "reason": str}, keep_default_na=False,
+    return pd.read_csv(f, dtype={"sequence": str, "reason": str, "first_steps": str},
+                       keep_default_na=False,
                        na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
 
 
@@ -52,6 +53,59 @@ def format_sequences(rows, total: int) -> str:
     return "\n".join(out)
 
 
+def start_first_steps(df, n_contacts: int) -> list[tuple[int, int, "np.ndarray"]]:
+    """(start, q50_step, first-formation steps (c,)) of every converged start that recorded them.
+
+    A row whose ``first_steps`` does not hold ``n_contacts`` values was made with other
+    contacts and is an error."""
+    import numpy as np
+
+    if "first_steps" not in df.columns:
+        return []
+    out = []
+    for _, r in df[df["status"] == "converged"].iterrows():
+        v = np.array(str(r["first_steps"]).split(), dtype=np.int64)
+        if len(v) != n_contacts:
+            raise ParameterError(f"start {r['start']} records {len(v)} contacts, expected {n_contacts}")
+        out.append((int(r["start"]), int(r["q50_step"]), v))
+    return out
+
+
+def profile_over_starts(p: int, contacts, per_start) -> tuple:
+    """Per residue: mean and sample std over starts of the formation profile at Q = 0.5
+    (``contacts.profile_at``), its native contacts, and the number of starts."""
+    import numpy as np
+
+    from .contacts import profile_at
+
+    import warnings
+
+    contacts = np.asarray(contacts).reshape(-1, 2)
+    _, n = profile_at(p, contacts, np.full(len(contacts), -1), -1)
+    if not per_start:
+        return np.full(p, np.nan), np.full(p, np.nan), n, 0
+    fr = np.array([profile_at(p, contacts, first, t_star)[0] for _, t_star, first in per_start])
+    with warnings.catch_warnings():  # a residue without contacts is NaN in every start
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(fr, axis=0)
+        std = np.nanstd(fr, axis=0, ddof=1) if len(fr) > 1 else np.full(p, np.nan)
+    return mean, std, n, len(fr)
+
+
+def _write_profile(out: Path, reference) -> None:
+    import numpy as np
+
+    ch = reference.chain
+    per_start = start_first_steps(read_starts(out), len(reference.contacts))
+    mean, std, n, k = profile_over_starts(ch.n_residues, reference.contacts, per_start)
+    f = lambda v: "" if not np.isfinite(v) else f"{v:.6f}"  # noqa: E731
+    lines = [f"# mean over {k} converged starts of the fraction of each residue's native contacts "
+             "formed when Q first reaches 0.5\n", "index,residue,name,n_contacts,fraction,std,n_starts\n"]
+    lines += [f"{i + 1},{ch.residue_ids[i]},{ch.residue_names[i]},{n[i]},{f(mean[i])},{f(std[i])},{k}\n"
+              for i in range(ch.n_residues)]
+    _atomic_write(out / "profile.csv", "".join(lines))
+
+
 def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     import numpy as np
 
@@ -69,6 +123,8 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
         lines.append(f"{col[2:]},{mean},{std},{len(v)}\n")
     _atomic_write(out / "formation_table.csv", "".join(lines))
     _gamma_hist(df, out / "gamma_hist.png")
+    if reference is not None:
+        _write_profile(out, reference)
     ident = ident or json.loads((out / "batch.json").read_text())
     from .output import versions
 
