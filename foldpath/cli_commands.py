@@ -137,6 +137,17 @@ def _values(text):
 
 
 def cmd_robots(args) -> int:
+    if args.scenario == "figures":
+        from .robotics.figures import run_figures
+
+        out = Path(args.out) if args.out else Path("foldpath-out") / "robot-figures"
+        only = tuple(v.strip() for v in args.only.split(",")) if args.only else ()
+        run_figures(out, runs=args.runs or 100, workers=args.workers, progress=not args.quiet, only=only)
+        if not args.quiet:
+            print((out / "trends.csv").read_text().rstrip())
+            print(f"Wrote {out}/ (index.html, figures.csv, trends.csv, fig*.png/.svg; sweeps/)")
+        return 0
+    args.runs = args.runs or 100
     if args.scenario == "independent":
         from .robotics.independent import ExperimentSpec, run_experiment
 
@@ -201,12 +212,19 @@ def add_batch_commands(sub) -> None:
     r.set_defaults(func=cmd_report)
     rb = sub.add_parser(
         "robots", help="the thesis's robot experiments (Ch. 2 independent, Ch. 3 chains)",
-        description="Sweep one parameter over many random starts and write runs.csv (one row per "
-                    "run), summary.csv (mean, std, success rate per value) and a plot of the metric "
-                    "against the swept value. Resumable and parallel like foldpath batch.")
-    rb.add_argument("scenario", choices=["independent", "chain"])
+        description="independent|chain: sweep one parameter over many random starts and write "
+                    "runs.csv (one row per run), summary.csv (mean, std, success rate per value) "
+                    "and a plot of the metric against the swept value. figures: every figure of "
+                    "Chs. 2 and 3 (Figs. 2.3-2.8, 3.4-3.7) and success and collisions against the "
+                    "number of robots and the sensing range, with 95%% intervals, as PNG/SVG, "
+                    "figures.csv, trends.csv and index.html. Resumable and parallel like foldpath "
+                    "batch.")
+    rb.add_argument("scenario", choices=["independent", "chain", "figures"])
     rb.add_argument("--experiment", choices=["tightness", "noise", "range", "range-noise"], default="tightness")
-    rb.add_argument("--runs", type=int, default=100, help="random starts per swept value (default 100)")
+    rb.add_argument("--runs", type=int, default=None,
+                    help="random starts per swept value (default 100; the thesis: 100 for Ch. 2, "
+                         "200 for Ch. 3)")
+    rb.add_argument("--only", metavar="FIG,…", help="figures: only these (e.g. fig2_3,fig3_4)")
     rb.add_argument("--seed", type=int, default=0)
     rb.add_argument("--robots", type=int, default=None, help="number of robots (default 50; chain: 15)")
     rb.add_argument("--values", type=_values, default=None,

@@ -1032,13 +1032,15 @@ def _gaps(b, radii, rho0):
 
 
 @jit
-def free_directions(b, seen, goals, radii, rho0, mu, n_exp, tol2, adapt, out, gammas, exact):
+def free_directions(b, seen, goals, radii, rho0, mu, n_exp, tol2, adapt, out, gammas, exact,
+                    own_gamma=False):
     """Each robot's descent direction −∇_{b_i} log φ̂_i (eqs. 2.5-2.6), semi-cooperative.
 
     b : true positions (p, 3); seen : positions as read (noisy, p × 3; own position exact);
     robot i senses j when |b_i − seen_j| < mu_i. γ_i sums |b − g|² over i and what it senses;
     β_i multiplies (δ² − ρ²) over the pairs among them and the boundary terms of each. n_exp (p,)
-    is doubled while φ̂_i ≤ 1 and γ_i > tol2 when ``adapt``. Returns the total γ.
+    is doubled while φ̂_i ≤ 1 and γ_i > tol2 when ``adapt``. With ``own_gamma`` γ_i is robot
+    i's own |b_i − g_i|² only (not semi-cooperative). Returns the total γ.
     """
     p = b.shape[0]
     sense = np.zeros(p, dtype=np.bool_)
@@ -1063,7 +1065,8 @@ def free_directions(b, seen, goals, radii, rho0, mu, n_exp, tol2, adapt, out, ga
             if dd < mu[i] * mu[i]:
                 sense[j] = True
                 count += 1
-                gamma += (seen[j, 0] - goals[j, 0]) ** 2 + (seen[j, 1] - goals[j, 1]) ** 2 + (seen[j, 2] - goals[j, 2]) ** 2
+                if not own_gamma:
+                    gamma += (seen[j, 0] - goals[j, 0]) ** 2 + (seen[j, 1] - goals[j, 1]) ** 2 + (seen[j, 2] - goals[j, 2]) ** 2
                 r = radii[i] + radii[j]
                 e = dd - r * r
                 if e > 1e-12:
@@ -1113,20 +1116,52 @@ def free_directions(b, seen, goals, radii, rho0, mu, n_exp, tol2, adapt, out, ga
 
 
 @jit
-def run_free(
-    b0, goals, radii, rho0, mu, noise_std, guard, n0, adapt, step_cap, near_goal, tol,
-    max_steps, max_halvings, frame_stride, seed, series, frames, frame_steps, path_len,
-):
+def _fixed_step(direction, dt, cap, out):
+    """out = dt · direction, scaled down so that no coordinate changes by more than cap."""
+    big = 0.0
+    for c in range(direction.shape[0]):
+        out[c] = dt * direction[c]
+        big = max(big, abs(out[c]))
+    if not (big > 0.0) or not math.isfinite(big):
+        for c in range(direction.shape[0]):
+            out[c] = 0.0
+        return False
+    if big > cap:
+        for c in range(direction.shape[0]):
+            out[c] *= cap / big
+    return True
+
+
+# free-robot options, one float array (integrate.FreeRule builds it)
+FREE_STEP_CAP, FREE_NEAR_GOAL, FREE_TOL, FREE_MAX_HALVINGS, FREE_ADAPT, FREE_NOISE_OWN, \
+    FREE_OWN_GAMMA, FREE_FIXED_DT = range(8)
+FREE_N_OPTS = 8
+
+
+@jit
+def run_free(b0, goals, radii, rho0, mu, noise_std, guard, n0, opts, max_steps, frame_stride,
+             seed, series, frames, frame_steps, path_len):
     """Independent robots (Ch. 2): every robot moves by −∇ log φ̂_i, all at once.
 
     The step is the protein integrator's rule applied to each robot (scaled_step: its largest
     coordinate change = min(step_cap, near_goal·√γ_i)); with ``guard`` an overlapping step (pair or boundary) is halved
     until none overlaps. Readings of the others' positions carry Gaussian noise of std noise_std
-    (eq. 2.9), drawn each step from the run's seed. series (max_steps+1, 6): γ, smallest pair gap,
+    (eq. 2.9), drawn each step from the run's seed; with opts[FREE_NOISE_OWN] a robot's reading
+    of its own position is noisy too (it acts on what it reads). opts[FREE_FIXED_DT] > 0: the
+    step is dt·d (first-order dynamics with a fixed time step), its largest coordinate change
+    still capped as above. series (max_steps+1, 6): γ, smallest pair gap,
     smallest boundary gap, largest distance to goal, collisions so far, mean n. A collision is a
     pair or robot-boundary overlap that starts at a step. Returns (status, steps, frames, collisions).
     """
     np.random.seed(seed)
+    step_cap = opts[FREE_STEP_CAP]
+    near_goal = opts[FREE_NEAR_GOAL]
+    tol = opts[FREE_TOL]
+    max_halvings = int(opts[FREE_MAX_HALVINGS])
+    adapt = opts[FREE_ADAPT] != 0.0
+    noise_own = opts[FREE_NOISE_OWN] != 0.0
+    own_gamma = opts[FREE_OWN_GAMMA] != 0.0
+    dt = opts[FREE_FIXED_DT]
     p = b0.shape[0]
     b = b0.copy()
     seen = b0.copy()
@@ -1153,8 +1188,8 @@ def run_free(
         for i in range(p):
             for c in range(3):
                 seen[i, c] = b[i, c] + (noise_std * np.random.standard_normal() if noise_std > 0 else 0.0)
-        gamma = free_directions(b, seen, goals, radii, rho0, mu, n_exp, tol2, adapt, d, gam_i,
-                                noise_std == 0.0)
+        gamma = free_directions(seen if noise_own else b, seen, goals, radii, rho0, mu, n_exp,
+                                tol2, adapt, d, gam_i, noise_std == 0.0, own_gamma)
         series[s, 0] = gamma
         series[s, 1] = g
         series[s, 2] = g0
@@ -1178,7 +1213,9 @@ def run_free(
         moving = False
         for i in range(p):
             cap = min(step_cap, near_goal * math.sqrt(gam_i[i]))
-            if scaled_step(d[i], cap, step[3 * i : 3 * i + 3]):
+            if dt > 0.0:
+                moving = _fixed_step(d[i], dt, cap, step[3 * i : 3 * i + 3]) or moving
+            elif scaled_step(d[i], cap, step[3 * i : 3 * i + 3]):
                 moving = True
             else:
                 step[3 * i] = 0.0

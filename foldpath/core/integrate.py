@@ -332,6 +332,9 @@ def run_free_bodies(
     max_halvings: int = 30,
     frame_stride: int = 1,
     seed: int = 0,
+    gamma: str = "semi-cooperative",
+    noise_on: str = "others",
+    dt: float = 0.0,
 ) -> FreeRun:
     """Independent bodies in a spherical workspace on their own APFs (thesis Ch. 2).
 
@@ -339,6 +342,10 @@ def run_free_bodies(
     Gaussian noise on position readings (eq. 2.9); guard : refuse overlapping steps (default: on
     without noise, off with it — noisy robots act on their readings and may collide); tol :
     convergence when every body is within tol of its goal (default 1 % of the workspace radius).
+    gamma : "semi-cooperative" (γ_i sums the goal distances of i and every body it senses) or
+    "own" (i's alone); noise_on : "others" (a body reads its own position exactly) or "all";
+    dt : 0 for the normalized step (largest coordinate change min(step, near_goal·√γ_i)), > 0
+    for first-order dynamics ḃ = −∇ log φ̂ with a fixed time step dt under the same cap.
     Units are the caller's (lengths consistent with radii and workspace_radius).
     """
     start = np.array(start, dtype=float, order="C")
@@ -357,11 +364,18 @@ def run_free_bodies(
     frames = np.empty((nf, p, 3))
     frame_steps = np.empty(nf, dtype=np.int64)
     path = np.zeros(p)
+    if gamma not in ("semi-cooperative", "own") or noise_on not in ("others", "all") or not dt >= 0:
+        raise ValueError("gamma must be semi-cooperative or own, noise_on others or all, dt ≥ 0")
+    opts = np.zeros(K.FREE_N_OPTS)
+    opts[K.FREE_STEP_CAP], opts[K.FREE_NEAR_GOAL], opts[K.FREE_TOL] = step, near_goal, tol
+    opts[K.FREE_MAX_HALVINGS], opts[K.FREE_ADAPT] = max_halvings, float(bool(adapt))
+    opts[K.FREE_NOISE_OWN] = float(noise_on == "all")
+    opts[K.FREE_OWN_GAMMA] = float(gamma == "own")
+    opts[K.FREE_FIXED_DT] = dt
     status, steps, n_frames, collisions = K.run_free(
         start, goals, radii, float(workspace_radius), mu, float(noise_std), guard,
-        np.full(p, float(n0)), bool(adapt), float(step), float(near_goal), tol, int(max_steps),
-        int(max_halvings), max(1, int(frame_stride)), int(seed) % (2**32),
-        series, frames, frame_steps, path,
+        np.full(p, float(n0)), opts, int(max_steps), max(1, int(frame_stride)),
+        int(seed) % (2**32), series, frames, frame_steps, path,
     )
     rows = series[: steps + 1]
     return FreeRun(STATUS[int(status)], int(steps), int(collisions),

@@ -71,10 +71,18 @@ class ChainScenario:
     radius: float
 
 
+# the θ range (degrees) of the random starts: the text says only "random initial configurations"
+CHAIN_STARTS = {"random": (60.0, 170.0), "open": (120.0, 178.0), "compact": (40.0, 100.0)}
+
+
 def make_chain_scenarios(p: int = 15, runs: int = 200, seed: int = 0, levels=CHAIN_TIGHTNESS,
-                         link: float = 3.0, radius: float = 1.0, candidates: int = 4000) -> ChainScenario:
+                         link: float = 3.0, radius: float = 1.0, candidates: int = 4000,
+                         starts: str = "random") -> ChainScenario:
     """Goal chains whose tightness (×0.1) lies nearest each level, from random feasible chains of
-    varying compactness, and ``runs`` random feasible starts shared by every scenario."""
+    varying compactness, and ``runs`` random feasible starts shared by every scenario, their θ
+    uniform in ``CHAIN_STARTS[starts]`` and φ uniform."""
+    if starts not in CHAIN_STARTS:
+        raise ParameterError(f"chain starts must be one of {', '.join(CHAIN_STARTS)}")
     rng = np.random.default_rng(seed)
     pool, tight = [], []
     for c in range(candidates):
@@ -95,7 +103,8 @@ def make_chain_scenarios(p: int = 15, runs: int = 200, seed: int = 0, levels=CHA
         k = int(np.argmin(np.abs(tight - t)))
         goals.append(pool[k])
         achieved.append(round(float(tight[k]), 3))
-    starts = np.array([random_conformation(p, link, radius, rng) for _ in range(runs)])
+    starts = np.array([random_conformation(p, link, radius, rng, CHAIN_STARTS[starts])
+                       for _ in range(runs)])
     return ChainScenario(tuple(levels), np.array(goals), tuple(achieved), starts, p, link, radius)
 
 
@@ -141,10 +150,13 @@ class ChainExperimentSpec(SweepSpec):
     base_tightness: float = 10.001
     max_steps: int = 5000
     values: tuple = field(default=())
+    starts: str = "random"  # the θ range of the starts: CHAIN_STARTS
 
     def __post_init__(self):
         if self.experiment not in ("tightness", "noise", "range"):
             raise ParameterError(f"chain experiments: tightness, noise or range (not {self.experiment!r})")
+        if self.starts not in CHAIN_STARTS:
+            raise ParameterError(f"chain starts must be one of {', '.join(CHAIN_STARTS)}")
 
     KIND = "robots-chain"
     DEFAULTS = {"tightness": CHAIN_TIGHTNESS, "noise": CHAIN_NOISE, "range": CHAIN_RANGES}
@@ -172,7 +184,7 @@ def _task(spec: ChainExperimentSpec, scen: ChainScenario, index: int) -> tuple[i
 
 def scenario_for(spec: ChainExperimentSpec) -> ChainScenario:
     levels = spec.swept() if spec.experiment == "tightness" else (spec.base_tightness,)
-    return make_chain_scenarios(spec.p, spec.runs, spec.seed, levels)
+    return make_chain_scenarios(spec.p, spec.runs, spec.seed, levels, starts=spec.starts)
 
 
 XLABEL = {"tightness": "tightness × 0.1 (eq. 2.7)", "noise": "noise variance (rad²)",

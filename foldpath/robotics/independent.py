@@ -125,34 +125,65 @@ def sphere_starts(p: int, sphere_radius: float, radii: np.ndarray, n: int, seed:
 
 @dataclass
 class Scenario:
-    """Goal sets (one per tightness level), shared starts, radii and the workspace radius."""
+    """Goal sets (one per tightness level), starts, radii and the workspace radius.
+
+    ``starts`` is (n, p, 3), shared by every level, or (L, n, p, 3), one set per level."""
 
     levels: tuple
     goals: np.ndarray  # (L, p, 3)
     achieved: tuple
-    starts: np.ndarray  # (n, p, 3)
+    starts: np.ndarray
     radii: np.ndarray
     workspace_radius: float
 
+    def start(self, level: int, k: int) -> np.ndarray:
+        return self.starts[k] if self.starts.ndim == 3 else self.starts[level, k]
+
+
+START_READINGS = ("shared", "per-level")
+
 
 def make_scenarios(p: int = 50, runs: int = 100, seed: int = 0, levels=TIGHTNESS_LEVELS,
-                   radius: float = 1.0) -> Scenario:
+                   radius: float = 1.0, starts: str = "shared") -> Scenario:
+    """Goals at each tightness level (one packed configuration, scaled) and random starts on a
+    sphere: ``shared`` — one sphere enclosing every level's goals (3ρ beyond the farthest),
+    the same starts for every level, as the thesis says; ``per-level`` — a sphere 3ρ beyond
+    each level's own goals (the same random directions, so tighter goals start closer)."""
+    if starts not in START_READINGS:
+        raise ParameterError(f"starts must be one of {', '.join(START_READINGS)}")
     radii = np.full(p, float(radius))
     base = packed_configuration(p, radius, seed)
     goals, achieved = zip(*(goals_at_tightness(base, radii, t) for t in levels))
     goals = np.array(goals)
     enclose = float(np.max(np.linalg.norm(goals, axis=2))) + 3 * radius
-    starts = sphere_starts(p, enclose, radii, runs, seed + 1)
-    return Scenario(tuple(levels), goals, tuple(round(a, 4) for a in achieved), starts, radii,
+    shared = sphere_starts(p, enclose, radii, runs, seed + 1)
+    if starts == "per-level":
+        own = [float(np.max(np.linalg.norm(g, axis=1))) + 3 * radius for g in goals]
+        # scaled copies of the shared starts; scaling down keeps them apart only while the
+        # sphere holds them at ≥ 2ρ + 0.2, so redraw a level whose copy would overlap
+        sets = []
+        for level, r in enumerate(own):
+            s = shared * (r / enclose)
+            if _min_pair_gap(s, 2 * radius) <= 0.2:
+                s = sphere_starts(p, r, radii, runs, seed + 1 + 1000 * (level + 1))
+            sets.append(s)
+        shared = np.array(sets)
+    return Scenario(tuple(levels), goals, tuple(round(a, 4) for a in achieved), shared, radii,
                     workspace_radius=enclose + 4 * radius)
 
 
+def _min_pair_gap(starts: np.ndarray, contact: float) -> float:
+    i, j = np.triu_indices(starts.shape[1], 1)
+    return float(np.min(np.linalg.norm(starts[:, i] - starts[:, j], axis=2)) - contact)
+
+
 def run_one(goals, start, radii, workspace_radius, sensing=np.inf, noise_variance=0.0, seed=0,
-            max_steps=5000, step=0.25) -> dict:
-    """One run: metrics of eqs. 2.7, 2.8, 2.10, success and the smallest gaps along the path."""
+            max_steps=5000, step=0.25, **readings) -> dict:
+    """One run: metrics of eqs. 2.7, 2.8, 2.10, success and the smallest gaps along the path.
+    ``readings``: gamma, noise_on, dt of :func:`foldpath.core.integrate.run_free_bodies`."""
     run = run_free_bodies(start, goals, radii, workspace_radius, sensing=sensing,
                           noise_std=math.sqrt(noise_variance), seed=seed, max_steps=max_steps,
-                          step=step, frame_stride=max(max_steps, 1))
+                          step=step, frame_stride=max(max_steps, 1), **readings)
     return {
         "status": run.status,
         "steps": run.steps,
@@ -185,7 +216,11 @@ class SweepSpec:
 
 @dataclass(frozen=True)
 class ExperimentSpec(SweepSpec):
-    """One of the thesis's sweeps. ``runs`` random starts per swept value (shared)."""
+    """One of the thesis's sweeps. ``runs`` random starts per swept value (shared).
+
+    The readings of the text that it leaves open (docs/method.md §6): ``gamma`` semi-cooperative
+    or own; ``noise_on`` others (a robot reads its own position exactly) or all; ``dt`` 0 for the
+    normalized step or a fixed time step; ``starts`` shared or per-level (see make_scenarios)."""
 
     experiment: str = "tightness"
     runs: int = 100
@@ -196,12 +231,23 @@ class ExperimentSpec(SweepSpec):
     max_steps: int = 5000
     step: float = 0.25
     values: tuple = field(default=())
+    gamma: str = "semi-cooperative"
+    noise_on: str = "others"
+    dt: float = 0.0
+    starts: str = "shared"
 
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:
             raise ParameterError(f"unknown experiment {self.experiment!r} ({', '.join(EXPERIMENTS)})")
         if self.runs < 1 or self.p < 2:
             raise ParameterError("runs must be ≥ 1 and p ≥ 2")
+        if (self.gamma not in ("semi-cooperative", "own") or self.noise_on not in ("others", "all")
+                or not self.dt >= 0 or self.starts not in START_READINGS):
+            raise ParameterError("readings: gamma semi-cooperative|own, noise_on others|all, "
+                                 "dt ≥ 0, starts shared|per-level")
+
+    def readings(self) -> dict:
+        return {"gamma": self.gamma, "noise_on": self.noise_on, "dt": self.dt}
 
     KIND = "robots-independent"
     DEFAULTS = {"tightness": TIGHTNESS_LEVELS, "noise": NOISE_LEVELS, "range": RANGE_FACTORS,
@@ -228,8 +274,9 @@ def _task(spec: ExperimentSpec, scen: Scenario, index: int) -> tuple[int, str]:
         kw = {"noise": {"noise_variance": value},
               "range": {"sensing": value * float(scen.radii[0])},
               "range-noise": {"sensing": value * float(scen.radii[0]), "noise_variance": spec.medium_noise}}[spec.experiment]
-    m = run_one(g, scen.starts[start], scen.radii, scen.workspace_radius, seed=seed,
-                max_steps=spec.max_steps, step=spec.step, **kw)
+    m = run_one(g, scen.start(level if spec.experiment == "tightness" else 0, start), scen.radii,
+                scen.workspace_radius, seed=seed, max_steps=spec.max_steps, step=spec.step,
+                **kw, **spec.readings())
     cells = [index, value, start, seed, m["status"], m["steps"], int(m["success"]), f"{m['nrl']:.6f}",
              f"{m['nrc']:.6f}", m["collisions"], f"{m['min_gap']:.6f}", f"{m['min_boundary_gap']:.6f}", f"{t:.4f}"]
     return index, ",".join(str(c) for c in cells) + "\n"
@@ -237,7 +284,7 @@ def _task(spec: ExperimentSpec, scen: Scenario, index: int) -> tuple[int, str]:
 
 def scenario_for(spec: ExperimentSpec) -> Scenario:
     levels = spec.swept() if spec.experiment == "tightness" else (spec.base_tightness,)
-    return make_scenarios(spec.p, spec.runs, spec.seed, levels)
+    return make_scenarios(spec.p, spec.runs, spec.seed, levels, starts=spec.starts)
 
 
 def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=None,
