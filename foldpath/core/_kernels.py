@@ -1188,8 +1188,10 @@ def run_free(b0, goals, radii, rho0, mu, noise_std, guard, n0, opts, max_steps, 
         for i in range(p):
             for c in range(3):
                 seen[i, c] = b[i, c] + (noise_std * np.random.standard_normal() if noise_std > 0 else 0.0)
+        # every robot reads the same positions when its own reading is noisy too, so with
+        # complete information one β serves all (as without noise)
         gamma = free_directions(seen if noise_own else b, seen, goals, radii, rho0, mu, n_exp,
-                                tol2, adapt, d, gam_i, noise_std == 0.0, own_gamma)
+                                tol2, adapt, d, gam_i, noise_std == 0.0 or noise_own, own_gamma)
         series[s, 0] = gamma
         series[s, 1] = g
         series[s, 2] = g0

@@ -81,6 +81,8 @@ class ScalingSpec(SweepSpec):
     noise_variance: float = 0.05
     max_steps: int = 5000
     values: tuple = field(default=())
+    gamma: str = "own"  # the readings of ExperimentSpec's defaults
+    noise_on: str = "all"
 
     KIND = "robots-scaling"
     DEFAULTS = {"robots": ROBOT_COUNTS}
@@ -115,7 +117,7 @@ def _scaling_task(spec: ScalingSpec, scen: dict, index: int) -> tuple[int, str]:
     goals, starts, radii, ws = scen[p]
     seed = int(np.random.SeedSequence(spec.seed, spawn_key=(index,)).generate_state(1)[0])
     m = run_one(goals, starts[k], radii, ws, noise_variance=spec.noise_variance, seed=seed,
-                max_steps=spec.max_steps)
+                max_steps=spec.max_steps, gamma=spec.gamma, noise_on=spec.noise_on)
     cells = [index, p, k, seed, m["status"], m["steps"], int(m["success"]), f"{m['nrl']:.6f}",
              f"{m['nrc']:.6f}", m["collisions"], f"{m['min_gap']:.6f}"]
     return index, ",".join(str(c) for c in cells) + "\n"

@@ -231,8 +231,8 @@ class ExperimentSpec(SweepSpec):
     max_steps: int = 5000
     step: float = 0.25
     values: tuple = field(default=())
-    gamma: str = "semi-cooperative"
-    noise_on: str = "others"
+    gamma: str = "own"  # chosen by the reading study (docs/method.md §6, README)
+    noise_on: str = "all"
     dt: float = 0.0
     starts: str = "shared"
 
