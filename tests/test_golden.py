@@ -1,0 +1,63 @@
+"""Outputs held byte-identical across refactors (issue: kernels by concept).
+
+tests/golden.json holds the sha256 of every result file a refactor must not change: for 1BDD,
+1GB1 and 2PTL the fold folder's summary.json (timings and versions removed), formation_table.csv,
+contacts.csv, series.csv, profile.csv and trajectory.pdb; starts.csv of a 48-start 1BDD batch;
+runs.csv of a robot-chain and of a free-robot sweep. Record anew (only when a change of results
+is intended, and say so in the commit) with FOLDPATH_RECORD_GOLDEN=1.
+"""
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from foldpath.cli import main
+
+GOLDEN = Path(__file__).with_name("golden.json")
+FOLD_FILES = ("formation_table.csv", "contacts.csv", "series.csv", "profile.csv", "trajectory.pdb")
+VOLATILE = ("run_seconds", "wall_seconds", "compile_seconds", "versions", "timings",
+            "source")  # source: the input path, which differs between checkouts
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _summary_sha(path: Path) -> str:
+    s = json.loads(path.read_text())
+    for k in VOLATILE:
+        s.pop(k, None)
+    return _sha(json.dumps(s, sort_keys=True).encode())
+
+
+def _outputs(tmp: Path, data_dir: Path) -> dict:
+    out = {}
+    for pdb in ("1BDD", "1GB1", "2PTL"):
+        d = tmp / pdb
+        assert main(["fold", str(data_dir / f"{pdb}.pdb"), "--out", str(d), "--quiet"]) == 0
+        out[f"{pdb}/summary.json"] = _summary_sha(d / "summary.json")
+        for f in FOLD_FILES:
+            out[f"{pdb}/{f}"] = _sha((d / f).read_bytes())
+    b = tmp / "batch"
+    assert main(["batch", str(data_dir / "1BDD.pdb"), "--starts", "48", "--out", str(b), "--quiet"]) == 0
+    out["1BDD-batch/starts.csv"] = _sha((b / "starts.csv").read_bytes())
+    for scenario, extra in (("chain", ["--experiment", "tightness", "--runs", "3"]),
+                            ("independent", ["--experiment", "noise", "--runs", "3"])):
+        r = tmp / scenario
+        assert main(["robots", scenario, *extra, "--out", str(r), "--quiet"]) == 0
+        out[f"robots-{scenario}/runs.csv"] = _sha((r / "runs.csv").read_bytes())
+    return out
+
+
+def test_outputs_are_byte_identical_to_the_recorded_ones(tmp_path, data_dir):
+    got = _outputs(tmp_path, data_dir)
+    if os.environ.get("FOLDPATH_RECORD_GOLDEN"):
+        GOLDEN.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
+        pytest.skip("recorded tests/golden.json")
+    want = json.loads(GOLDEN.read_text())
+    assert sorted(got) == sorted(want)
+    changed = [k for k in want if got[k] != want[k]]
+    assert not changed, f"outputs changed: {changed}"
