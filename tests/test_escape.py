@@ -44,7 +44,7 @@ def test_escape_on_and_off_identical_for_thesis_proteins(chains, pid):
 
 def test_stall_verdict_tells_a_crawl_from_a_minimum():
     """The stall test reads the window's γ, lowest γ and guard halvings (issue 15)."""
-    from foldpath.core._kernels import CRAWL, PROGRESS, STALL, _stall_verdict
+    from foldpath.core._driver import CRAWL, PROGRESS, STALL, _stall_verdict
 
     n = 201
     series = np.zeros((n, 9))

@@ -11,25 +11,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _driver
 from . import _kernels as K
+from . import _records as R
 
 __all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "STATUS", "ESCAPES"]
 
 STATUS = {
-    K.CONVERGED: "converged",
-    K.MAX_STEPS: "max_steps",
-    K.STUCK: "stuck",
-    K.STALLED: "stalled",
-    K.NUMERICAL: "numerical_error",
+    R.CONVERGED: "converged",
+    R.MAX_STEPS: "max_steps",
+    R.STUCK: "stuck",
+    R.STALLED: "stalled",
+    R.NUMERICAL: "numerical_error",
 }
 ESCAPES = {
-    "none": K.ESCAPE_NONE,
-    "random-walk": K.ESCAPE_RANDOM_WALK,
-    "flip": K.ESCAPE_FLIP,
-    "auto": K.ESCAPE_AUTO,
-    "k": K.ESCAPE_K,
+    "none": R.ESCAPE_NONE,
+    "random-walk": R.ESCAPE_RANDOM_WALK,
+    "flip": R.ESCAPE_FLIP,
+    "auto": R.ESCAPE_AUTO,
+    "k": R.ESCAPE_K,
 }
-RULES = {"normalized": 0, "fixed": 1, "clipped": 2, "lever": 3}
+RULES = {"normalized": R.RULE_NORMALIZED, "fixed": R.RULE_FIXED, "clipped": R.RULE_CLIPPED,
+         "lever": R.RULE_LEVER}
 PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
 SERIES_COLUMNS = ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q", "halvings",
                   "max_move", "swept_clearance")
@@ -227,68 +230,71 @@ def run_chain(
     contacts = np.ascontiguousarray(contacts, dtype=np.int64).reshape(-1, 2)
     frame_stride = max(1, int(frame_stride))
     max_steps = int(rule.max_steps)
-    series = np.full((max_steps + 1, len(SERIES_COLUMNS)), np.nan)
     n_frames_max = max_steps // frame_stride + 2
-    frames = np.empty((n_frames_max, n))
-    frame_steps = np.empty(n_frames_max, dtype=np.int64)
-    frame_pose = np.empty((n_frames_max, 6))
-    first = np.full(contacts.shape[0], -1, dtype=np.int64)
-    max_esc = max(1, int(escape.max_escapes))
-    esc_rec = np.full((max_esc, 6), np.nan)
+    rec = R.Records(
+        series=np.full((max_steps + 1, len(SERIES_COLUMNS)), np.nan),
+        frames=np.empty((n_frames_max, n)), frame_steps=np.empty(n_frames_max, dtype=np.int64),
+        frame_pose=np.empty((n_frames_max, 6)),
+        first_step=np.full(contacts.shape[0], -1, dtype=np.int64),
+        esc_rec=np.full((max(1, int(escape.max_escapes)), 6), np.nan),
+        angle_path=np.zeros(n), counts=np.zeros(1, dtype=np.int64))
     pose0 = np.zeros(6) if start_pose is None else np.asarray(start_pose, float)
     poseg = pose0.copy() if goal_pose is None else np.asarray(goal_pose, float)
-    if parallel is None:
-        mode = 2 if p >= PARALLEL_FROM else 0
-    else:
-        mode = 2 if parallel else 1
-    bounds = K.block_bounds(p, int(min_separation)) if mode else np.zeros(1, dtype=np.int64)
-    partial = sensing is not None
-    mu = np.full(p, np.inf) if sensing is None else np.broadcast_to(np.asarray(sensing, float), (p,)).copy()
-    k_rob = np.ones(p)
-    angle_path = np.zeros(n)
-    counts = np.zeros(1, dtype=np.int64)
+    trk = R.Tracking(contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff), frame_stride,
+                     np.ascontiguousarray(pose0), np.ascontiguousarray(poseg), float(pose_rate))
+    sen = _sensing(p, int(min_separation), parallel, sensing, noise_std)
     # continuous motion: the barrier keeps pairs a sub-step further apart than the guarantee
     # needs, so a pair at the barrier can still slide past in whole sub-steps (no crawl)
     margin = 0.5 * rule.barrier_margin if noise_std == 0 else 0.0
-    radii = radii + margin
-    status, steps, nf, n_esc, work, final_gamma = K.run_chain(
-        start, goal, lengths, radii, p - 2, int(min_separation), bool(wrap_phi),
-        RULES[rule.rule], math.radians(rule.step_deg), rule.near_goal,
-        rule.dt, rule.gamma_tol, max_steps, int(rule.max_halvings), float(rule.reach),
-        contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff),
-        np.ascontiguousarray(pose0), np.ascontiguousarray(poseg), float(pose_rate),
-        frame_stride,
-        int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
-        int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
-        int(escape.n_flip), int(escape.seed) % (2**32),
-        series, frames, frame_steps, frame_pose, first, esc_rec,
-        mode, bounds, partial, mu, float(noise_std), k_rob, angle_path, counts,
-        np.array([rule.bead_cap, rule.sub_step, rule.lever_power, margin, escape.crawl_windows]
-                 + [ESCAPES[a] for a in escape.auto_order], dtype=float),
-    )
+    geo = R.Geometry(lengths, radii + margin, p - 2, int(min_separation), bool(wrap_phi))
+    stp = R.Stepping(RULES[rule.rule], math.radians(rule.step_deg), float(rule.near_goal),
+                     float(rule.dt), float(rule.gamma_tol), max_steps, int(rule.max_halvings),
+                     float(rule.reach))
+    mot = R.Motion(float(rule.bead_cap), float(rule.sub_step), float(rule.lever_power), margin)
+    esc = R.Escapes(int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
+                    int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
+                    int(escape.n_flip), int(escape.seed) % (2**32), int(escape.crawl_windows),
+                    np.array([ESCAPES[a] for a in escape.auto_order], dtype=float))
+    status, steps, nf, n_esc, work, final_gamma = _driver.run_chain(start, goal, geo, stp, mot, esc,
+                                                                    trk, sen, rec)
+    return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)
+
+
+def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sensing:
+    """The pair-loop mode (serial below PARALLEL_FROM beads unless told) and partial info."""
+    if parallel is None:
+        mode = R.PAIRS_PARALLEL if p >= PARALLEL_FROM else R.PAIRS_SERIAL
+    else:
+        mode = R.PAIRS_PARALLEL if parallel else R.PAIRS_BLOCKED
+    bounds = K.block_bounds(p, min_sep) if mode else np.zeros(1, dtype=np.int64)
+    mu = np.full(p, np.inf) if sensing is None else np.broadcast_to(np.asarray(sensing, float), (p,)).copy()
+    return R.Sensing(mode, bounds, sensing is not None, mu, float(noise_std), np.ones(p))
+
+
+def _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma) -> "ChainRun":
     names = {v: k for k, v in ESCAPES.items()}
     escapes = [
         dict(
             step=int(r[0]), strategy=names[int(r[1])], gamma_before=float(r[2]),
             gamma_after=float(r[3]), accepted=bool(r[4] > 0.5), work_steps=int(r[5]),
         )
-        for r in esc_rec[:n_esc]
+        for r in rec.esc_rec[:n_esc]
     ]
-    rows = series[: steps + 1]
+    rows = rec.series[: steps + 1]
     return ChainRun(
         status=STATUS[int(status)],
         steps=int(steps),
         work_steps=int(work),
         final_gamma=float(final_gamma),
         series={name: rows[:, i].copy() for i, name in enumerate(SERIES_COLUMNS)},
-        frames=frames[:nf].copy(),
-        frame_steps=frame_steps[:nf].copy(),
-        poses=frame_pose[:nf].copy(),
-        first_step=first,
+        frames=rec.frames[:nf].copy(),
+        frame_steps=rec.frame_steps[:nf].copy(),
+        poses=rec.frame_pose[:nf].copy(),
+        first_step=rec.first_step,
         escapes=escapes,
-        angle_path=angle_path,
-        collisions=int(counts[0]),
-        robot_k=k_rob,
+        angle_path=rec.angle_path,
+        collisions=int(rec.counts[0]),
+        robot_k=sen.k_rob,
     )
 
 

@@ -1,0 +1,558 @@
+"""The chain driver: the whole run of a chain on the torsion APF (eqs. 3.11-3.13) in one call.
+
+The loop is cut into named pieces that share one state record (``_records.DRIVER_STATE``) and a
+workspace of arrays: record the state, test for a stall and judge or begin an escape, choose a
+direction, shape it by the step rule, take the guarded step, accept it. Parameters come as the
+named tuples of ``_records``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+
+from ._jit import jit, piece
+from ._kernels import (K_MAX, _max_abs, adapt_k, angle_gradient, clamp_theta, clipped_step,
+                       count_new_overlaps, gamma_deg2, goal_offsets, lever_caps, log_phi_hat,
+                       log_potential_gradient, pair_term, partial_direction, phi_check,
+                       scaled_step, sensed_ranges)
+from ._kinematics import nerf
+from ._motion import MAX_SUBSTEPS, cap_bead_move, lever_norms, superposed_max_move, swept_clearance
+from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
+                       ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, NUMERICAL, PAIRS_SERIAL,
+                       PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED, STALL, STALLED, STUCK)
+
+# the arrays one run works in (allocated once per run, inside the kernel)
+Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
+                          "flips walk_dir caps levers dwt best_g pw mwork "
+                          "s_w s_goal s_first s_pose")
+# partial information and noisy readings (robot chains, Ch. 3)
+Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
+
+GO_ON = 0  # what the stall test tells the loop
+NEXT = 1
+STOP = 2
+
+
+@jit
+def _chain_state(w, geo, local, forces, pw):
+    """Rebuild the C-alphas from ``w``; (log β, least pair excess) and the pair forces."""
+    n_theta = geo.n_theta
+    n_phi = w.shape[0] - n_theta
+    nerf(geo.lengths, w[:n_theta], w[n_theta : n_theta + n_phi], local)
+    mode, bounds, bufs, totals, leasts = pw
+    return pair_term(mode, local, geo.radii, geo.min_sep, forces, bounds, bufs, totals, leasts)
+
+
+@jit
+def _track_contacts(x, ci, cj, cutoff2, step, first_step):
+    """Q, the fraction of tracked pairs within the cutoff; first formation steps updated."""
+    formed = 0
+    for c in range(ci.shape[0]):
+        a = ci[c]
+        b = cj[c]
+        d0 = x[a, 0] - x[b, 0]
+        d1 = x[a, 1] - x[b, 1]
+        d2 = x[a, 2] - x[b, 2]
+        if d0 * d0 + d1 * d1 + d2 * d2 < cutoff2:
+            formed += 1
+            if first_step[c] < 0:
+                first_step[c] = step
+    if ci.shape[0] == 0:
+        return 0.0
+    return formed / ci.shape[0]
+
+
+@jit
+def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
+    """Choose the φ most blocked by the repulsive tier: attraction and repulsion opposed."""
+    n = diff.shape[0]
+    score = np.full(n, np.inf)
+    for i in range(n_theta, n):
+        # attraction wants −diff; the repulsive tier pushes along +grad_S
+        a = -diff[i]
+        r = grad_S[i]
+        if a * r < 0.0:
+            score[i] = a * r / (abs(a) + 1e-12)
+    order = np.argsort(score)
+    m = 0
+    for q in range(n):
+        i = order[q]
+        if m >= n_flip or not math.isfinite(score[i]):
+            break
+        out_idx[m] = i
+        m += 1
+    return m
+
+
+@jit
+def _restore(w, goal, first_step, pose, s_w, s_goal, s_first, s_pose, n_theta, wrap_phi, diff):
+    """Roll the state back to the snapshot taken at a stall; returns γ there (deg²)."""
+    w[:] = s_w
+    goal[:] = s_goal
+    first_step[:] = s_first
+    pose[:] = s_pose
+    goal_offsets(w, goal, n_theta, wrap_phi, diff)
+    return gamma_deg2(diff)
+
+
+@jit
+def _stall_verdict(series, best_g, s, window, fraction, bead_cap):
+    """Why γ did or did not fall over the last ``window`` steps (series rows s − window … s).
+
+    PROGRESS: γ fell by at least ``fraction``. CRAWL: it did not, but most of those steps were
+    limited (the collision guard halved them, or they moved a bead by the full bead cap) and the
+    lowest γ so far still crept down (by ≥ fraction/20): the chain is being steered past an
+    obstacle, or travels as fast as the cap allows. STALL: γ flat with free steps (a minimum or a
+    cycle).
+    """
+    then = max(s - window, 0)
+    if series[s, 0] <= (1.0 - fraction) * series[then, 0]:
+        return PROGRESS
+    if best_g[s] < (1.0 - 0.05 * fraction) * best_g[then] and \
+            _limited_share(series, s, window, bead_cap) > 0.5:
+        return CRAWL
+    return STALL
+
+
+@jit
+def _limited_share(series, s, window, bead_cap):
+    """Share of the last ``window`` steps that the guard halved or the bead cap held back."""
+    n = 0
+    for q in range(max(s - window + 1, 1), s + 1):
+        if series[q, 6] > 0.0 or (bead_cap > 0.0 and series[q, 7] >= 0.9 * bead_cap):
+            n += 1
+    return n / window
+
+
+@piece
+def _store_frame(st, rec, w, pose):
+    rec.frames[st.n_frames, :] = w
+    rec.frame_steps[st.n_frames] = st.s
+    rec.frame_pose[st.n_frames, :] = pose
+    st.n_frames += 1
+
+
+@piece
+def _record(st, rec, wk, track, lph, pc, q_now):
+    """Row s of the series (the state after s accepted steps), and a frame every stride."""
+    s = st.s
+    series = rec.series
+    series[s, 0] = st.gamma
+    series[s, 1] = st.S
+    series[s, 2] = lph
+    series[s, 3] = pc
+    series[s, 4] = st.k
+    series[s, 5] = q_now
+    series[s, 6] = st.halvings
+    wk.best_g[s] = st.gamma if s == 0 else min(st.gamma, wk.best_g[s - 1])
+    if s % track.frame_stride == 0 and (st.n_frames == 0 or rec.frame_steps[st.n_frames - 1] != s):
+        _store_frame(st, rec, wk.w, wk.pose)
+
+
+@piece
+def _judge_escape(st, rec, wk, geo, esc):
+    """The pending escape has reached its next stall: keep it if that lies lower than the stall
+    it left, else roll back to that stall. Returns True when the rolled-back path should descend
+    for a window before the next attempt."""
+    p_i = st.pending
+    rec.esc_rec[p_i, 3] = st.gamma
+    rec.esc_rec[p_i, 5] = st.work - rec.esc_rec[p_i, 5]
+    st.pending = -1
+    if st.gamma < st.snap_gamma:
+        rec.esc_rec[p_i, 4] = 1.0
+        st.tries_here = 0
+        return False
+    rec.esc_rec[p_i, 4] = 0.0
+    st.gamma = _restore(wk.w, wk.goal, rec.first_step, wk.pose, wk.s_w, wk.s_goal, wk.s_first,
+                        wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
+    st.k = st.snap_k
+    st.s = st.snap_step
+    st.n_frames = st.snap_frames
+    st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
+    if st.n_esc < esc.max_escapes:
+        st.window_start = st.s
+        st.crawl_left = esc.crawl_windows
+        return True
+    return False
+
+
+@piece
+def _begin_escape(st, rec, wk, geo, esc):
+    """Snapshot the state at this stall and start the next escape (method §9)."""
+    wk.s_w[:] = wk.w
+    wk.s_goal[:] = wk.goal
+    wk.s_first[:] = rec.first_step
+    wk.s_pose[:] = wk.pose
+    st.snap_k = st.k
+    st.snap_step = st.s
+    st.snap_frames = st.n_frames
+    st.snap_gamma = st.gamma
+    strategy = esc.strategy
+    if strategy == ESCAPE_AUTO:  # what has not yet failed at this stall
+        strategy = int(esc.auto_order[st.tries_here % esc.auto_order.shape[0]])
+    st.tries_here += 1
+    r = rec.esc_rec[st.n_esc]
+    r[0] = st.s
+    r[1] = strategy
+    r[2] = st.gamma
+    r[3] = np.nan
+    r[4] = 0.0
+    r[5] = st.work
+    st.pending = st.n_esc
+    st.n_esc += 1
+    n = wk.w.shape[0]
+    if strategy == ESCAPE_K:
+        st.k = min(st.k * 2.0 ** st.tries_here, K_MAX)  # a retry from the same stall doubles once more
+    elif strategy == ESCAPE_RANDOM_WALK:
+        # one random direction, walked in guarded steps of at most walk_sigma
+        for i in range(n):
+            wk.walk_dir[i] = np.random.standard_normal()
+        st.walk_left = esc.walk_steps
+    else:
+        # turn the most blocked φ the other way round the circle (goal ± 2π)
+        angle_gradient(wk.local, wk.forces, geo.n_theta, wk.grad_S)
+        m = _pick_flips(wk.diff, wk.grad_S, geo.n_theta, esc.n_flip, wk.flips)
+        for q2 in range(m):
+            i = wk.flips[q2]
+            if np.random.random() < 0.5 or q2 == 0:
+                if wk.diff[i] > 0:
+                    wk.goal[i] += 2.0 * math.pi
+                else:
+                    wk.goal[i] -= 2.0 * math.pi
+    st.window_start = st.s
+
+
+@piece
+def _stall_test(st, rec, wk, geo, esc, cont, bead_cap):
+    """At the end of a window (or when blocked): progress, a crawl, or a stall, and at a stall
+    the escape bookkeeping. Returns GO_ON (take a step), NEXT (loop again) or STOP."""
+    if not (st.walk_left == 0 and (st.blocked or st.s - st.window_start >= esc.stall_window)):
+        return GO_ON
+    if st.blocked:
+        verdict = STALL
+    else:
+        verdict = _stall_verdict(rec.series, wk.best_g, st.s, esc.stall_window,
+                                 esc.stall_fraction, bead_cap if cont else 0.0)
+    crawling = verdict == CRAWL and st.crawl_left > 0
+    if crawling:
+        # collision-limited crawl, not a minimum: the guard is steering the chain past an
+        # obstacle; give the plain descent more windows before calling it a stall
+        st.crawl_left -= 1
+        st.window_start = st.s
+    elif verdict == PROGRESS:
+        st.crawl_left = esc.crawl_windows
+    st.blocked = False
+    if verdict == PROGRESS or crawling:
+        return GO_ON
+    if st.pending >= 0 and _judge_escape(st, rec, wk, geo, esc):
+        return NEXT  # let the plain descent go on from the stall for a window first
+    if esc.strategy == ESCAPE_NONE or st.n_esc >= esc.max_escapes:
+        st.status = STALLED
+        return STOP
+    _begin_escape(st, rec, wk, geo, esc)
+    return NEXT
+
+
+@piece
+def _read_direction(st, wk, rd, geo, stp, sen, gamma):
+    """Robots read the angles (eq. 3.15: with Gaussian noise) and act on the reading: Σ of every
+    robot's own descent direction over what it senses; returns the step cap."""
+    n = wk.w.shape[0]
+    n_theta = geo.n_theta
+    p = geo.lengths.shape[0] + 1
+    read_w, w = rd.read_w, wk.w
+    for i in range(n):
+        read_w[i] = w[i] + (sen.noise_std * np.random.standard_normal() if sen.noise_std > 0.0 else 0.0)
+    clamp_theta(rd.read_w, n_theta, 1e-4, math.pi - 1e-4)
+    nerf(geo.lengths, rd.read_w[:n_theta], rd.read_w[n_theta:], rd.read_x)
+    goal_offsets(rd.read_w, wk.goal, n_theta, geo.wrap_phi, rd.read_d)
+    if sen.partial:
+        sensed_ranges(rd.read_x, sen.mu, rd.lo, rd.hi)
+    else:
+        lo, hi = rd.lo, rd.hi
+        for i in range(p):
+            lo[i] = 0
+            hi[i] = p - 1
+    _, _, st.k = partial_direction(rd.read_x, rd.read_d, n_theta, geo.radii, geo.min_sep, rd.lo,
+                                   rd.hi, sen.k_rob, stp.gamma_tol, True, rd.read_f, wk.grad_S,
+                                   rd.cnt, rd.Cw, rd.Qs, wk.grad)
+    return min(stp.step_cap, stp.near_goal * math.sqrt(st.gamma) * (math.pi / 180.0))
+
+
+@piece
+def _direction(st, wk, rd, geo, stp, sen, esc, mot):
+    """The descent direction in wk.grad (a random-walk leg, the robots' readings, or −∇ log φ̂
+    of the APF) and the step cap (radians)."""
+    grad = wk.grad
+    n = grad.shape[0]
+    if st.walk_left > 0:
+        walk_dir = wk.walk_dir
+        for i in range(n):
+            grad[i] = -walk_dir[i]
+        return esc.walk_sigma
+    if sen.partial or sen.noise_std > 0.0:
+        return _read_direction(st, wk, rd, geo, stp, sen, st.gamma)
+    angle_gradient(wk.local, wk.forces, geo.n_theta, wk.grad_S)
+    log_potential_gradient(wk.diff, st.gamma, st.k, wk.grad_S, wk.grad)
+    if mot.lever_power > 0.0:
+        levers = wk.levers
+        lever_norms(wk.local, geo.n_theta, levers)
+        for i in range(n):
+            grad[i] /= max(levers[i], 1.0) ** mot.lever_power
+    # never further than the largest remaining difference: on long chains √γ is spread over
+    # thousands of angles, and a 0.2·√γ° step would overshoot every one of them
+    return min(stp.step_cap, stp.near_goal * math.sqrt(st.gamma) * (math.pi / 180.0),
+               _max_abs(wk.diff, 1.0))
+
+
+@piece
+def _shape_step(st, wk, geo, stp, cap, pc, sig):
+    """Turn the direction into the step (wk.step) by the step rule; False when it vanishes."""
+    grad, step, caps = wk.grad, wk.step, wk.caps
+    n = step.shape[0]
+    walking = st.walk_left > 0
+    if stp.rule == RULE_LEVER and not walking:
+        # lever: as clipped, but every angle's cap shrinks with the lever arm it swings
+        if not clipped_step(grad, wk.diff, st.gamma, st.k, cap, step):
+            return False
+        lever_caps(wk.local, geo.n_theta, cap, stp.reach, caps)
+        for i in range(n):
+            v = step[i]
+            if v > caps[i]:
+                v = caps[i]
+            elif v < -caps[i]:
+                v = -caps[i]
+            step[i] = -v
+    elif stp.rule == RULE_CLIPPED and not walking:
+        # clipped: scale so the attractive part moves its largest angle by cap, then clip every
+        # angle to ±cap; each component keeps its sign, so it is a descent direction
+        if not clipped_step(grad, wk.diff, st.gamma, st.k, cap, step):
+            return False
+        for i in range(n):
+            step[i] = -step[i]
+    elif stp.rule == RULE_NORMALIZED or walking:
+        if not scaled_step(grad, cap, step):
+            return False
+        for i in range(n):
+            step[i] = -step[i]
+    else:
+        factor = stp.dt * (pc / st.k) * (1.0 - sig)
+        for i in range(n):
+            step[i] = -factor * grad[i]
+    return True
+
+
+@piece
+def _guarded_step(st, wk, geo, stp, mot, cont, guard):
+    """Halve the step until no pair overlaps at its end (and, under continuous motion, along the
+    whole straight torsion-space motion); the trial state is left in wk.trial/t_local/t_forces.
+    Returns (accepted, log β of the trial)."""
+    w, trial, step, dwt = wk.w, wk.trial, wk.step, wk.dwt  # locals: no tuple access in the loops
+    n = w.shape[0]
+    S_t = 0.0
+    st.halvings = 0
+    for h in range(stp.max_halvings + 1):
+        for i in range(n):
+            trial[i] = w[i] + step[i]
+        clamp_theta(trial, geo.n_theta, 1e-4, math.pi - 1e-4)
+        S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
+        if cont and st.least > 0.0:
+            for i in range(n):
+                dwt[i] = trial[i] - w[i]
+            if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
+                st.move = superposed_max_move(wk.t_local, wk.local)
+            st.clearance, _, _ = swept_clearance(w, dwt, geo.lengths, geo.n_theta, wk.local,
+                                                 wk.t_local, geo.radii, geo.min_sep, mot.sub_len,
+                                                 2.0 * mot.margin, st.move, wk.mwork)
+            if not st.clearance > 0.0:
+                st.least = -1.0
+        if st.least > 0.0 or not guard:
+            return True, S_t
+        st.halvings += 1
+        for i in range(n):
+            step[i] *= 0.5
+    return False, S_t
+
+
+@piece
+def _blocked(st, esc):
+    """No step could be taken (outside a walk). Returns NEXT (a stall like any other: escape or
+    roll back) or STOP (stuck)."""
+    if esc.strategy != ESCAPE_NONE and (st.n_esc < esc.max_escapes or st.pending >= 0):
+        st.blocked = True
+        return NEXT
+    st.status = STUCK
+    return STOP
+
+
+@piece
+def _accept(st, rec, wk, rd, geo, esc, trk, S_t, cont, guard):
+    """Make the trial state the current one, move the pose (eq. 3.13) and record the move."""
+    w, trial, angle_path, pose = wk.w, wk.trial, rec.angle_path, wk.pose
+    n = w.shape[0]
+    if esc.strategy == ESCAPE_K and st.halvings > K_RELAX_AFTER:
+        st.k *= 0.5  # collision-limited: let the repulsive tier steer again (adapt_k keeps φ̂ > 1)
+    for i in range(n):
+        angle_path[i] += abs(trial[i] - w[i])
+    if not cont:
+        st.move = superposed_max_move(wk.t_local, wk.local)
+    w[:] = trial
+    wk.local[:, :] = wk.t_local
+    if not guard:
+        rec.counts[0] += count_new_overlaps(wk.local, geo.radii, geo.min_sep, rd.over)
+    wk.forces[:, :] = wk.t_forces
+    st.S = S_t
+    for r in range(6):
+        pose[r] -= trk.pose_rate * 2.0 * (pose[r] - trk.pose_goal[r])  # eq. 3.13, plain descent
+    st.s += 1
+    st.work += 1
+    rec.series[st.s, 7] = st.move
+    rec.series[st.s, 8] = st.clearance if cont else np.nan
+    if st.walk_left > 0:
+        st.walk_left -= 1
+        if st.walk_left == 0:
+            st.window_start = st.s
+
+
+@jit
+def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
+    """Every array one run works in."""
+    n = w0.shape[0]
+    p = geo.lengths.shape[0] + 1
+    nb = sen.bounds.shape[0] - 1
+    pw = (sen.pair_mode, sen.bounds, np.zeros((nb if sen.pair_mode != PAIRS_SERIAL else 0, p, 3)),
+          np.zeros(nb), np.zeros(nb))
+    n_close = min(p * (p - 1) // 2, 48 * p) if cont else 1
+    n_sub_max = MAX_SUBSTEPS + 1 if cont else 1
+    mwork = (np.empty(n), np.empty((n_sub_max, p, 3)), np.empty(MAX_SUBSTEPS),
+             np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
+    pose = trk.pose0.copy()
+    return Work(w0.copy(), w_goal.copy(), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+                np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty((p, 3)),
+                np.empty((p, 3)), pose, np.empty(max(esc.n_flip, 1), dtype=np.int64),
+                np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
+                w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy())
+
+
+@jit
+def _readings(n, p, sen):
+    m = p if (sen.partial or sen.noise_std > 0.0) else 0
+    return Readings(np.empty(p, dtype=np.int64), np.empty(p, dtype=np.int64), np.zeros((m, m)),
+                    np.zeros((m, m)), np.zeros((m, m)), np.empty(n), np.empty((p, 3)),
+                    np.empty((p, 3)), np.empty(n), np.zeros((m, m), dtype=np.bool_))
+
+
+@piece
+def _finish(st, rec, wk, geo):
+    """Close the pending escape, end at its stall if the budget ran out inside a failed attempt,
+    and store the last frame."""
+    if st.pending >= 0:
+        r = rec.esc_rec[st.pending]
+        r[3] = st.gamma
+        r[5] = st.work - r[5]
+        r[4] = 1.0 if (st.status == CONVERGED or st.gamma < st.snap_gamma) else 0.0
+        if r[4] == 0.0:
+            # the budget ran out inside an attempt that had not beaten its stall: the path ends
+            # at the stall (the best state it knows), not half-way through the attempt
+            st.gamma = _restore(wk.w, wk.goal, rec.first_step, wk.pose, wk.s_w, wk.s_goal,
+                                wk.s_first, wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
+            st.s = st.snap_step
+            st.n_frames = st.snap_frames
+    if st.n_frames == 0 or rec.frame_steps[st.n_frames - 1] != st.s:
+        _store_frame(st, rec, wk.w, wk.pose)
+
+
+@jit
+def run_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
+    """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
+
+    Rules (``stp.rule``): normalized, max |Δw_i| = min(step_cap, near_goal·√γ °); fixed, the
+    literal first order Δw = −dt ∇φ̌ (radians); clipped; lever (method §3). Every accepted step
+    keeps all pairs with j − m ≥ min_sep apart: a trial step that overlaps is halved, at most
+    max_halvings times. With a bead cap (``mot``) every step is shrunk until no bead moves more
+    than the cap after superposition and is accepted only if the whole straight torsion-space
+    motion is certified free of overlap (method §8). Stalls and escapes: method §9.
+
+    rec.series (max_steps+1, 9): γ [deg²], log β, log φ̂, φ̌, k, Q, halvings, largest bead move
+    (Å), swept clearance (Å) — row s is the state after s accepted steps; rows past the final s
+    belong to rolled-back attempts. rec.esc_rec (max_escapes, 6): stall step, strategy, γ at
+    stall, γ at next stall/end, accepted, steps spent.
+    Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
+    """
+    np.random.seed(esc.seed)
+    n = w0.shape[0]
+    p = geo.lengths.shape[0] + 1
+    guard = sen.noise_std == 0.0  # noisy robots act on their readings and may collide (counted)
+    cont = mot.bead_cap > 0.0 and guard
+    wk = _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, rec.series.shape[0])
+    rd = _readings(n, p, sen)
+    state = np.zeros(1, dtype=DRIVER_STATE)
+    st = state[0]
+    st.clearance = np.nan
+    st.crawl_left = esc.crawl_windows
+    st.snap_gamma = np.inf
+    st.snap_k = 1.0
+    st.k = 1.0
+    st.pending = -1
+    st.status = MAX_STEPS
+    cutoff2 = trk.cutoff * trk.cutoff
+    st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
+    if not st.least > 0.0:  # the start itself overlaps: record it and stop
+        goal_offsets(wk.w, wk.goal, geo.n_theta, geo.wrap_phi, wk.diff)
+        rec.series[0, 0] = gamma_deg2(wk.diff)
+        rec.series[0, 5] = _track_contacts(wk.local, trk.contact_i, trk.contact_j, cutoff2, 0,
+                                           rec.first_step)
+        rec.series[0, 4] = 1.0
+        rec.series[0, 6] = 0.0
+        _store_frame(st, rec, wk.w, wk.pose)
+        return STUCK, 0, 1, 0, 0, rec.series[0, 0]
+    while True:
+        goal_offsets(wk.w, wk.goal, geo.n_theta, geo.wrap_phi, wk.diff)
+        st.gamma = gamma_deg2(wk.diff)
+        if not (math.isfinite(st.gamma) and math.isfinite(st.S)):
+            st.status = NUMERICAL
+            break
+        if st.walk_left == 0 and not (sen.partial or sen.noise_std > 0.0):
+            st.k = adapt_k(st.gamma, st.k, st.S, stp.gamma_tol)
+        lph = log_phi_hat(st.gamma, st.k, st.S)
+        pc, sig = phi_check(lph, st.k)
+        q_now = _track_contacts(wk.local, trk.contact_i, trk.contact_j, cutoff2, st.s, rec.first_step)
+        _record(st, rec, wk, trk, lph, pc, q_now)
+        if st.gamma < stp.gamma_tol:
+            st.status = CONVERGED
+            break
+        if st.s >= stp.max_steps:
+            st.status = MAX_STEPS
+            break
+        act = _stall_test(st, rec, wk, geo, esc, cont, mot.bead_cap)
+        if act == STOP:
+            break
+        if act == NEXT:
+            continue
+        cap = _direction(st, wk, rd, geo, stp, sen, esc, mot)
+        if not _shape_step(st, wk, geo, stp, cap, pc, sig):
+            st.status = STUCK
+            break
+        if cont:  # no bead moves more than the bead cap (superposed)
+            st.move = cap_bead_move(wk.w, wk.step, geo.lengths, geo.n_theta, wk.local,
+                                    mot.bead_cap, wk.dwt, wk.t_local)
+        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
+        if not accepted:
+            if st.walk_left > 0:  # blocked: turn to a new random direction
+                walk_dir = wk.walk_dir
+                for i in range(n):
+                    walk_dir[i] = np.random.standard_normal()
+                st.walk_left -= 1
+                st.work += 1
+                if st.walk_left == 0:
+                    st.window_start = st.s
+                continue
+            if _blocked(st, esc) == STOP:
+                break
+            continue
+        _accept(st, rec, wk, rd, geo, esc, trk, S_t, cont, guard)
+    _finish(st, rec, wk, geo)
+    return st.status, st.s, st.n_frames, st.n_esc, st.work, st.gamma

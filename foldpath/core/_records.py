@@ -1,0 +1,72 @@
+"""What the chain driver's kernels take and share: named constants, parameter records, state.
+
+Parameters travel as a few named tuples (numba compiles attribute access on them) instead of a
+wall of positionals; the loop's scalars live in one structured record (``DRIVER_STATE``) that
+every piece of the loop reads and updates by name.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+# run status
+CONVERGED = 0
+MAX_STEPS = 1
+STUCK = 2
+STALLED = 3
+NUMERICAL = 4
+
+# escape strategies
+ESCAPE_NONE = 0
+ESCAPE_RANDOM_WALK = 1
+ESCAPE_FLIP = 2
+ESCAPE_AUTO = 3  # flip first; after rolled-back attempts, a random walk, then k
+ESCAPE_K = 4  # double k at a stall: attraction must outweigh the repulsive terms (Appendix A)
+K_RELAX_AFTER = 2  # under ESCAPE_K, a step that needed more halvings than this halves k
+
+# step rules (method §3)
+RULE_NORMALIZED = 0
+RULE_FIXED = 1
+RULE_CLIPPED = 2
+RULE_LEVER = 3
+
+# pair-loop modes
+PAIRS_SERIAL = 0
+PAIRS_BLOCKED = 1
+PAIRS_PARALLEL = 2
+
+# stall verdicts
+PROGRESS = 0
+CRAWL = 1
+STALL = 2
+
+# the chain: bond lengths (Å), radii (Å), number of θ, smallest |i − j| in β, φ wrapped
+Geometry = namedtuple("Geometry", "lengths radii n_theta min_sep wrap_phi")
+# how a step is taken (radians; γ in deg²)
+Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_steps max_halvings reach")
+# continuous motion: bead cap (Å, ≤ 0 off), sub-step (Å), lever power, barrier margin (Å)
+Motion = namedtuple("Motion", "bead_cap sub_len lever_power margin")
+# stall test and escapes; auto_order: the strategies auto tries at one stall, in turn
+Escapes = namedtuple("Escapes", "stall_window stall_fraction strategy max_escapes walk_steps "
+                                "walk_sigma n_flip seed crawl_windows auto_order")
+# what is tracked: contact pairs and cutoff (Å), frame stride, extrinsic pose (eq. 3.13)
+Tracking = namedtuple("Tracking", "contact_i contact_j cutoff frame_stride pose0 pose_goal pose_rate")
+# pair loop (mode, block bounds) and partial information / noisy readings (Ch. 3)
+Sensing = namedtuple("Sensing", "pair_mode bounds partial mu noise_std k_rob")
+# the outputs the caller allocates
+Records = namedtuple("Records", "series frames frame_steps frame_pose first_step esc_rec "
+                                "angle_path counts")
+
+# the loop's scalars, updated in place by every piece of the loop
+DRIVER_STATE = np.dtype([
+    ("s", np.int64), ("n_frames", np.int64), ("n_esc", np.int64), ("work", np.int64),
+    ("window_start", np.int64), ("walk_left", np.int64), ("pending", np.int64),
+    ("tries_here", np.int64), ("crawl_left", np.int64), ("halvings", np.int64),
+    ("status", np.int64), ("snap_step", np.int64), ("snap_frames", np.int64),
+    ("blocked", np.bool_),
+    ("k", np.float64), ("S", np.float64), ("least", np.float64), ("gamma", np.float64),
+    ("move", np.float64), ("clearance", np.float64), ("snap_k", np.float64),
+    ("snap_gamma", np.float64),
+])
