@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from foldpath.core import _kernels as K
+from foldpath.core import _free as F
 from foldpath.core.integrate import run_free_bodies
 from foldpath.robotics.trends import level_means, slope, trend
 
@@ -27,7 +27,7 @@ def test_own_gamma_direction_matches_finite_differences():
     goals = b[::-1] + rng.normal(scale=0.3, size=(p, 3))
     radii = np.ones(p)
     d, gam = np.empty((p, 3)), np.empty(p)
-    K.free_directions(b, b.copy(), goals, radii, 12.0, np.full(p, np.inf), np.full(p, 2.0), 0.0,
+    F.free_directions(b, b.copy(), goals, radii, 12.0, np.full(p, np.inf), np.full(p, 2.0), 0.0,
                       False, d, gam, True, True)
     h = 1e-6
     for i in range(p):
@@ -47,7 +47,7 @@ def test_fixed_dt_step_is_dt_times_the_direction_under_the_cap():
     goals = np.array([[0.0, 2, 0], [6.0, 0, 40]])
     d, gam = np.empty((2, 3)), np.empty(2)
     n = np.ones(2)
-    K.free_directions(b, b.copy(), goals, np.ones(2), 60.0, np.full(2, np.inf), n, 0.0, True, d,
+    F.free_directions(b, b.copy(), goals, np.ones(2), 60.0, np.full(2, np.inf), n, 0.0, True, d,
                       gam, True)
     for dt in (0.3, 30.0):  # under the cap, and scaled down to it
         run = run_free_bodies(b, goals, np.ones(2), 60.0, dt=dt, max_steps=1, step=0.25)

@@ -278,7 +278,7 @@ def _read_direction(st, wk, rd, geo, stp, sen, gamma):
             hi[i] = p - 1
     _, _, st.k = partial_direction(rd.read_x, rd.read_d, n_theta, geo.radii, geo.min_sep, rd.lo,
                                    rd.hi, sen.k_rob, stp.gamma_tol, True, rd.read_f, wk.grad_S,
-                                   rd.cnt, rd.Cw, rd.Qs, wk.grad)
+                                   (rd.cnt, rd.Cw, rd.Qs), wk.grad)
     return min(stp.step_cap, stp.near_goal * math.sqrt(st.gamma) * (math.pi / 180.0))
 
 

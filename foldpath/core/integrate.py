@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _driver
+from . import _driver, _free
 from . import _kernels as K
 from . import _records as R
 
@@ -365,25 +365,24 @@ def run_free_bodies(
     mu = np.broadcast_to(np.asarray(sensing, dtype=float), (p,)).copy()
     guard = (noise_std == 0) if guard is None else bool(guard)
     tol = 0.01 * workspace_radius if tol is None else float(tol)
-    series = np.full((max_steps + 1, len(FREE_SERIES)), np.nan)
     nf = max_steps // max(1, frame_stride) + 2
-    frames = np.empty((nf, p, 3))
-    frame_steps = np.empty(nf, dtype=np.int64)
-    path = np.zeros(p)
+    rec = _free.FreeRecords(np.full((max_steps + 1, len(FREE_SERIES)), np.nan),
+                            np.empty((nf, p, 3)), np.empty(nf, dtype=np.int64), np.zeros(p))
     if gamma not in ("semi-cooperative", "own") or noise_on not in ("others", "all") or not dt >= 0:
         raise ValueError("gamma must be semi-cooperative or own, noise_on others or all, dt ≥ 0")
-    opts = np.zeros(K.FREE_N_OPTS)
-    opts[K.FREE_STEP_CAP], opts[K.FREE_NEAR_GOAL], opts[K.FREE_TOL] = step, near_goal, tol
-    opts[K.FREE_MAX_HALVINGS], opts[K.FREE_ADAPT] = max_halvings, float(bool(adapt))
-    opts[K.FREE_NOISE_OWN] = float(noise_on == "all")
-    opts[K.FREE_OWN_GAMMA] = float(gamma == "own")
-    opts[K.FREE_FIXED_DT] = dt
-    status, steps, n_frames, collisions = K.run_free(
+    F = _free
+    opts = np.zeros(F.FREE_N_OPTS)
+    opts[F.FREE_STEP_CAP], opts[F.FREE_NEAR_GOAL], opts[F.FREE_TOL] = step, near_goal, tol
+    opts[F.FREE_MAX_HALVINGS], opts[F.FREE_ADAPT] = max_halvings, float(bool(adapt))
+    opts[F.FREE_NOISE_OWN] = float(noise_on == "all")
+    opts[F.FREE_OWN_GAMMA] = float(gamma == "own")
+    opts[F.FREE_FIXED_DT] = dt
+    status, steps, n_frames, collisions = _free.run_free(
         start, goals, radii, float(workspace_radius), mu, float(noise_std), guard,
         np.full(p, float(n0)), opts, int(max_steps), max(1, int(frame_stride)),
-        int(seed) % (2**32), series, frames, frame_steps, path,
+        int(seed) % (2**32), rec,
     )
-    rows = series[: steps + 1]
+    rows = rec.series[: steps + 1]
     return FreeRun(STATUS[int(status)], int(steps), int(collisions),
                    {k: rows[:, i].copy() for i, k in enumerate(FREE_SERIES)},
-                   frames[:n_frames].copy(), frame_steps[:n_frames].copy(), path)
+                   rec.frames[:n_frames].copy(), rec.frame_steps[:n_frames].copy(), rec.path_len)
