@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from foldpath.cli import main
 from foldpath.core import ChainPotential
-from foldpath.core import _kernels as K
+from foldpath.core import _pairs as K
 from foldpath.core import geometry as G
 from foldpath.errors import FetchError
 from foldpath.protein import FoldParams, fold, load_chain

@@ -46,7 +46,7 @@ def test_no_import_cycle_at_module_level():
     graph = _graph()
     # the reader sees real edges (so the test can fail)
     assert "foldpath.core.integrate" in graph["foldpath.protein.fold"]
-    assert "foldpath.core._kernels" in graph["foldpath.core.geometry"]
+    assert "foldpath.core._kinematics" in graph["foldpath.core.geometry"]
     state = {}
 
     def visit(m, stack):

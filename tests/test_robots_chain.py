@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from foldpath.core import _kernels as K
+from foldpath.core import _pairs, _partial
 from foldpath.core import geometry as G
 from foldpath.core import run_chain
 from foldpath.robotics.chain import (
@@ -79,12 +79,12 @@ def test_partial_information_gradient_vs_finite_differences(scen, mu):
     nt = p - 2
     x = G.local_coords(lengths, w[:nt], w[nt:])
     lo, hi = np.empty(p, dtype=np.int64), np.empty(p, dtype=np.int64)
-    K.sensed_ranges(x, np.full(p, mu), lo, hi)
+    _partial.sensed_ranges(x, np.full(p, mu), lo, hi)
     assert (lo <= np.arange(p)).all() and (hi >= np.arange(p)).all()
     k_rob = np.ones(p)
     out = np.empty_like(w)
     buf = [np.zeros((p, p)) for _ in range(3)]
-    K.partial_direction(x, w - goal, nt, radii, 2, lo, hi, k_rob, 1.0, True, np.empty((p, 3)),
+    _partial.partial_direction(x, w - goal, nt, radii, 2, lo, hi, k_rob, 1.0, True, np.empty((p, 3)),
                         np.empty_like(w), tuple(buf), out)
     d = w - goal
     c = np.array([np.sum(d[list(range(lo[i], hi[i] - 1)) + [nt + t for t in range(lo[i], hi[i] - 2)]] ** 2)
@@ -111,13 +111,13 @@ def test_collision_counter_counts_overlaps_that_start():
     x = np.array([[0.0, 0, 0], [3, 0, 0], [6, 0, 0], [9, 0, 0]])
     radii = np.ones(4)
     over = np.zeros((4, 4), dtype=np.bool_)
-    assert K.count_new_overlaps(x, radii, 2, over) == 0
+    assert _pairs.count_new_overlaps(x, radii, 2, over) == 0
     y = x.copy()
     y[2] = [1.0, 0.5, 0]  # bead 2 now overlaps bead 0 (and bead 1 is bonded: not counted)
-    assert K.count_new_overlaps(y, radii, 2, over) == 1
-    assert K.count_new_overlaps(y, radii, 2, over) == 0  # still overlapping: not a new collision
-    assert K.count_new_overlaps(x, radii, 2, over) == 0
-    assert K.count_new_overlaps(y, radii, 2, over) == 1  # a second collision
+    assert _pairs.count_new_overlaps(y, radii, 2, over) == 1
+    assert _pairs.count_new_overlaps(y, radii, 2, over) == 0  # still overlapping: not a new collision
+    assert _pairs.count_new_overlaps(x, radii, 2, over) == 0
+    assert _pairs.count_new_overlaps(y, radii, 2, over) == 1  # a second collision
 
 
 def test_nal_by_hand():

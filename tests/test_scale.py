@@ -62,7 +62,7 @@ def test_clipped_rule_folds_a_250_bead_bundle():
 
 
 def test_lever_caps_bound_every_swing():
-    from foldpath.core import _kernels as K
+    from foldpath.core import _steps as K
 
     ch = helix_bundle(120, seed=1)
     x = np.ascontiguousarray(ch.coords)

@@ -14,11 +14,12 @@ from collections import namedtuple
 import numpy as np
 
 from ._jit import jit, piece
-from ._kernels import (K_MAX, _max_abs, adapt_k, angle_gradient, clamp_theta, clipped_step,
-                       count_new_overlaps, gamma_deg2, goal_offsets, lever_caps, log_phi_hat,
-                       log_potential_gradient, pair_term, partial_direction, phi_check,
-                       scaled_step, sensed_ranges)
-from ._kinematics import nerf
+from ._apf import (K_MAX, adapted_k, gamma_deg2, goal_offsets, log_phi_hat,
+                   log_potential_gradient, phi_check)
+from ._kinematics import angle_gradient, nerf
+from ._pairs import count_new_overlaps, pair_term
+from ._partial import partial_direction, sensed_ranges
+from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
 from ._motion import MAX_SUBSTEPS, cap_bead_move, lever_norms, superposed_max_move, swept_clearance
 from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
                        ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, NUMERICAL, PAIRS_SERIAL,
@@ -466,7 +467,7 @@ def _finish(st, rec, wk, geo):
 
 
 @jit
-def run_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
+def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     """The whole run of a chain on the torsion APF (eqs. 3.11-3.13), all steps in one call.
 
     Rules (``stp.rule``): normalized, max |Δw_i| = min(step_cap, near_goal·√γ °); fixed, the
@@ -516,7 +517,7 @@ def run_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
             st.status = NUMERICAL
             break
         if st.walk_left == 0 and not (sen.partial or sen.noise_std > 0.0):
-            st.k = adapt_k(st.gamma, st.k, st.S, stp.gamma_tol)
+            st.k = adapted_k(st.gamma, st.k, st.S, stp.gamma_tol)
         lph = log_phi_hat(st.gamma, st.k, st.S)
         pc, sig = phi_check(lph, st.k)
         q_now = _track_contacts(wk.local, trk.contact_i, trk.contact_j, cutoff2, st.s, rec.first_step)

@@ -12,7 +12,9 @@ from collections import namedtuple
 import numpy as np
 
 from ._jit import jit
-from ._kernels import K_MAX, _pair_excess, scaled_step
+from ._apf import K_MAX
+from ._pairs import _pair_excess
+from ._steps import scaled_step
 from ._records import CONVERGED, MAX_STEPS, NUMERICAL, STUCK
 
 # the outputs the caller allocates
@@ -222,7 +224,7 @@ def _store(rec, n_frames, b, s):
 
 
 @jit
-def run_free(b0, goals, radii, rho0, mu, noise_std, guard, n0, opts, max_steps, frame_stride,
+def drive_free(b0, goals, radii, rho0, mu, noise_std, guard, n0, opts, max_steps, frame_stride,
              seed, rec):
     """Independent robots (Ch. 2): every robot moves by −∇ log φ̂_i, all at once.
 

@@ -61,3 +61,60 @@ def nerf(lengths, theta, phi, out):
         out[i, 0] = out[i - 1, 0] + d0 * bx + d1 * mx + d2 * nx
         out[i, 1] = out[i - 1, 1] + d0 * by + d1 * my + d2 * ny
         out[i, 2] = out[i - 1, 2] + d0 * bz + d1 * mz + d2 * nz
+
+
+@jit
+def angle_gradient(x, forces, n_theta, out):
+    """Map Cartesian gradients to torsion-angle gradients in O(p).
+
+    ∂/∂α = â · Σ_{moved beads b} (b − c) × F_b, with axis â through pivot c, using suffix sums
+    of F and b × F along the chain. θ_t (bead t+1) moves beads t+2…; φ_t (bond t+1 → t+2) moves
+    beads t+3….
+    """
+    p = x.shape[0]
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    h0 = 0.0
+    h1 = 0.0
+    h2 = 0.0
+    for s in range(p - 1, 1, -1):
+        f0 = forces[s, 0]
+        f1 = forces[s, 1]
+        f2 = forces[s, 2]
+        g0 += f0
+        g1 += f1
+        g2 += f2
+        c0, c1, c2 = _cross(x[s, 0], x[s, 1], x[s, 2], f0, f1, f2)
+        h0 += c0
+        h1 += c1
+        h2 += c2
+        # θ_t, t = s − 2, pivot bead t+1, axis ⟂ plane (t, t+1, t+2)
+        t = s - 2
+        px = x[t + 1, 0]
+        py = x[t + 1, 1]
+        pz = x[t + 1, 2]
+        ux = x[t, 0] - px
+        uy = x[t, 1] - py
+        uz = x[t, 2] - pz
+        vx = x[t + 2, 0] - px
+        vy = x[t + 2, 1] - py
+        vz = x[t + 2, 2] - pz
+        ax, ay, az = _cross(ux, uy, uz, vx, vy, vz)
+        na = math.sqrt(ax * ax + ay * ay + az * az)
+        k0, k1, k2 = _cross(px, py, pz, g0, g1, g2)
+        if na > 1e-300:
+            out[t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na
+        else:
+            out[t] = 0.0
+        if s >= 3:
+            t = s - 3
+            px = x[t + 1, 0]
+            py = x[t + 1, 1]
+            pz = x[t + 1, 2]
+            ax = x[t + 2, 0] - px
+            ay = x[t + 2, 1] - py
+            az = x[t + 2, 2] - pz
+            na = math.sqrt(ax * ax + ay * ay + az * az)
+            k0, k1, k2 = _cross(px, py, pz, g0, g1, g2)
+            out[n_theta + t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na

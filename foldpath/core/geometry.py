@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels as K
+from . import _kinematics as K
 
 __all__ = [
     "bond_lengths",

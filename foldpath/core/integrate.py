@@ -1,6 +1,6 @@
 """The gradient-flow driver: step rule, collision guard, stall detection, escapes, records.
 
-One call runs the whole path inside numba (``_kernels.run_chain``); this module validates the
+One call runs the whole path inside numba (``_driver.drive_chain``); this module validates the
 input, allocates the records and returns a :class:`ChainRun`.
 """
 
@@ -11,8 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _driver, _free
-from . import _kernels as K
+from . import _driver, _free, _pairs
 from . import _records as R
 
 __all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "STATUS", "ESCAPES"]
@@ -255,7 +254,7 @@ def run_chain(
                     int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
                     int(escape.n_flip), int(escape.seed) % (2**32), int(escape.crawl_windows),
                     np.array([ESCAPES[a] for a in escape.auto_order], dtype=float))
-    status, steps, nf, n_esc, work, final_gamma = _driver.run_chain(start, goal, geo, stp, mot, esc,
+    status, steps, nf, n_esc, work, final_gamma = _driver.drive_chain(start, goal, geo, stp, mot, esc,
                                                                     trk, sen, rec)
     return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)
 
@@ -266,7 +265,7 @@ def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sen
         mode = R.PAIRS_PARALLEL if p >= PARALLEL_FROM else R.PAIRS_SERIAL
     else:
         mode = R.PAIRS_PARALLEL if parallel else R.PAIRS_BLOCKED
-    bounds = K.block_bounds(p, min_sep) if mode else np.zeros(1, dtype=np.int64)
+    bounds = _pairs.block_bounds(p, min_sep) if mode else np.zeros(1, dtype=np.int64)
     mu = np.full(p, np.inf) if sensing is None else np.broadcast_to(np.asarray(sensing, float), (p,)).copy()
     return R.Sensing(mode, bounds, sensing is not None, mu, float(noise_std), np.ones(p))
 
@@ -377,7 +376,7 @@ def run_free_bodies(
     opts[F.FREE_NOISE_OWN] = float(noise_on == "all")
     opts[F.FREE_OWN_GAMMA] = float(gamma == "own")
     opts[F.FREE_FIXED_DT] = dt
-    status, steps, n_frames, collisions = _free.run_free(
+    status, steps, n_frames, collisions = _free.drive_free(
         start, goals, radii, float(workspace_radius), mu, float(noise_std), guard,
         np.full(p, float(n0)), opts, int(max_steps), max(1, int(frame_stride)),
         int(seed) % (2**32), rec,

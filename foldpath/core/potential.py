@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kernels as K
+from . import _apf, _kinematics, _pairs
 
 __all__ = ["sigma", "sharpen", "ChainPotential", "adapt_k", "PotentialValue"]
 
@@ -76,7 +76,7 @@ class ChainPotential:
         """Local-frame coordinates (p, 3), Å, of torsion state w."""
         out = np.empty((self.p, 3))
         w = np.ascontiguousarray(w, dtype=float)
-        K.nerf(self.lengths, w[: self.n_theta], w[self.n_theta :], out)
+        _kinematics.nerf(self.lengths, w[: self.n_theta], w[self.n_theta :], out)
         return out
 
     def evaluate(self, w: np.ndarray, k: float) -> PotentialValue:
@@ -84,16 +84,16 @@ class ChainPotential:
         w = np.ascontiguousarray(w, dtype=float)
         x = self.coords(w)
         forces = np.empty_like(x)
-        log_beta, least = K.pair_barrier(x, self.radii, self.min_separation, forces)
+        log_beta, least = _pairs.pair_barrier(x, self.radii, self.min_separation, forces)
         diff = np.empty_like(w)
-        K.goal_offsets(w, self.goal, self.n_theta, self.wrap_phi, diff)
-        gamma = K.gamma_deg2(diff)
+        _apf.goal_offsets(w, self.goal, self.n_theta, self.wrap_phi, diff)
+        gamma = _apf.gamma_deg2(diff)
         grad_s = np.empty_like(w)
-        K.angle_gradient(x, forces, self.n_theta, grad_s)
+        _kinematics.angle_gradient(x, forces, self.n_theta, grad_s)
         grad = np.empty_like(w)
-        K.log_potential_gradient(diff, gamma, float(k), grad_s, grad)
-        lph = K.log_phi_hat(gamma, float(k), log_beta)
-        pc, _ = K.phi_check(lph, float(k))
+        _apf.log_potential_gradient(diff, gamma, float(k), grad_s, grad)
+        lph = _apf.log_phi_hat(gamma, float(k), log_beta)
+        pc, _ = _apf.phi_check(lph, float(k))
         return PotentialValue(gamma, log_beta, lph, pc, grad, least)
 
     def log_phi_hat(self, w: np.ndarray, k: float) -> float:
@@ -107,10 +107,10 @@ class ChainPotential:
     def phi_check_gradient(self, w: np.ndarray, k: float) -> np.ndarray:
         """∇φ̌ = (φ̌/k)(1 − σ) ∇ log φ̂, per radian."""
         v = self.evaluate(w, k)
-        _, sig = K.phi_check(v.log_phi_hat, float(k))
+        _, sig = _apf.phi_check(v.log_phi_hat, float(k))
         return (v.phi_check / k) * (1.0 - sig) * v.gradient
 
 
 def adapt_k(gamma: float, k: float, log_beta: float, gamma_tol: float = 1.0) -> float:
     """Appendix A as method §2 reads it: while φ̂ ≤ 1 and γ > gamma_tol (deg²), double k."""
-    return K.adapt_k(float(gamma), float(k), float(log_beta), float(gamma_tol))
+    return _apf.adapted_k(float(gamma), float(k), float(log_beta), float(gamma_tol))
