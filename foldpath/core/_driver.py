@@ -153,7 +153,7 @@ def _record(st, rec, wk, track, lph, pc, q_now):
         _store_frame(st, rec, wk.w, wk.pose)
 
 
-@piece
+@jit
 def _judge_escape(st, rec, wk, geo, esc):
     """The pending escape has reached its next stall: keep it if that lies lower than the stall
     it left, else roll back to that stall. Returns True when the rolled-back path should descend
@@ -180,7 +180,7 @@ def _judge_escape(st, rec, wk, geo, esc):
     return False
 
 
-@piece
+@jit
 def _begin_escape(st, rec, wk, geo, esc):
     """Snapshot the state at this stall and start the next escape (method §9)."""
     wk.s_w[:] = wk.w
@@ -227,12 +227,16 @@ def _begin_escape(st, rec, wk, geo, esc):
 
 
 @piece
+def _window_ends(st, esc):
+    return st.walk_left == 0 and (st.blocked != 0 or st.s - st.window_start >= esc.stall_window)
+
+
+@jit
 def _stall_test(st, rec, wk, geo, esc, cont, bead_cap):
-    """At the end of a window (or when blocked): progress, a crawl, or a stall, and at a stall
-    the escape bookkeeping. Returns GO_ON (take a step), NEXT (loop again) or STOP."""
-    if not (st.walk_left == 0 and (st.blocked or st.s - st.window_start >= esc.stall_window)):
-        return GO_ON
-    if st.blocked:
+    """At the end of a window (or when blocked; ``_window_ends``): progress, a crawl, or a
+    stall, and at a stall the escape bookkeeping. Returns GO_ON (take a step), NEXT (loop again)
+    or STOP."""
+    if st.blocked != 0:
         verdict = STALL
     else:
         verdict = _stall_verdict(rec.series, wk.best_g, st.s, esc.stall_window,
@@ -245,7 +249,7 @@ def _stall_test(st, rec, wk, geo, esc, cont, bead_cap):
         st.window_start = st.s
     elif verdict == PROGRESS:
         st.crawl_left = esc.crawl_windows
-    st.blocked = False
+    st.blocked = 0
     if verdict == PROGRESS or crawling:
         return GO_ON
     if st.pending >= 0 and _judge_escape(st, rec, wk, geo, esc):
@@ -257,7 +261,7 @@ def _stall_test(st, rec, wk, geo, esc, cont, bead_cap):
     return NEXT
 
 
-@piece
+@jit
 def _read_direction(st, wk, rd, geo, stp, sen, gamma):
     """Robots read the angles (eq. 3.15: with Gaussian noise) and act on the reading: Σ of every
     robot's own descent direction over what it senses; returns the step cap."""
@@ -378,12 +382,12 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
     return False, S_t
 
 
-@piece
+@jit
 def _blocked(st, esc):
     """No step could be taken (outside a walk). Returns NEXT (a stall like any other: escape or
     roll back) or STOP (stuck)."""
     if esc.strategy != ESCAPE_NONE and (st.n_esc < esc.max_escapes or st.pending >= 0):
-        st.blocked = True
+        st.blocked = 1
         return NEXT
     st.status = STUCK
     return STOP
@@ -446,7 +450,7 @@ def _readings(n, p, sen):
                     np.empty((p, 3)), np.empty(n), np.zeros((m, m), dtype=np.bool_))
 
 
-@piece
+@jit
 def _finish(st, rec, wk, geo):
     """Close the pending escape, end at its stall if the budget ran out inside a failed attempt,
     and store the last frame."""
@@ -528,11 +532,12 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
         if st.s >= stp.max_steps:
             st.status = MAX_STEPS
             break
-        act = _stall_test(st, rec, wk, geo, esc, cont, mot.bead_cap)
-        if act == STOP:
-            break
-        if act == NEXT:
-            continue
+        if _window_ends(st, esc):  # the rare path is a call of its own, off the hot loop
+            act = _stall_test(st, rec, wk, geo, esc, cont, mot.bead_cap)
+            if act == STOP:
+                break
+            if act == NEXT:
+                continue
         cap = _direction(st, wk, rd, geo, stp, sen, esc, mot)
         if not _shape_step(st, wk, geo, stp, cap, pc, sig):
             st.status = STUCK

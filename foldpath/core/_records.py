@@ -65,8 +65,8 @@ DRIVER_STATE = np.dtype([
     ("window_start", np.int64), ("walk_left", np.int64), ("pending", np.int64),
     ("tries_here", np.int64), ("crawl_left", np.int64), ("halvings", np.int64),
     ("status", np.int64), ("snap_step", np.int64), ("snap_frames", np.int64),
-    ("blocked", np.bool_),
     ("k", np.float64), ("S", np.float64), ("least", np.float64), ("gamma", np.float64),
     ("move", np.float64), ("clearance", np.float64), ("snap_k", np.float64),
     ("snap_gamma", np.float64),
-])
+    ("blocked", np.int64),  # 0 or 1; every field 8 bytes, so every field is aligned
+], align=True)
