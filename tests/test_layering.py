@@ -81,3 +81,29 @@ def test_light_imports():
             "print([m for m in ('matplotlib', 'foldpath.plot', 'foldpath.cli', 'pandas') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def _all_imports(path: Path) -> set:
+    """Every foldpath module a file imports, at any depth (lazy imports inside functions too)."""
+    mod = _module(path)
+    pkg = mod if path.name == "__init__.py" else mod.rsplit(".", 1)[0]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = pkg.split(".")
+            base = base[: len(base) - (node.level - 1)]
+            target = ".".join(base + ([node.module] if node.module else []))
+            out |= {target} if node.module else {f"{target}.{a.name}" for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("foldpath"):
+            out.add(node.module)
+    return out
+
+
+def test_cli_commands_never_import_the_cli_root():
+    cli = PKG / "cli"
+    commands = [p for p in cli.glob("*.py") if p.name not in ("__init__.py", "__main__.py")]
+    assert {p.stem for p in commands} >= {"options", "fold", "batch", "compare", "robots"}
+    for p in commands:
+        assert "foldpath.cli" not in _all_imports(p), p.name
+        if p.stem != "options":  # a command takes shared helpers from options, not from another command
+            assert not {d for d in _all_imports(p) if d.startswith("foldpath.cli.")} - {"foldpath.cli.options"}, p.name

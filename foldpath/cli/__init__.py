@@ -1,0 +1,51 @@
+"""Command line: parse arguments → call the library → write files. Thin on purpose.
+
+One module per command group registers its own subparser (``register(sub)``); the options they
+share live in ``options``. Bad input never shows a traceback: one line on stderr naming the file
+and the problem, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import __version__
+from ..errors import FoldpathError
+from . import batch, compare, figures, fold, robots
+from .fold import EXAMPLES
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="foldpath",
+        description="Protein folding pathways on artificial potential functions (Ulutaş 2008): "
+                    "fold a native structure's C-alpha chain from an extended or perturbed start "
+                    "and report the order in which its secondary and tertiary structure forms.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"foldpath {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for command in (fold, batch, figures, robots, compare):
+        command.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args) or 0)
+    except FoldpathError as e:
+        print(f"foldpath: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("foldpath: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0

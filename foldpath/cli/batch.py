@@ -1,0 +1,76 @@
+"""`foldpath batch` and `foldpath stats`."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .options import add_run, add_selection, fold_params, load, magnitude, read_list
+
+
+def cmd_batch(args) -> int:
+    from ..errors import ParameterError
+    from ..protein.batch import BatchSpec, run_batch
+    from ..protein.stats import load_stats
+
+    targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
+    if not targets:
+        raise ParameterError("name a structure (PDB_OR_ID) or --list FILE")
+    params = fold_params(args, preset_sep=args.preset == "thesis")
+    spec = BatchSpec(starts=args.starts, seed=args.seed, magnitude=args.magnitude, params=params)
+    many = len(targets) > 1
+    for target in targets:
+        chain = load(args, target)
+        if args.out:
+            out = Path(args.out) / chain.pdb_id if many else Path(args.out)
+        else:
+            out = Path("foldpath-out") / f"{chain.pdb_id}-batch"
+        run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
+                  progress=not args.quiet)
+        if not args.quiet:
+            table, summary = load_stats(out)
+            print(f"{chain.pdb_id}: {args.starts} perturbed starts, magnitude {args.magnitude:.4g} rad, "
+                  f"seed {args.seed}; status {summary.get('status_counts')}")
+            print(table)
+            print(f"Wrote {out}/")
+    return 0
+
+
+def cmd_stats(args) -> int:
+    from ..protein.stats import load_stats
+
+    table, summary = load_stats(args.dir)
+    print(table)
+    if summary:
+        print(f"status: {summary.get('status_counts')}, needing escapes: "
+              f"{summary.get('fraction_needing_escapes', 0):.0%}")
+    return 0
+
+
+def register(sub) -> None:
+    b = sub.add_parser(
+        "batch", help="statistics over perturbed starts (Tables 4.3, 4.4, Fig. 4.9)",
+        description="Fold many perturbed starts (docs/method.md §5: a member of the first 40% of the "
+                    "extended run, N_P random angles perturbed by a total magnitude M) on every "
+                    "core or on a Dask cluster, appending each finished start to DIR/starts.csv. "
+                    "Rerun the same command to resume. Writes sequences.csv, formation_table.csv, "
+                    "gamma_hist.png and summary.json when all starts are done.",
+    )
+    b.add_argument("structure", metavar="PDB_OR_ID", nargs="?")
+    b.add_argument("--list", metavar="FILE",
+                   help="IDs or paths, one per line: a batch for each, into DIR/<ID>/ (resumable)")
+    add_selection(b)
+    add_run(b)
+    g = b.add_argument_group("batch")
+    g.add_argument("--starts", type=int, default=250, help="number of perturbed starts (default 250)")
+    g.add_argument("--magnitude", type=magnitude, default=4 * math.pi,
+                   help="total perturbation M in radians; '4pi' and '720deg' work (default 4pi)")
+    g.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    g.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786")
+    g.add_argument("--out", metavar="DIR", help="results folder (default foldpath-out/<ID>-batch/)")
+    g.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    b.set_defaults(func=cmd_batch, frames=1)
+    s = sub.add_parser("stats", help="re-print a batch's statistics from its files",
+                       description="Print the sequence table of a batch folder without recomputing.")
+    s.add_argument("dir", metavar="DIR")
+    s.set_defaults(func=cmd_stats)

@@ -1,0 +1,59 @@
+"""`foldpath compare`: Table 4.5, and the agreement with experiment."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .options import add_run, fold_params, read_list
+
+
+def cmd_compare(args) -> int:
+    from ..compare import compare_proteins, markdown_table, write_compare
+    from ..errors import ParameterError
+
+    targets = list(args.targets)
+    if args.list:
+        targets += read_list(args.list)
+    units = None
+    if args.experiments:
+        from ..compare import experiment_targets
+        from ..protein.experiments import read_experiments
+
+        units = read_experiments(args.experiments)
+        if not targets:
+            targets = experiment_targets(units)
+    if not targets:
+        raise ParameterError("name at least one structure (or --list FILE, or --experiments FILE)")
+    params = fold_params(args, preset_sep=False)
+    out = Path(args.out)
+    log = (lambda m: print(m, file=sys.stderr)) if not args.quiet else None
+    rows = compare_proteins(targets, params, starts=args.starts, out=out, workers=args.workers,
+                            progress=not args.quiet, log=log, units=units)
+    write_compare(rows, out)
+    if not args.quiet:
+        print(markdown_table(rows))
+        print(f"Wrote {out}/compare.csv and {out}/compare.md")
+    return 0 if any(r.status != "unavailable" for r in rows) else 2
+
+
+def register(sub) -> None:
+    c = sub.add_parser("compare", help="the comparative study of Table 4.5",
+                       description="Fold each protein from the extended start (and, with --starts, "
+                                   "a batch of perturbed starts) and set its formation sequence "
+                                   "beside the thesis's APF and PRM sequences (data/thesis_table_4_5.csv) "
+                                   "with Kendall's tau-b over the items both contain.")
+    c.add_argument("targets", nargs="*", metavar="ID_OR_PDB")
+    c.add_argument("--list", metavar="FILE", help="more IDs or paths, one per line")
+    c.add_argument("--experiments", metavar="FILE",
+                   help="score each path against experiment: a CSV of structural units called "
+                        "early or late (pdb, chain, unit, residues, stage, evidence, source; "
+                        "data/experiments.csv ships one); without targets, every protein in it")
+    c.add_argument("--starts", type=int, default=0, help="perturbed starts per protein (default none)")
+    c.add_argument("--workers", type=int, default=None)
+    c.add_argument("--out", default="foldpath-out/compare", metavar="DIR")
+    c.add_argument("--quiet", action="store_true")
+    c.add_argument("--cutoff", type=float, default=7.0)
+    c.add_argument("--min-separation", type=int, default=None)
+    add_run(c)
+    c.set_defaults(func=cmd_compare, frames=1)

@@ -1,0 +1,41 @@
+"""`foldpath plot` and `foldpath report`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def cmd_plot(args) -> int:
+    from ..plot import FoldRecord, save_batch_figures, save_fold_figures
+    from ..report import folder_kind
+
+    folder = Path(args.dir)
+    kind = folder_kind(folder)
+    files = save_fold_figures(FoldRecord.from_dir(folder), folder) if kind == "fold" else save_batch_figures(folder)
+    if not args.quiet:
+        print("Wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def cmd_report(args) -> int:
+    from ..report import build_report
+
+    out = build_report(args.dirs, args.out)
+    print(f"Wrote {out}/report.html and {out}/report.md")
+    return 0
+
+
+def register(sub) -> None:
+    pl = sub.add_parser("plot", help="draw the figures of a fold or batch folder",
+                        description="Fold folder: contact_map, snapshots, time_series, contact_formation "
+                                    "(Figs. 4.1-4.4); batch folder: sequence_bars (and gamma_hist). "
+                                    "PNG and SVG, written into DIR.")
+    pl.add_argument("dir", metavar="DIR")
+    pl.add_argument("--quiet", action="store_true")
+    pl.set_defaults(func=cmd_plot)
+    r = sub.add_parser("report", help="one HTML page (and Markdown) for fold and batch folders",
+                       description="Self-contained HTML (figures embedded) and Markdown report of one "
+                                   "or more fold or batch folders.")
+    r.add_argument("dirs", nargs="+", metavar="DIR")
+    r.add_argument("--out", default="report", metavar="DIR", help="report folder (default report/)")
+    r.set_defaults(func=cmd_report)

@@ -1,0 +1,116 @@
+"""`foldpath fold` and `foldpath warm-up`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from ..errors import ParameterError
+from .options import add_run, add_selection, fold_params, load, positive_int
+
+EXAMPLES = """examples:
+  foldpath fold data/1BDD.pdb --preset thesis      protein A, Table 4.1
+  foldpath fold 1UBQ --out runs/ubq --frames 5      an ID from data/, the cache or RCSB
+  foldpath fold my.cif --chain B --residues 5-60 --regions "a1=9-18,b1=24-30"
+"""
+
+
+def cmd_fold(args) -> int:
+    from ..protein.contacts import pretty
+    from ..protein.fold import fold
+    from ..protein.output import fold_line, format_table, summary_dict, write_fold
+
+    if args.cutoff <= 0:
+        raise ParameterError("--cutoff must be > 0 Å")
+    chain = load(args)
+    start = None
+    if args.start_pdb:
+        from ..protein import load_chain, resolve
+
+        start = load_chain(resolve(args.start_pdb), chain=args.chain, residues=args.residues,
+                           gaps=args.gaps)
+    params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = fold(chain, params, start=start)
+    out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
+    phi = None
+    if args.phi:  # checked before anything is written
+        from ..api import Pathway
+
+        phi = Pathway.from_result(res).phi_correlation(args.phi)
+    write_fold(res, out, plots=args.plots)
+    if phi:
+        (out / "phi_correlation.json").write_text(json.dumps(phi, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(summary_dict(res), indent=2))
+        return 0
+    if not args.quiet:
+        for note in res.notes:
+            print(f"note: {note}", file=sys.stderr)
+        print(f"{chain.pdb_id} chain {chain.chain_id}, residues {chain.residue_ids[0]}-"
+              f"{chain.residue_ids[-1]} (p = {chain.n_residues}, {chain.n_dof} DOF), "
+              f"elements from {chain.sse_source}, contacts |i-j| >= {params.min_separation} "
+              f"under {params.cutoff:g} Å: {len(res.contacts)}")
+        print()
+        print("Formation table (mean first-formation step of native contacts):")
+        print(format_table(res))
+        print()
+        print("Sequence: " + ", ".join(pretty(s) for s in res.sequence))
+        print(fold_line(res))
+        if phi:
+            print(f"Formation profile at Q = 0.5 against Φ ({phi['n']} residues): Spearman "
+                  f"{phi['spearman']:+.2f}, Pearson {phi['pearson']:+.2f}")
+        print(f"Wrote {out}/")
+    return 0
+
+
+def cmd_warm_up(args) -> int:
+    from ..protein.fold import warm_up
+
+    seconds = warm_up(announce=False)
+    print(f"foldpath: kernels ready ({seconds:.1f} s)")
+    return 0
+
+
+def register(sub) -> None:
+    f = sub.add_parser(
+        "fold", help="fold one structure and print its formation-order table",
+        description="Fold PDB_OR_ID from the extended start (θ = 170°, φ = 180°) or --start-pdb "
+                    "to its native C-alpha torsions on the order-constrained APF, track when each "
+                    "native contact (C-alpha < cutoff) first forms, and print the formation table "
+                    "(Table 4.1 layout) and sequence. Writes summary.json, formation_table.csv, "
+                    "contacts.csv, series.csv and trajectory.pdb to --out.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    f.add_argument("structure", metavar="PDB_OR_ID",
+                   help="a PDB/mmCIF file (.gz too), or an ID found in data/, the cache "
+                        "(FOLDPATH_CACHE) or downloaded from RCSB")
+    add_selection(f)
+    s = f.add_argument_group("start")
+    s.add_argument("--start", choices=["extended"], default="extended",
+                   help="start conformation (default extended: θ = 170°, φ = 180°)")
+    s.add_argument("--start-pdb", metavar="FILE", help="start from this conformation of the same chain")
+    add_run(f)
+    o = f.add_argument_group("output")
+    o.add_argument("--out", metavar="DIR", help="output folder (default foldpath-out/<ID>/)")
+    o.add_argument("--frames", type=positive_int, default=0, metavar="N",
+                   help="keep every N-th step in trajectory.pdb (default: every step while the "
+                        "file holds at most 10 million C-alphas, i.e. up to 499 residues at 20000 "
+                        "steps; else the smallest stride that keeps that)")
+    o.add_argument("--json", action="store_true", help="print summary.json instead of the tables")
+    o.add_argument("--phi", metavar="FILE",
+                   help="experimental Φ-values (CSV: residue, phi): correlate them with the "
+                        "per-residue formation profile at Q = 0.5 (profile.csv)")
+    o.add_argument("--plots", action="store_true",
+                   help="also draw contact_map, snapshots, time_series and contact_formation "
+                        "(PNG and SVG, Figs. 4.1-4.4) and the formation profile")
+    o.add_argument("--quiet", action="store_true", help="print nothing (files are still written)")
+    f.set_defaults(func=cmd_fold)
+    w = sub.add_parser("warm-up", help="compile the numba kernels now (once after an install)",
+                       description="Compile (or load from the on-disk cache) the numba kernels, so "
+                                   "the first fold does not wait 20-40 s for them.")
+    w.set_defaults(func=cmd_warm_up)

@@ -1,0 +1,149 @@
+"""What the commands share: option groups, value parsers, and turning options into a chain
+and FoldParams. Commands import from here, never from the package root."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from ..errors import ParameterError
+
+__all__ = ["positive_int", "magnitude", "values_list", "read_list", "add_selection", "add_run",
+           "fold_params", "load"]
+
+
+def positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be ≥ 0")
+    return v
+
+
+def magnitude(text: str) -> float:
+    """Radians; accepts '4pi', '12.566', '20deg'."""
+    t = text.strip().lower().replace("π", "pi")
+    try:
+        if t.endswith("deg"):
+            return math.radians(float(t[:-3]))
+        if t.endswith("pi"):
+            return float(t[:-2] or 1) * math.pi
+        return float(t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a magnitude (e.g. 4pi, 12.5, 720deg)")
+
+
+def values_list(text):
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers")
+
+
+def read_list(path: str) -> list[str]:
+    """IDs or paths, one per line; blank lines and # comments ignored."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError as e:
+        raise ParameterError(f"cannot read the list ({e.strerror})", path)
+    items = [ln.split("#", 1)[0].strip() for ln in lines]
+    items = [i for i in items if i]
+    if not items:
+        raise ParameterError("the list is empty", path)
+    return items
+
+
+def add_selection(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("structure and regions")
+    g.add_argument("--chain", help="chain ID (default: the first chain holding amino acids); "
+                                   "several, e.g. A,B, are folded as one chain joined by virtual links")
+    g.add_argument("--gaps", choices=["bridge", "refuse", "longest"], default="bridge",
+                   help="chain breaks (C-alpha > 4.2 Å apart): bridge them with a virtual link of the "
+                        "observed length (default), refuse, or fold the longest unbroken segment")
+    g.add_argument("--model", type=positive_int, help="model number, 1-based (default 1)")
+    g.add_argument("--residues", metavar="START-END",
+                   help="fold only these residues (PDB numbering, inclusive), e.g. 5-60")
+    g.add_argument("--regions", metavar="SPEC",
+                   help='secondary-structure elements, e.g. "a1=9-18,a2=24-38" (PDB numbers); '
+                        "default: the file's HELIX/SHEET records")
+    g.add_argument("--preset", choices=["thesis"],
+                   help="the thesis's own regions (1BDD, 1GB1) and its contact rule |i-j| >= 2")
+    c = p.add_argument_group("contacts")
+    c.add_argument("--cutoff", type=float, default=7.0, help="contact distance, Å (default 7)")
+    c.add_argument("--min-separation", type=positive_int, default=None,
+                   help="native contacts need |i-j| >= this (default 3; 2 with --preset thesis)")
+
+
+def add_run(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("run")
+    g.add_argument("--max-steps", type=positive_int, default=20000,
+                   help="step limit (default 20000)")
+    g.add_argument("--rule", choices=["normalized", "fixed", "clipped", "lever"], default="normalized",
+                   help="normalized: max 1° per angle per step, 0.2·√γ° near the goal (default); "
+                        "fixed: the literal first-order rule Δw = -dt ∇φ̌; clipped: each angle "
+                        "clipped to the cap (long chains); lever: clipped, caps shrunk by the lever "
+                        "arm each angle swings (very long chains)")
+    g.add_argument("--dt", type=float, default=1.0, help="time step of --rule fixed (radians)")
+    g.add_argument("--motion", choices=["continuous", "thesis"], default=None,
+                   help="continuous (default): no bead moves more than --bead-cap per step "
+                        "(superposed) and every step's whole motion is checked free of overlap, "
+                        "so the path is a motion the chain can make; thesis: the thesis's rule, "
+                        "which checks only the end of each step (default with --preset thesis)")
+    g.add_argument("--bead-cap", type=float, default=None, metavar="Å",
+                   help="largest bead move per step with --motion continuous (default 1.0 Å)")
+    g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
+    g.add_argument("--wrap-phi", action="store_true",
+                   help="take φ differences on the shortest arc (default: plain, as the thesis)")
+    g.add_argument("--escape", choices=["flip", "random-walk", "auto", "k", "none"], default=None,
+                   help="local-minimum escape when a run stalls (γ fell < 1%% over the stall "
+                        "window): flip turns the most blocked φ the other way round the circle; "
+                        "random-walk walks 60 guarded random steps; k doubles k, so attraction "
+                        "outweighs the repulsion of all pairs; auto (default) tries flip, then a "
+                        "random walk, then k at a stall where the previous attempts failed; none "
+                        "stops with status 'stalled'")
+    g.add_argument("--stall-window", type=positive_int, default=None,
+                   help="a run is stalled when γ fell < 1%% over this many steps while the "
+                        "collision guard left most steps whole (default 100)")
+    g.add_argument("--max-escapes", type=positive_int, default=None,
+                   help="escape attempts at most (default 100)")
+    g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+
+
+def fold_params(args, preset_sep: bool, residues: int = 0):
+    """FoldParams from the options: every default is the library's own (FoldParams), the same
+    for `fold`, `batch` and `compare` and for chains of any length."""
+    from ..protein.fold import FoldParams
+
+    sep = args.min_separation
+    if sep is None:
+        sep = 2 if preset_sep else 3
+    escape = args.escape or FoldParams.escape
+    motion = getattr(args, "motion", None) or ("thesis" if getattr(args, "preset", None) == "thesis"
+                                                else "continuous")
+    bead_cap = getattr(args, "bead_cap", None)
+    if bead_cap is not None and not bead_cap > 0:
+        raise ParameterError("--bead-cap must be > 0 Å (use --motion thesis for the thesis's rule)")
+    if motion == "thesis":
+        bead_cap = 0.0
+    elif bead_cap is None:
+        bead_cap = FoldParams.bead_cap
+    window = args.stall_window or FoldParams.stall_window
+    return FoldParams(
+        max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
+        wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,
+        max_escapes=args.max_escapes if args.max_escapes is not None else FoldParams.max_escapes,
+        stall_window=window, seed=args.seed, bead_cap=bead_cap,
+        frame_stride=getattr(args, "frames", 0),
+    )
+
+
+def load(args, what=None):
+    from ..protein import apply_regions, load_chain, resolve
+
+    path = resolve(what or args.structure)
+    chain = load_chain(path, chain=args.chain, model=args.model, residues=args.residues,
+                       gaps=getattr(args, "gaps", "bridge"))
+    return apply_regions(chain, regions=args.regions, preset=args.preset)
