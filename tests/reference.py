@@ -106,3 +106,46 @@ def run(start, goal, lengths, radii, max_steps=5000, gamma_tol=1.0, step_deg=1.0
             return "stuck", s, np.array(gammas), np.array(ks), w
         w, x, S = trial, xt, St
         s += 1
+
+
+def free_robots_reference(start, goals, radii, rho0, steps, step=0.25, near_goal=0.2,
+                          own_gamma=False, n0=1.0, tol=None, max_halvings=30):
+    """Independent robots (Ch. 2) by the formulas, complete exact information, plain numpy:
+    each robot's −∇_{b_i} log φ̂_i with log φ̂_i = n_i log γ_i − log β_i (eq. 2.6), n_i doubled
+    while φ̂_i ≤ 1 (Appendix A), a step whose largest coordinate change is
+    min(step, near_goal·√γ_i), halved while any pair or boundary overlaps. Returns the positions
+    after every step (steps + 1, p, 3)."""
+    b = np.array(start, float)
+    goals = np.asarray(goals, float)
+    p = len(b)
+    n = np.full(p, float(n0))
+    tol = 0.01 * rho0 if tol is None else tol
+    out = [b.copy()]
+    iu = np.triu_indices(p, 1)
+    for _ in range(steps):
+        e0 = (rho0 - radii) ** 2 - np.sum(b * b, axis=1)
+        diff = b[:, None] - b[None]
+        e = np.sum(diff ** 2, axis=2) - (radii[:, None] + radii[None]) ** 2
+        log_beta = np.sum(np.log(e0)) + np.sum(np.log(e[iu]))
+        own = np.sum((b - goals) ** 2, axis=1)
+        d = np.empty_like(b)
+        gam = np.empty(p)
+        for i in range(p):
+            g = own[i] if own_gamma else own.sum()
+            if g > tol * tol and g > 1.0:
+                while n[i] * math.log(g) - log_beta <= 0 and n[i] < 2.0 ** 60:
+                    n[i] *= 2.0
+            rep = -2.0 * b[i] / e0[i] + sum(2.0 * diff[i, j] / e[i, j] for j in range(p) if j != i)
+            d[i] = -(n[i] * 2.0 * (b[i] - goals[i]) / g - rep)
+            gam[i] = g
+        cap = np.minimum(step, near_goal * np.sqrt(gam))
+        dx = d * (cap / np.abs(d).max(axis=1))[:, None]
+        for _ in range(max_halvings + 1):
+            t = b + dx
+            te = np.sum((t[:, None] - t[None]) ** 2, axis=2) - (radii[:, None] + radii[None]) ** 2
+            if (te[iu] > 0).all() and ((rho0 - radii) ** 2 - np.sum(t * t, axis=1) > 0).all():
+                break
+            dx *= 0.5
+        b = b + dx
+        out.append(b.copy())
+    return np.array(out)

@@ -77,6 +77,27 @@ def test_workers_do_not_change_results(bdd, tmp_path):
     assert (a / "starts.csv").read_bytes() == (b / "starts.csv").read_bytes()
     for f in ("sequences.csv", "formation_table.csv", "gamma_hist.png", "summary.json"):
         assert (a / f).exists()
+    # the statistics are the plain ones of starts.csv's converged rows, recomputed here
+    import csv
+    import statistics
+
+    with open(a / "starts.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["status"] == "converged"]
+    with open(a / "formation_table.csv") as fh:
+        table = {r["element"]: r for r in csv.DictReader(fh)}
+    for key, r in table.items():
+        v = [float(x[f"t_{key}"]) for x in rows if x[f"t_{key}"]]
+        assert int(r["n_starts"]) == len(v)
+        if v:
+            assert float(r["mean"]) == pytest.approx(statistics.mean(v), abs=1e-3)
+        if len(v) > 1:
+            assert float(r["std"]) == pytest.approx(statistics.stdev(v), abs=1e-3)
+    seqs = {}
+    for x in rows:
+        seqs[x["sequence"]] = seqs.get(x["sequence"], 0) + 1
+    with open(a / "sequences.csv") as fh:
+        got = {r["sequence"]: int(r["count"]) for r in csv.DictReader(fh)}
+    assert got == seqs
 
 
 def test_other_parameters_refused(bdd, tmp_path):
@@ -98,6 +119,7 @@ def test_torn_last_line_is_dropped_on_resume(bdd, tmp_path):
     assert (part / "starts.csv").read_bytes() == (full / "starts.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_sigkill_halfway_then_resume_equals_uninterrupted(tmp_path, data_dir):
     args = [sys.executable, "-m", "foldpath.cli", "batch", str(data_dir / "1BDD.pdb"), "--preset",
             "thesis", "--starts", "60", "--seed", "1", "--workers", "1", "--quiet"]
@@ -118,6 +140,7 @@ def test_sigkill_halfway_then_resume_equals_uninterrupted(tmp_path, data_dir):
     assert starts.read_bytes() == (tmp_path / "ref" / "starts.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_matches_local_pool(bdd, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     ch = bdd[0]

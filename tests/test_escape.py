@@ -33,6 +33,16 @@ def test_escapes_are_reproducible_and_recorded(chains):
     np.testing.assert_array_equal(a.run.first_step, b.run.first_step)
     e = a.run.escapes[0]
     assert set(e) == {"step", "strategy", "gamma_before", "gamma_after", "accepted", "work_steps"}
+    for e in a.run.escapes:  # the bookkeeping against the rest of the run's records
+        assert e["strategy"] in ("flip", "random-walk", "k")
+        assert 0 <= e["step"] <= a.run.steps and e["work_steps"] >= 0
+        # kept exactly when the next stall (or the end) lay lower than the stall it left
+        assert e["accepted"] == (e["gamma_after"] < e["gamma_before"] or a.status == "converged"
+                                 and e is a.run.escapes[-1])
+    steps = [e["step"] for e in a.run.escapes]
+    assert steps == sorted(steps)  # stalls are met in path order (a rollback returns to the latest)
+    # work counts every step taken, the rolled-back ones too
+    assert a.run.work_steps >= a.run.steps + sum(e["work_steps"] for e in a.run.escapes if not e["accepted"])
 
 
 @pytest.mark.parametrize("pid", ["1BDD", "1GB1", "1SRL", "1SHG", "1UBQ"])

@@ -38,6 +38,12 @@ def test_helix_and_strand_angles_as_spec(chains):
     helix = slice(25, 35)  # inside α2
     assert 80 < np.degrees(ch.theta[helix]).mean() < 100
     assert 30 < np.degrees(ch.phi[helix]).mean() < 70
+    # C-alpha pseudo-angles of a β-strand: θ ≈ 120-135°, φ ≈ 195-210° (extended, slightly twisted)
+    g = chains("1GB1")
+    for s in [s for s in g.sses if s.name.startswith("b")][:2]:  # β1, β2: the interior angles
+        inner = slice(s.start + 1, s.end - 2)
+        assert 110 < np.degrees(g.theta[inner]).mean() < 140, s.name
+        assert 180 < np.degrees(g.phi[inner]).mean() < 230, s.name
 
 
 def test_pose_rotation_is_a_rotation_and_inverts():

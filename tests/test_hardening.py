@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from foldpath.cli import main
@@ -214,8 +214,7 @@ def test_gradient_vs_finite_differences_at_random_states(seed, k):
     w[: p - 2] = np.clip(w[: p - 2], 0.5, 3.0)
     pot = ChainPotential(goal, lengths, np.full(p, 1.0))
     v = pot.evaluate(w, k)
-    if v.min_excess <= 0.5:
-        return  # overlapping: the potential is not defined there
+    assume(v.min_excess > 0.5)  # overlapping: the potential is not defined there
     h = 1e-6
     fd = np.array([(pot.log_phi_hat(w + h * e, k) - pot.log_phi_hat(w - h * e, k)) / (2 * h) for e in np.eye(len(w))])
     assert np.abs(fd - v.gradient).max() <= 1e-5 * np.abs(fd).max()

@@ -13,6 +13,7 @@ pytest.importorskip("ipykernel")
 import build  # noqa: E402
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(build.NOTEBOOKS))
 def test_notebook_executes_small(name, monkeypatch):
     monkeypatch.setenv("FOLDPATH_NB_SMALL", "1")

@@ -45,6 +45,7 @@ def _run(venv, work, env, *args):
                           timeout=600)
 
 
+@pytest.mark.slow
 def test_wheel_works_outside_the_checkout(wheel_env):
     venv, work, env = wheel_env
     fp = venv / "bin" / "foldpath"

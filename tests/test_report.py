@@ -49,7 +49,8 @@ def test_plot_functions_headless_with_labels(chains):
     assert len(fig.axes[0].lines[0].get_xdata()) == res.steps + 1
     fig = contact_formation(rec)
     labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
-    assert labels == ["α1", "α2", "α3", "α2-α3", "α1-α3"] or set(labels) == {"α1", "α2", "α3", "α2-α3", "α1-α3"}
+    # the elements in chain order, then the pairs that have native contacts by (first, second)
+    assert labels == ["α1", "α2", "α3", "α1-α3", "α2-α3"]
     assert len(snapshots(rec).axes) == 6
 
 

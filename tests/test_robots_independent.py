@@ -152,3 +152,20 @@ def test_experiment_results_in_memory(tmp_path):
     c = chain_experiment(ChainExperimentSpec(experiment="range", runs=1, values=(7.5,), max_steps=2000),
                          workers=1)
     assert len(c.runs) == 1 and "nal" in c.runs.columns
+
+
+@pytest.mark.parametrize("gamma", ["semi-cooperative", "own"])
+def test_free_robots_follow_the_plain_numpy_reference(gamma):
+    from reference import free_robots_reference
+
+    from foldpath.robotics.independent import packed_configuration, sphere_starts
+
+    p = 8
+    goals = packed_configuration(p, 1.0, seed=2, fraction=0.08)
+    r = float(np.max(np.linalg.norm(goals, axis=1))) + 3
+    start = sphere_starts(p, r, np.ones(p), 1, 5)[0]
+    run = run_free_bodies(start, goals, np.ones(p), r + 4, max_steps=40, gamma=gamma)
+    want = free_robots_reference(start, goals, np.ones(p), r + 4, len(run.frames) - 1,
+                                 own_gamma=gamma == "own")
+    assert len(run.frames) > 20
+    np.testing.assert_allclose(run.frames, want, atol=1e-9)
