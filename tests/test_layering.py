@@ -107,3 +107,42 @@ def test_cli_commands_never_import_the_cli_root():
         assert "foldpath.cli" not in _all_imports(p), p.name
         if p.stem != "options":  # a command takes shared helpers from options, not from another command
             assert not {d for d in _all_imports(p) if d.startswith("foldpath.cli.")} - {"foldpath.cli.options"}, p.name
+
+
+def _full_graph() -> dict:
+    mods = {_module(p): p for p in PKG.rglob("*.py")}
+
+    def owner(d):  # foldpath.protein.fold.FoldParams → foldpath.protein.fold
+        while d and d not in mods:
+            d = d.rsplit(".", 1)[0] if "." in d else ""
+        return d
+
+    return {m: {owner(d) for d in _all_imports(p)} - {"", m, "foldpath"} for m, p in mods.items()}
+
+
+def test_no_import_cycle_at_any_depth():
+    """Lazy imports inside functions included (the package root's lazy re-exports aside)."""
+    graph = _full_graph()
+    assert "foldpath.plot" in graph["foldpath.cli.fold"]  # lazy edges are seen
+    state = {}
+
+    def visit(m, stack):
+        state[m] = 1
+        for d in graph[m]:
+            if state.get(d) == 1:
+                raise AssertionError("import cycle: " + " → ".join(stack + [m, d]))
+            if not state.get(d):
+                visit(d, stack + [m])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if not state.get(m):
+            visit(m, [])
+
+
+def test_protein_and_robotics_never_reach_up_even_lazily():
+    graph = _full_graph()
+    up = ("foldpath.plot", "foldpath.cli", "foldpath.report", "foldpath.compare", "foldpath.api")
+    for m, deps in graph.items():
+        if m.startswith(("foldpath.protein", "foldpath.robotics", "foldpath.core")):
+            assert not {d for d in deps if d.startswith(up)}, (m, deps)

@@ -42,7 +42,7 @@ def cmd_fold(args) -> int:
         from ..api import Pathway
 
         phi = Pathway.from_result(res).phi_correlation(args.phi)
-    write_fold(res, out, plots=args.plots)
+    write_fold(res, out, extra=_figures if args.plots else None)
     if phi:
         (out / "phi_correlation.json").write_text(json.dumps(phi, indent=2) + "\n")
     if args.json:
@@ -66,6 +66,12 @@ def cmd_fold(args) -> int:
                   f"{phi['spearman']:+.2f}, Pearson {phi['pearson']:+.2f}")
         print(f"Wrote {out}/")
     return 0
+
+
+def _figures(res, folder) -> None:
+    from ..plot import FoldRecord, save_fold_figures
+
+    save_fold_figures(FoldRecord.from_result(res), folder)
 
 
 def cmd_warm_up(args) -> int:

@@ -64,7 +64,7 @@ def batch_columns(chain: Chain) -> list[str]:
 
 def identity(chain: Chain, spec: BatchSpec) -> dict:
     """Everything that fixes the results except the number of starts."""
-    from .output import versions
+    from ..meta import versions
 
     h = hashlib.sha256(np.ascontiguousarray(chain.coords).tobytes()).hexdigest()[:16]
     return {

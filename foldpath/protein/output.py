@@ -13,18 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..meta import versions
 from .contacts import element_of, pretty, sse_label
 from .fold import FoldResult
 
-__all__ = ["atomic_dir", "summary_dict", "write_fold", "format_table", "versions", "fold_line"]
-
-
-def versions() -> dict:
-    import numba
-
-    from .. import __version__
-
-    return {"foldpath": __version__, "numba": numba.__version__, "numpy": np.__version__}
+__all__ = ["atomic_dir", "summary_dict", "write_fold", "format_table", "fold_line"]
 
 
 @contextlib.contextmanager
@@ -257,9 +250,10 @@ def table_text(res: FoldResult, name: str) -> str:
     return buf.getvalue()
 
 
-def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Path:
+def write_fold(res: FoldResult, out_dir: str | Path, extra=None) -> Path:
     """Write summary.json, formation_table.csv, contacts.csv, series.csv, profile.csv, trajectory.pdb,
-    native.pdb, and with ``plots`` the four figures (PNG and SVG)."""
+    native.pdb. ``extra(res, folder)``, if given, writes more files (e.g. the figures) into the
+    folder before it is moved into place, so the folder appears whole or not at all."""
     out_dir = Path(out_dir)
     with atomic_dir(out_dir) as tmp:
         ch = res.chain
@@ -269,8 +263,6 @@ def write_fold(res: FoldResult, out_dir: str | Path, plots: bool = False) -> Pat
             with open(tmp / name, "w") as fh:
                 writer(res, fh)
         write_trajectory_pdb(res, tmp / "trajectory.pdb")
-        if plots:
-            from ..plot import FoldRecord, save_fold_figures
-
-            save_fold_figures(FoldRecord.from_result(res), tmp)
+        if extra is not None:
+            extra(res, tmp)
     return out_dir

@@ -126,7 +126,7 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     if reference is not None:
         _write_profile(out, reference)
     ident = ident or json.loads((out / "batch.json").read_text())
-    from .output import versions
+    from ..meta import versions
 
     escaped = df["n_escapes"].replace("", np.nan).astype(float)
     summary = {
