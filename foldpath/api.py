@@ -25,7 +25,6 @@ __all__ = ["load", "fold", "batch", "compare", "read", "Pathway", "BatchResult",
 
 from .protein.fold import FoldParams  # noqa: E402  (re-exported: every parameter of a fold)
 
-TABLES = ("formation_table.csv", "contacts.csv", "series.csv", "profile.csv")
 
 
 def load(path_or_id, chain: str | None = None, residues: str | None = None,
@@ -208,7 +207,7 @@ class Pathway:
     # -- files and figures
     def save(self, folder) -> Path:
         """Write the result folder (summary.json, the CSV tables, trajectory.pdb, native.pdb)."""
-        from .protein.output import write_fold
+        from .protein.io import write_fold
 
         if self.result is not None:
             return write_fold(self.result, folder)
@@ -237,18 +236,15 @@ class Pathway:
 def read(folder):
     """Read a result folder back: a fold folder → :class:`Pathway`, a batch folder →
     :class:`BatchResult`."""
-    from .errors import ParameterError
-    from .plot import read_multimodel_ca
+    from .protein.io import read_fold_tables, read_models, read_summary
 
     folder = Path(folder)
     if (folder / "starts.csv").exists():
         return BatchResult.from_dir(folder)
-    if not (folder / "summary.json").exists():
-        raise ParameterError("not a foldpath result folder (no summary.json)", str(folder))
-    summary = json.loads((folder / "summary.json").read_text())
-    tables = {name: (folder / name).read_text() for name in TABLES}
-    frames, steps = read_multimodel_ca(folder / "trajectory.pdb")
-    native, _ = read_multimodel_ca(folder / "native.pdb")
+    summary = read_summary(folder)
+    tables = read_fold_tables(folder)
+    frames, steps = read_models(folder / "trajectory.pdb")
+    native, _ = read_models(folder / "native.pdb")
     return Pathway(summary, tables, frames, steps, native[0], folder=folder)
 
 
@@ -266,7 +262,7 @@ class BatchResult:
     def from_dir(cls, folder) -> "BatchResult":
         import pandas as pd
 
-        from .protein.stats import read_starts
+        from .protein.io import read_starts
 
         folder = Path(folder)
         summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}

@@ -86,7 +86,8 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
     from .errors import FoldpathError
     from .protein import fold, load_chain, resolve
     from .protein.batch import BatchSpec, run_batch
-    from .protein.stats import read_starts, sequence_counts
+    from .protein.io import read_starts
+    from .protein.stats import sequence_counts
 
     table = thesis_table()
     rows = []

@@ -7,7 +7,6 @@ from a :class:`~foldpath.protein.fold.FoldResult` or from a folder written by ``
 
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +16,7 @@ import numpy as np
 __all__ = [
     "FoldRecord", "contact_map", "snapshots", "time_series", "contact_formation",
     "sequence_bars", "save_fold_figures", "save_batch_figures", "FOLD_FIGURES", "profile",
-    "profile_plot", "read_profile",
+    "profile_plot",
 ]
 
 FOLD_FIGURES = ("contact_map", "snapshots", "time_series", "contact_formation", "profile")
@@ -69,45 +68,9 @@ class FoldRecord:
 
     @classmethod
     def from_dir(cls, folder: str | Path) -> "FoldRecord":
-        folder = Path(folder)
-        summary = json.loads((folder / "summary.json").read_text())
-        frames, steps = read_multimodel_ca(folder / "trajectory.pdb")
-        native, _ = read_multimodel_ca(folder / "native.pdb")
-        ids = summary.get("residue_ids")
-        sses = []
-        for name, (a, b) in summary["elements"].items():
-            sses.append((name, ids.index(a), ids.index(b)))
-        series: dict = {}
-        with open(folder / "series.csv") as fh:
-            rows = list(csv.DictReader(fh))
-        for key in ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q"):
-            series[key] = np.array([float(r[key]) for r in rows])
-        con, first = [], []
-        with open(folder / "contacts.csv") as fh:
-            for r in csv.DictReader(fh):
-                con.append((int(r["i"]) - 1, int(r["j"]) - 1))
-                first.append(int(r["first_step"]) if r["first_step"] else -1)
-        return cls(native[0], frames, steps, sses, series, np.array(con, dtype=int).reshape(-1, 2),
-                   np.array(first), summary["parameters"]["cutoff"],
-                   f"{summary['pdb']} chain {summary['chain']}")
+        from .protein.io import read_fold_arrays
 
-
-def read_multimodel_ca(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """C-alpha coordinates of every model of a foldpath PDB, and the STEP remark of each."""
-    models, steps, cur, step = [], [], [], 0
-    for line in Path(path).read_text().splitlines():
-        if line.startswith("REMARK   2 STEP"):
-            step = int(line.split()[-1])
-        elif line.startswith(("ATOM  ", "HETATM")) and line[12:16].strip() == "CA":
-            cur.append((float(line[30:38]), float(line[38:46]), float(line[46:54])))
-        elif line.startswith("ENDMDL"):
-            models.append(cur)
-            steps.append(step)
-            cur = []
-    if cur:
-        models.append(cur)
-        steps.append(step)
-    return np.array(models, dtype=float), np.array(steps, dtype=int)
+        return cls(**read_fold_arrays(folder))
 
 
 def _sse_bands(ax, sses, p, axis="both"):
@@ -282,16 +245,6 @@ def profile(rec: FoldRecord):
     return profile_plot(frac, rec.sses, rec.title + when)
 
 
-def read_profile(path: Path) -> dict:
-    """profile.csv of a fold or batch folder as arrays (residue, fraction, std or None)."""
-    with open(path) as fh:
-        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
-    val = lambda r, k: float(r[k]) if r.get(k) else np.nan  # noqa: E731
-    out = {"residue": [r["residue"] for r in rows], "fraction": np.array([val(r, "fraction") for r in rows])}
-    out["std"] = np.array([val(r, "std") for r in rows]) if rows and "std" in rows[0] else None
-    return out
-
-
 def sequence_bars(sequences: list[tuple[str, int, float]], title: str):
     """Bar chart of sequence frequencies over a batch."""
     labels = [", ".join(_greek(s) for s in seq.split()) for seq, _, _ in sequences]
@@ -326,13 +279,16 @@ def save_fold_figures(rec: FoldRecord, folder: str | Path) -> list[Path]:
 
 
 def save_batch_figures(folder: str | Path) -> list[Path]:
-    from .protein.stats import read_starts, sequence_counts
+    from .protein.io import read_starts
+    from .protein.stats import sequence_counts
 
     folder = Path(folder)
     rows, total = sequence_counts(read_starts(folder))
     files = _save(sequence_bars(rows[:15], f"Formation sequences over {total} converged starts"),
                   folder, "sequence_bars")
     if (folder / "profile.csv").exists() and (folder / "batch.json").exists():
+        from .protein.io import read_profile
+
         prof = read_profile(folder / "profile.csv")
         ident = json.loads((folder / "batch.json").read_text())
         sses = [(n, int(a), int(b)) for n, (a, b) in ident["elements"].items()]  # 0-based

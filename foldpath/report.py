@@ -10,17 +10,9 @@ import json
 import shutil
 from pathlib import Path
 
-from .errors import ParameterError
+from .protein.io import folder_kind, read_profile
 
 __all__ = ["build_report", "folder_kind"]
-
-
-def folder_kind(folder: Path) -> str:
-    if (folder / "starts.csv").exists():
-        return "batch"
-    if (folder / "summary.json").exists() and (folder / "trajectory.pdb").exists():
-        return "fold"
-    raise ParameterError("neither a fold nor a batch folder (no summary.json/trajectory.pdb or starts.csv)", str(folder))
 
 
 def _csv_rows(path: Path) -> list[list[str]]:
@@ -79,7 +71,6 @@ def _profile_rows(path: Path, elements: dict) -> list[list[str]]:
     """Per element (0-based start, end): its residues and the mean of the profile over them."""
     import numpy as np
 
-    from .plot import read_profile
     from .protein.contacts import pretty
 
     prof = read_profile(path)

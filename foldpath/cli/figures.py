@@ -7,7 +7,7 @@ from pathlib import Path
 
 def cmd_plot(args) -> int:
     from ..plot import FoldRecord, save_batch_figures, save_fold_figures
-    from ..report import folder_kind
+    from ..protein.io import folder_kind
 
     folder = Path(args.dir)
     kind = folder_kind(folder)

@@ -21,7 +21,8 @@ EXAMPLES = """examples:
 def cmd_fold(args) -> int:
     from ..protein.contacts import pretty
     from ..protein.fold import fold
-    from ..protein.output import fold_line, format_table, summary_dict, write_fold
+    from ..protein.io import write_fold
+    from ..protein.output import fold_line, format_table, summary_dict
 
     if args.cutoff <= 0:
         raise ParameterError("--cutoff must be > 0 Å")

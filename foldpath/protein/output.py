@@ -17,7 +17,7 @@ from ..meta import versions
 from .contacts import element_of, pretty, sse_label
 from .fold import FoldResult
 
-__all__ = ["atomic_dir", "summary_dict", "write_fold", "format_table", "fold_line"]
+__all__ = ["atomic_dir", "summary_dict", "write_fold_files", "format_table", "fold_line"]
 
 
 @contextlib.contextmanager
@@ -250,7 +250,7 @@ def table_text(res: FoldResult, name: str) -> str:
     return buf.getvalue()
 
 
-def write_fold(res: FoldResult, out_dir: str | Path, extra=None) -> Path:
+def write_fold_files(res: FoldResult, out_dir: str | Path, extra=None) -> Path:
     """Write summary.json, formation_table.csv, contacts.csv, series.csv, profile.csv, trajectory.pdb,
     native.pdb. ``extra(res, folder)``, if given, writes more files (e.g. the figures) into the
     folder before it is moved into place, so the folder appears whole or not at all."""

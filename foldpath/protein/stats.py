@@ -10,26 +10,16 @@ from pathlib import Path
 
 from ..errors import ParameterError
 from .contacts import pretty
+from .io import read_starts
 
-__all__ = ["write_stats", "load_stats", "format_sequences", "start_first_steps", "profile_over_starts"]
+__all__ = ["write_stats", "load_stats", "format_sequences", "start_first_steps", "profile_over_starts",
+           "read_starts"]
 
 
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
-
-
-def read_starts(out: Path):
-    """starts.csv of a batch folder as a DataFrame (one row per start)."""
-    import pandas as pd
-
-    f = out / "starts.csv"
-    if not f.exists():
-        raise ParameterError("no starts.csv here: not a batch folder", str(out))
-    return pd.read_csv(f, dtype={"sequence": str, "reason": str, "first_steps": str},
-                       keep_default_na=False,
-                       na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
 
 
 def sequence_counts(df):
@@ -53,7 +43,7 @@ def format_sequences(rows, total: int) -> str:
     return "\n".join(out)
 
 
-def start_first_steps(df, n_contacts: int) -> list[tuple[int, int, "np.ndarray"]]:
+def start_first_steps(df, n_contacts: int) -> list:
     """(start, q50_step, first-formation steps (c,)) of every converged start that recorded them.
 
     A row whose ``first_steps`` does not hold ``n_contacts`` values was made with other
