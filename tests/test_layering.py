@@ -42,11 +42,7 @@ def _graph() -> dict:
     return {m: {d for d in ds if d in mods and d != m} for m, ds in graph.items()}
 
 
-def test_no_import_cycle_at_module_level():
-    graph = _graph()
-    # the reader sees real edges (so the test can fail)
-    assert "foldpath.core.integrate" in graph["foldpath.protein.fold"]
-    assert "foldpath.core._kinematics" in graph["foldpath.core.geometry"]
+def _assert_acyclic(graph: dict) -> None:
     state = {}
 
     def visit(m, stack):
@@ -61,6 +57,14 @@ def test_no_import_cycle_at_module_level():
     for m in sorted(graph):
         if not state.get(m):
             visit(m, [])
+
+
+def test_no_import_cycle_at_module_level():
+    graph = _graph()
+    # the reader sees real edges (so the test can fail)
+    assert "foldpath.core.integrate" in graph["foldpath.protein.fold"]
+    assert "foldpath.core._kinematics" in graph["foldpath.core.geometry"]
+    _assert_acyclic(graph)
 
 
 def test_imports_point_down():
@@ -124,20 +128,7 @@ def test_no_import_cycle_at_any_depth():
     """Lazy imports inside functions included (the package root's lazy re-exports aside)."""
     graph = _full_graph()
     assert "foldpath.plot" in graph["foldpath.cli.fold"]  # lazy edges are seen
-    state = {}
-
-    def visit(m, stack):
-        state[m] = 1
-        for d in graph[m]:
-            if state.get(d) == 1:
-                raise AssertionError("import cycle: " + " → ".join(stack + [m, d]))
-            if not state.get(d):
-                visit(d, stack + [m])
-        state[m] = 2
-
-    for m in sorted(graph):
-        if not state.get(m):
-            visit(m, [])
+    _assert_acyclic(graph)
 
 
 def test_protein_and_robotics_never_reach_up_even_lazily():
