@@ -298,6 +298,7 @@ def batch(chain_or_path, starts: int = 100, seed: int = 0, magnitude: float | No
     cluster with ``scheduler`` (an address, e.g. ``"tcp://host:8786"``) or ``client``. The result
     does not depend on which, nor on ``workers``. Without ``out`` the batch runs in a temporary folder that is removed afterwards.
     """
+    from .plot import write_batch_figures
     from .protein.batch import DEFAULT_MAGNITUDE, BatchSpec, run_batch
 
     ch = _chain(chain_or_path)
@@ -306,12 +307,12 @@ def batch(chain_or_path, starts: int = 100, seed: int = 0, magnitude: float | No
                      params=_params(params, overrides))
     if out is not None:
         run_batch(ch, spec, Path(out), workers=workers, client=client, scheduler=scheduler,
-                  progress=progress)
+                  progress=progress, figures=write_batch_figures)
         return BatchResult.from_dir(out)
     tmp = Path(tempfile.mkdtemp(prefix="foldpath-batch-"))
     try:
         run_batch(ch, spec, tmp / "batch", workers=workers, client=client, scheduler=scheduler,
-                  progress=progress)
+                  progress=progress, figures=write_batch_figures)
         res = BatchResult.from_dir(tmp / "batch")
         res.folder = None
         return res

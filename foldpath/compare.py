@@ -109,8 +109,10 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             _score(row, res, [u for u in units if u.pdb.upper() in names
                               and u.chain in ("", chain.chain_id)])
         if starts and out is not None:
+            from .plot import write_batch_figures
+
             bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{chain.pdb_id}-batch",
-                             workers=workers, progress=progress)
+                             workers=workers, progress=progress, figures=write_batch_figures)
             df = read_starts(bdir)
             seqs, total = sequence_counts(df)
             if seqs:

@@ -16,7 +16,7 @@ import numpy as np
 __all__ = [
     "FoldRecord", "contact_map", "snapshots", "time_series", "contact_formation",
     "sequence_bars", "save_fold_figures", "save_batch_figures", "FOLD_FIGURES", "profile",
-    "profile_plot",
+    "profile_plot", "gamma_hist", "write_batch_figures", "sweep_figure", "write_sweep_figure", "interval_figure",
 ]
 
 FOLD_FIGURES = ("contact_map", "snapshots", "time_series", "contact_formation", "profile")
@@ -276,6 +276,69 @@ def save_fold_figures(rec: FoldRecord, folder: str | Path) -> list[Path]:
     for name in FOLD_FIGURES:
         files += _save(globals()[name](rec), folder, name)
     return files
+
+
+def gamma_hist(gammas):
+    """Histogram of the perturbed starts' γ against the native (Fig. 4.9)."""
+    g = np.asarray(gammas, dtype=float)
+    g = g[np.isfinite(g)]
+    fig = _figure(figsize=(5, 3.5), dpi=120)
+    ax = fig.subplots()
+    ax.hist(g, bins=30, color="#4a7fb5", edgecolor="white")
+    ax.set_xlabel("γ of the start against the native (deg²)")
+    ax.set_ylabel("starts")
+    ax.set_title(f"Perturbed starts (n = {len(g)}), Fig. 4.9")
+    fig.tight_layout()
+    return fig
+
+
+def write_batch_figures(folder: str | Path) -> Path:
+    """gamma_hist.png of a batch folder (written when the batch completes)."""
+    import os
+
+    from .protein.io import read_starts
+
+    folder = Path(folder)
+    path = folder / "gamma_hist.png"
+    tmp = path.with_name(path.stem + ".tmp.png")
+    gamma_hist(read_starts(folder)["start_gamma"]).savefig(tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def sweep_figure(summ, xlabel: str, metrics=("nrl",), x="value"):
+    """A robot sweep's metrics (mean ± std per swept value) against the swept value."""
+    fig = _figure(figsize=(4.6 * len(metrics), 3.6), dpi=110)
+    axes = fig.subplots(1, len(metrics), squeeze=False)
+    for ax, m in zip(axes[0], metrics):
+        ax.errorbar(summ[x], summ[f"{m}_mean"], yerr=summ[f"{m}_std"].fillna(0), marker="o", capsize=4)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(f"{m} (mean ± std)")
+    fig.tight_layout()
+    return fig
+
+
+def interval_figure(means, x: str, metric: str, xlabel: str, title: str):
+    """Per swept value the mean of a metric with its 95 % interval (``means``: a DataFrame with
+    the x column, mean and ci, as ``robotics.trends.level_means`` gives)."""
+    fig = _figure(figsize=(4.8, 3.6), dpi=110)
+    ax = fig.subplots()
+    ax.errorbar(means[x], means["mean"], yerr=means["ci"].fillna(0), marker="o", capsize=4)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"{'success rate' if metric == 'success' else metric} (mean, 95 % CI)")
+    ax.set_title(title, fontsize=9)
+    if x == "value" and means[x].max() / max(means[x].min(), 1e-12) > 20:
+        ax.set_xscale("log")
+    fig.tight_layout()
+    return fig
+
+
+def write_sweep_figure(folder: str | Path, spec, summ) -> Path:
+    """<experiment>.png of a robot sweep folder, as ``spec.figure()`` describes it."""
+    xlabel, metrics, x = spec.figure()
+    path = Path(folder) / f"{spec.experiment}.png"
+    sweep_figure(summ, xlabel, metrics, x).savefig(path)
+    return path
 
 
 def save_batch_figures(folder: str | Path) -> list[Path]:

@@ -98,7 +98,10 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
     tmp.mkdir(parents=True, exist_ok=True)
     for f in save_batch_figures(folder):
         shutil.move(str(f), tmp / f.name)
-    shutil.copy(folder / "gamma_hist.png", tmp / "gamma_hist.png")
+    from .plot import gamma_hist
+    from .protein.io import read_starts
+
+    gamma_hist(read_starts(folder)["start_gamma"]).savefig(tmp / "gamma_hist.png")
     b = s.get("batch", {})
     facts = [["quantity", "value"], ["structure", f"{b.get('pdb')} chain {b.get('chain')}"],
              ["starts", str(s["n_starts"])], ["status", json.dumps(s["status_counts"])],

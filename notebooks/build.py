@@ -56,7 +56,8 @@ NOTEBOOKS = {
              "from foldpath.protein.stats import load_stats\n"
              "chain = apply_regions(load_chain(DATA / '1GB1.pdb'), preset='thesis')\n"
              "N = 20 if SMALL else 248\n"
-             "out = run_batch(chain, BatchSpec(starts=N, seed=1, params=FoldParams(min_separation=2)), OUT / 'gb1', progress=False)\n"
+             "from foldpath.plot import write_batch_figures\n"
+             "out = run_batch(chain, BatchSpec(starts=N, seed=1, params=FoldParams(min_separation=2)), OUT / 'gb1', progress=False, figures=write_batch_figures)\n"
              "table, summary = load_stats(out)\nprint(table)\nsummary['status_counts']"),
         md("Thesis, Table 4.4 (248 starts): four sequences, all with the pair order "
            "`α-β2, β3-β4, β1-β2, β1-β4` and β1 first (65 / 22 / 11 / 2 %)."),
@@ -88,9 +89,10 @@ NOTEBOOKS = {
              "RUNS = 3 if SMALL else 100\nP = 12 if SMALL else 50\n"
              "kw = dict(base_tightness=900.0) if SMALL else {}\n"
              "summaries = {}\n"
+             "from foldpath.plot import write_sweep_figure\n"
              "for exp in ['tightness', 'noise', 'range', 'range-noise']:\n"
              "    vals = dict(values=(1500.0, 2000.0)) if SMALL and exp == 'tightness' else {}\n"
-             "    out = run_experiment(ExperimentSpec(experiment=exp, runs=RUNS, p=P, **kw, **vals), OUT / exp, progress=False)\n"
+             "    out = run_experiment(ExperimentSpec(experiment=exp, runs=RUNS, p=P, **kw, **vals), OUT / exp, progress=False, figures=write_sweep_figure)\n"
              "    summaries[exp] = pd.read_csv(out / 'summary.csv')\n"
              "    print(exp); display(summaries[exp][['value', 'success_rate', 'nrl_mean', 'nrl_std', 'nrc_mean', 'collisions_mean', 'min_gap']])\n"
              "    display(Image(filename=str(out / f'{exp}.png')))"),
@@ -117,9 +119,11 @@ NOTEBOOKS = {
         code(SETUP),
         code("from foldpath.robotics.chain import ChainExperimentSpec, run_chain_experiment, make_chain_scenarios, run_robot_chain\n"
              "from foldpath.core import geometry as G\n"
+             "from foldpath.plot import write_sweep_figure\n"
              "RUNS = 3 if SMALL else 200\nsummaries = {}\n"
              "for exp in ['tightness', 'noise', 'range']:\n"
-             "    out = run_chain_experiment(ChainExperimentSpec(experiment=exp, runs=RUNS), OUT / exp, progress=False)\n"
+             "    out = run_chain_experiment(ChainExperimentSpec(experiment=exp, runs=RUNS), OUT / exp, progress=False,\n"
+             "                               figures=write_sweep_figure)\n"
              "    summaries[exp] = pd.read_csv(out / 'summary.csv')\n"
              "    print(exp); display(summaries[exp][['value', 'tightness', 'success_rate', 'nal_mean', 'nal_std', 'nrc_mean', 'steps_mean']])\n"
              "    display(Image(filename=str(out / f'{exp}.png')))"),

@@ -72,7 +72,9 @@ def test_start_generator_rejects_clashes_and_bad_theta(bdd):
 def test_workers_do_not_change_results(bdd, tmp_path):
     ch = bdd[0]
     spec = BatchSpec(starts=12, seed=1, params=FoldParams(min_separation=2))
-    a = run_batch(ch, spec, tmp_path / "w1", workers=1, progress=False)
+    from foldpath.plot import write_batch_figures
+
+    a = run_batch(ch, spec, tmp_path / "w1", workers=1, progress=False, figures=write_batch_figures)
     b = run_batch(ch, spec, tmp_path / "w2", workers=2, progress=False)
     assert (a / "starts.csv").read_bytes() == (b / "starts.csv").read_bytes()
     for f in ("sequences.csv", "formation_table.csv", "gamma_hist.png", "summary.json"):

@@ -137,3 +137,17 @@ def test_protein_and_robotics_never_reach_up_even_lazily():
     for m, deps in graph.items():
         if m.startswith(("foldpath.protein", "foldpath.robotics", "foldpath.core")):
             assert not {d for d in deps if d.startswith(up)}, (m, deps)
+
+
+def test_every_figure_is_drawn_in_plot():
+    """Only foldpath/plot.py imports matplotlib (at any depth); the layers below get their
+    figures through hooks the CLI and the API pass."""
+    for path in PKG.rglob("*.py"):
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                names.add(node.module or "")
+        if any(n.startswith("matplotlib") for n in names):
+            assert path.name == "plot.py" and path.parent == PKG, path

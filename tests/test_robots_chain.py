@@ -127,7 +127,9 @@ def test_nal_by_hand():
 
 def test_chain_experiment_worker_independent(tmp_path):
     spec = ChainExperimentSpec(experiment="range", runs=2, values=(7.5, 20.0), max_steps=3000)
-    a = run_chain_experiment(spec, tmp_path / "a", workers=1, progress=False)
+    from foldpath.plot import write_sweep_figure
+
+    a = run_chain_experiment(spec, tmp_path / "a", workers=1, progress=False, figures=write_sweep_figure)
     b = run_chain_experiment(spec, tmp_path / "b", workers=2, progress=False)
     assert (a / "runs.csv").read_bytes() == (b / "runs.csv").read_bytes()
-    assert (a / "range.png").exists()
+    assert (a / "range.png").exists() and not (b / "range.png").exists()  # figures only when asked

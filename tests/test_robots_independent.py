@@ -116,7 +116,9 @@ def test_noise_is_seeded_and_collisions_are_counted():
 def test_experiment_resumable_and_worker_independent(tmp_path):
     spec = ExperimentSpec(experiment="noise", runs=2, p=8, values=(0.0, 0.2), max_steps=2000,
                           base_tightness=300.0)  # 28 pairs: tightness scales with the pair count
-    a = run_experiment(spec, tmp_path / "a", workers=1, progress=False)
+    from foldpath.plot import write_sweep_figure
+
+    a = run_experiment(spec, tmp_path / "a", workers=1, progress=False, figures=write_sweep_figure)
     b = run_experiment(spec, tmp_path / "b", workers=2, progress=False)
     assert (a / "runs.csv").read_bytes() == (b / "runs.csv").read_bytes()
     assert (a / "summary.csv").exists() and (a / "noise.png").exists()

@@ -10,6 +10,7 @@ from .options import add_run, add_selection, fold_params, load, magnitude, read_
 
 def cmd_batch(args) -> int:
     from ..errors import ParameterError
+    from ..plot import write_batch_figures
     from ..protein.batch import BatchSpec, run_batch
     from ..protein.stats import load_stats
 
@@ -26,7 +27,7 @@ def cmd_batch(args) -> int:
         else:
             out = Path("foldpath-out") / f"{chain.pdb_id}-batch"
         run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
-                  progress=not args.quiet)
+                  progress=not args.quiet, figures=write_batch_figures)
         if not args.quiet:
             table, summary = load_stats(out)
             print(f"{chain.pdb_id}: {args.starts} perturbed starts, magnitude {args.magnitude:.4g} rad, "

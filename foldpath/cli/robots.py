@@ -9,7 +9,7 @@ from .options import values_list
 
 def cmd_robots(args) -> int:
     if args.scenario == "figures":
-        from ..robotics.figures import run_figures
+        from ..robot_figures import run_figures
 
         out = Path(args.out) if args.out else Path("foldpath-out") / "robot-figures"
         only = tuple(v.strip() for v in args.only.split(",")) if args.only else ()
@@ -32,7 +32,10 @@ def cmd_robots(args) -> int:
         spec = ExperimentSpec(experiment=args.experiment, runs=args.runs, seed=args.seed, p=args.robots or 15,
                               max_steps=args.max_steps, values=args.values or ())
     out = Path(args.out) if args.out else Path("foldpath-out") / f"robots-{args.scenario}-{args.experiment}"
-    run_experiment(spec, out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
+    from ..plot import write_sweep_figure
+
+    run_experiment(spec, out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
+                   figures=write_sweep_figure)
     if not args.quiet:
         print((out / "summary.csv").read_text().rstrip())
         print(f"Wrote {out}/ (runs.csv, summary.csv, {args.experiment}.png)")

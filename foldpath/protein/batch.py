@@ -132,8 +132,11 @@ def run_batch(
     client=None,
     scheduler: str | None = None,
     progress: bool = True,
+    figures=None,
 ) -> Path:
-    """Run (or resume) a batch into ``out``; returns the folder. See module docstring."""
+    """Run (or resume) a batch into ``out``; returns the folder. See module docstring.
+    ``figures(folder)``, if given, draws the batch's figures once its statistics are written
+    (the CLI and the API pass ``foldpath.plot.write_batch_figures``)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ParameterError(f"{out} exists and is not a folder")
@@ -156,4 +159,6 @@ def run_batch(
         from .stats import write_stats
 
         write_stats(out, chain=chain, ident=ident, reference=ref)
+        if figures is not None:
+            figures(out)
     return out

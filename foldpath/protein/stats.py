@@ -1,5 +1,6 @@
 """Batch statistics from ``starts.csv``: sequence frequencies (Tables 4.3, 4.4), per-element
-mean ± std formation times, the start-γ histogram (Fig. 4.9) and ``summary.json``.
+mean ± std formation times, the profile over starts and ``summary.json`` (the start-γ histogram,
+Fig. 4.9, is drawn by ``foldpath.plot``).
 ``foldpath stats DIR`` re-prints them from the files without recomputing any fold."""
 
 from __future__ import annotations
@@ -112,7 +113,6 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
         std = f"{v.std(ddof=1):.3f}" if len(v) > 1 else ""
         lines.append(f"{col[2:]},{mean},{std},{len(v)}\n")
     _atomic_write(out / "formation_table.csv", "".join(lines))
-    _gamma_hist(df, out / "gamma_hist.png")
     if reference is not None:
         _write_profile(out, reference)
     ident = ident or json.loads((out / "batch.json").read_text())
@@ -133,22 +133,6 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
         summary["extended_start_steps"] = reference.steps
     _atomic_write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
-
-
-def _gamma_hist(df, path: Path) -> None:
-    from matplotlib.figure import Figure
-
-    g = df["start_gamma"].astype(float).dropna()
-    fig = Figure(figsize=(5, 3.5), dpi=120)
-    ax = fig.subplots()
-    ax.hist(g, bins=30, color="#4a7fb5", edgecolor="white")
-    ax.set_xlabel("γ of the start against the native (deg²)")
-    ax.set_ylabel("starts")
-    ax.set_title(f"Perturbed starts (n = {len(g)}), Fig. 4.9")
-    fig.tight_layout()
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp)
-    os.replace(tmp, path)
 
 
 def load_stats(out: str | Path) -> tuple[str, dict]:

@@ -22,7 +22,7 @@ import numpy as np
 from ..core import geometry as G
 from ..core.integrate import EscapePolicy, StepRule, run_chain
 from ..errors import ParameterError
-from .independent import SweepSpec, nrc, plot_sweep, run_sweep, summary_table, tightness
+from .independent import SweepSpec, nrc, run_sweep, summary_table, tightness
 
 __all__ = [
     "ChainScenario", "random_conformation", "make_chain_scenarios", "run_robot_chain", "nal",
@@ -158,6 +158,11 @@ class ChainExperimentSpec(SweepSpec):
         if self.starts not in CHAIN_STARTS:
             raise ParameterError(f"chain starts must be one of {', '.join(CHAIN_STARTS)}")
 
+    def figure(self) -> tuple:
+        """(x label, metrics, x column) of this sweep's figure."""
+        return (XLABEL[self.experiment], ("nal", "nrc") if self.experiment == "noise" else ("nal",),
+                "tightness" if self.experiment == "tightness" else "value")
+
     KIND = "robots-chain"
     DEFAULTS = {"tightness": CHAIN_TIGHTNESS, "noise": CHAIN_NOISE, "range": CHAIN_RANGES}
 
@@ -192,18 +197,15 @@ XLABEL = {"tightness": "tightness × 0.1 (eq. 2.7)", "noise": "noise variance (r
 
 
 def run_chain_experiment(spec: ChainExperimentSpec, out: str | Path, workers=None, client=None,
-                         scheduler=None, progress=True) -> Path:
-    """Run (or resume) a chain experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+                         scheduler=None, progress=True, figures=None) -> Path:
+    """Run (or resume) a chain experiment into ``out``: runs.csv, summary.csv (and, through
+    ``figures``, <experiment>.png)."""
     return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
-                     scheduler, progress, "chains")
+                     scheduler, progress, "chains", figures)
 
 
 def summarize(out: Path, spec: ChainExperimentSpec):
-    summ = summary_table(out, ("nal", "nrc"), first=("tightness",))
-    plot_sweep(summ, XLABEL[spec.experiment], out / f"{spec.experiment}.png",
-               metrics=("nal", "nrc") if spec.experiment == "noise" else ("nal",),
-               x="tightness" if spec.experiment == "tightness" else "value")
-    return summ
+    return summary_table(out, ("nal", "nrc"), first=("tightness",))
 
 
 def bench_one_chain() -> None:

@@ -249,6 +249,10 @@ class ExperimentSpec(SweepSpec):
     def readings(self) -> dict:
         return {"gamma": self.gamma, "noise_on": self.noise_on, "dt": self.dt}
 
+    def figure(self) -> tuple:
+        """(x label, metrics, x column) of this sweep's figure."""
+        return XLABEL[self.experiment], ("nrl", "nrc") if "noise" in self.experiment else ("nrl",), "value"
+
     KIND = "robots-independent"
     DEFAULTS = {"tightness": TIGHTNESS_LEVELS, "noise": NOISE_LEVELS, "range": RANGE_FACTORS,
                 "range-noise": RANGE_FACTORS}
@@ -288,8 +292,10 @@ def scenario_for(spec: ExperimentSpec) -> Scenario:
 
 
 def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=None,
-              scheduler=None, progress=True, desc="robots") -> Path:
-    """Every (swept value, start) pair of ``spec`` through the shared resumable executor."""
+              scheduler=None, progress=True, desc="robots", figures=None) -> Path:
+    """Every (swept value, start) pair of ``spec`` through the shared resumable executor; then
+    summary.csv, and ``figures(out, spec, summary)`` if given (the CLI passes
+    ``foldpath.plot.write_sweep_figure``)."""
     from ..executor import check_identity, run_indexed
 
     out = Path(out)
@@ -297,7 +303,9 @@ def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=No
     n = len(spec.swept()) * spec.runs
     run_indexed(task, (spec, scen), n, out / "runs.csv", ",".join(columns) + "\n", workers=workers,
                 client=client, scheduler=scheduler, progress=progress, desc=desc)
-    summarize(out, spec)
+    summ = summarize(out, spec)
+    if figures is not None:
+        figures(out, spec, summ)
     return out
 
 
@@ -323,10 +331,11 @@ def summary_table(out: Path, metrics, first=(), lowest=()):
 
 
 def run_experiment(spec: ExperimentSpec, out: str | Path, workers=None, client=None,
-                   scheduler=None, progress=True) -> Path:
-    """Run (or resume) an experiment into ``out``: runs.csv, summary.csv, <experiment>.png."""
+                   scheduler=None, progress=True, figures=None) -> Path:
+    """Run (or resume) an experiment into ``out``: runs.csv, summary.csv (and, through
+    ``figures``, <experiment>.png)."""
     return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
-                     scheduler, progress, "robots")
+                     scheduler, progress, "robots", figures)
 
 
 XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range": "sensing range n (μ = nρ)",
@@ -334,20 +343,4 @@ XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range"
 
 
 def summarize(out: Path, spec: ExperimentSpec):
-    summ = summary_table(out, ("nrl", "nrc"), first=("tightness",), lowest=("min_gap",))
-    plot_sweep(summ, XLABEL[spec.experiment], out / f"{spec.experiment}.png",
-               metrics=("nrl", "nrc") if "noise" in spec.experiment else ("nrl",))
-    return summ
-
-
-def plot_sweep(summ, xlabel: str, path: Path, metrics=("nrl",), x="value"):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(4.6 * len(metrics), 3.6), dpi=110)
-    axes = fig.subplots(1, len(metrics), squeeze=False)
-    for ax, m in zip(axes[0], metrics):
-        ax.errorbar(summ[x], summ[f"{m}_mean"], yerr=summ[f"{m}_std"].fillna(0), marker="o", capsize=4)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(f"{m} (mean ± std)")
-    fig.tight_layout()
-    fig.savefig(path)
+    return summary_table(out, ("nrl", "nrc"), first=("tightness",), lowest=("min_gap",))

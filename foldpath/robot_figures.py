@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import ParameterError
-from .independent import (
+from .errors import ParameterError
+from .robotics.independent import (
     SweepSpec, goals_at_tightness, packed_configuration, run_one, run_sweep, sphere_starts,
 )
-from .trends import level_means, slope, trend
+from .robotics.trends import level_means, slope, trend
 
 __all__ = ["FIGURES", "run_figures", "ScalingSpec", "SWEEPS"]
 
@@ -124,7 +124,7 @@ def _scaling_task(spec: ScalingSpec, scen: dict, index: int) -> tuple[int, str]:
 
 
 def _summarize_scaling(out: Path, spec) -> None:
-    from .independent import summary_table
+    from .robotics.independent import summary_table
 
     summary_table(out, ("nrl", "nrc"))
 
@@ -133,12 +133,12 @@ def _run_sweep(name: str, out: Path, runs: int, workers, progress: bool) -> pd.D
     kind, experiment = SWEEPS[name]
     folder = out / "sweeps" / name
     if kind == "independent":
-        from .independent import ExperimentSpec, run_experiment
+        from .robotics.independent import ExperimentSpec, run_experiment
 
         run_experiment(ExperimentSpec(experiment=experiment, runs=runs), folder, workers=workers,
                        progress=progress)
     elif kind == "chain":
-        from .chain import ChainExperimentSpec, run_chain_experiment
+        from .robotics.chain import ChainExperimentSpec, run_chain_experiment
 
         run_chain_experiment(ChainExperimentSpec(experiment=experiment, runs=runs), folder,
                              workers=workers, progress=progress)
@@ -150,18 +150,9 @@ def _run_sweep(name: str, out: Path, runs: int, workers, progress: bool) -> pd.D
 
 
 def _plot(df: pd.DataFrame, metric: str, x: str, xlabel: str, title: str, path: Path) -> None:
-    from matplotlib.figure import Figure
+    from .plot import interval_figure
 
-    m = level_means(df, metric, x)
-    fig = Figure(figsize=(4.8, 3.6), dpi=110)
-    ax = fig.subplots()
-    ax.errorbar(m[x], m["mean"], yerr=m["ci"].fillna(0), marker="o", capsize=4)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(f"{'success rate' if metric == 'success' else metric} (mean, 95 % CI)")
-    ax.set_title(title, fontsize=9)
-    if x == "value" and m[x].max() / max(m[x].min(), 1e-12) > 20:
-        ax.set_xscale("log")
-    fig.tight_layout()
+    fig = interval_figure(level_means(df, metric, x), x, metric, xlabel, title)
     for ext in ("png", "svg"):
         fig.savefig(path.with_suffix(f".{ext}"))
 
