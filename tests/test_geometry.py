@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from conftest import SHIPPED
 
 from foldpath.core import geometry as G
@@ -65,3 +67,21 @@ def test_superpose_recovers_rigid_motion():
     y = x @ q.T + [1.0, -2.0, 3.0]
     assert G.rmsd(y, x) < 1e-10
     assert G.rmsd(y, x, align=False) > 1.0
+
+
+# property tests (hypothesis)
+
+
+@settings(max_examples=40, deadline=None)
+@given(p=st.integers(5, 40), seed=st.integers(0, 2**31 - 1))
+def test_random_chain_coords_angles_coords(p, seed):
+    rng = np.random.default_rng(seed)
+    lengths = rng.uniform(2.8, 4.0, p - 1)
+    theta = rng.uniform(0.3, math.pi - 0.05, p - 2)
+    phi = rng.uniform(0, 2 * math.pi, p - 3)
+    x = G.coords_from_torsions(lengths, theta, phi, pose=rng.normal(size=6))
+    t2, f2 = G.torsions_from_coords(x)
+    np.testing.assert_allclose(t2, theta, atol=1e-9)
+    d = np.abs(f2 - phi)
+    assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)
+    np.testing.assert_allclose(G.bond_lengths(x), lengths, atol=1e-9)

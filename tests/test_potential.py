@@ -1,10 +1,15 @@
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 from foldpath.core import ChainPotential, adapt_k
+from foldpath.core import _pairs as K
 from foldpath.core import geometry as G
+from foldpath.protein import load_chain
 from foldpath.core.potential import sharpen, sigma
 
 
@@ -87,3 +92,42 @@ def test_adapt_k_doubles_until_phi_hat_exceeds_one():
     assert math.log(1000) + k * math.log(100) - 50 > 0
     assert math.log(1000) + (k / 2) * math.log(100) - 50 <= 0
     assert adapt_k(0.5, 4.0, 1e4) == 4.0  # γ ≤ 1 deg²: k is left alone
+
+
+# property tests (hypothesis)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), k=st.sampled_from([1.0, 8.0, 512.0]))
+def test_gradient_vs_finite_differences_at_random_states(seed, k):
+    rng = np.random.default_rng(seed)
+    p = 14
+    lengths = np.full(p - 1, 3.8)
+    goal = np.concatenate([rng.uniform(1.4, 2.2, p - 2), rng.uniform(0, 2 * math.pi, p - 3)])
+    w = goal + rng.normal(scale=0.3, size=goal.shape)
+    w[: p - 2] = np.clip(w[: p - 2], 0.5, 3.0)
+    pot = ChainPotential(goal, lengths, np.full(p, 1.0))
+    v = pot.evaluate(w, k)
+    assume(v.min_excess > 0.5)  # overlapping: the potential is not defined there
+    h = 1e-6
+    fd = np.array([(pot.log_phi_hat(w + h * e, k) - pot.log_phi_hat(w - h * e, k)) / (2 * h) for e in np.eye(len(w))])
+    assert np.abs(fd - v.gradient).max() <= 1e-5 * np.abs(fd).max()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_potential_invariant_under_rigid_motion(seed, ):
+    rng = np.random.default_rng(seed)
+    x = load_chain(Path(__file__).resolve().parents[1] / "data" / "1GB1.pdb").coords
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    q *= np.sign(np.linalg.det(q))
+    y = x @ q.T + rng.normal(scale=50, size=3)
+    radii = np.full(len(x), 1.5)
+    f1, f2 = np.empty_like(x), np.empty_like(x)
+    s1, _ = K.pair_barrier(np.ascontiguousarray(x), radii, 2, f1)
+    s2, _ = K.pair_barrier(np.ascontiguousarray(y), radii, 2, f2)
+    assert s1 == pytest.approx(s2, rel=1e-12)
+    np.testing.assert_allclose(f1 @ q.T, f2, atol=1e-9)
+    for a, b in zip(G.torsions_from_coords(x), G.torsions_from_coords(y)):
+        d = np.abs(a - b)
+        assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)

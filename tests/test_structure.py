@@ -1,24 +1,18 @@
-"""Hostile and odd inputs, numerical edge cases, downloads, reproducibility (issue 8)."""
+"""The loader against hostile and odd inputs: a corpus of broken files, real odd entries,
+altlocs, insertion codes, mmCIF, and fuzzed PDB text (never a traceback)."""
 
 import gzip
 import io
 import json
-import math
-import urllib.error
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from foldpath.cli import main
-from foldpath.core import ChainPotential
-from foldpath.core import _pairs as K
-from foldpath.core import geometry as G
-from foldpath.errors import FetchError
-from foldpath.protein import FoldParams, fold, load_chain
-from foldpath.protein import fetch as F
+from foldpath.protein import load_chain
 
 SHARED = Path(__file__).resolve().parents[1] / "data"  # the shipped real entries (data/SOURCES.md)
 
@@ -185,60 +179,6 @@ def test_mmcif_and_gzipped_mmcif_load_like_pdb(tmp_path, data_dir, capsys):
         assert [(s.name, s.start, s.end) for s in ch.sses] == [(s.name, s.start, s.end) for s in ref.sses]
 
 
-# ------------------------------------------------------------------ property tests
-
-
-@settings(max_examples=40, deadline=None)
-@given(p=st.integers(5, 40), seed=st.integers(0, 2**31 - 1))
-def test_random_chain_coords_angles_coords(p, seed):
-    rng = np.random.default_rng(seed)
-    lengths = rng.uniform(2.8, 4.0, p - 1)
-    theta = rng.uniform(0.3, math.pi - 0.05, p - 2)
-    phi = rng.uniform(0, 2 * math.pi, p - 3)
-    x = G.coords_from_torsions(lengths, theta, phi, pose=rng.normal(size=6))
-    t2, f2 = G.torsions_from_coords(x)
-    np.testing.assert_allclose(t2, theta, atol=1e-9)
-    d = np.abs(f2 - phi)
-    assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)
-    np.testing.assert_allclose(G.bond_lengths(x), lengths, atol=1e-9)
-
-
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**31 - 1), k=st.sampled_from([1.0, 8.0, 512.0]))
-def test_gradient_vs_finite_differences_at_random_states(seed, k):
-    rng = np.random.default_rng(seed)
-    p = 14
-    lengths = np.full(p - 1, 3.8)
-    goal = np.concatenate([rng.uniform(1.4, 2.2, p - 2), rng.uniform(0, 2 * math.pi, p - 3)])
-    w = goal + rng.normal(scale=0.3, size=goal.shape)
-    w[: p - 2] = np.clip(w[: p - 2], 0.5, 3.0)
-    pot = ChainPotential(goal, lengths, np.full(p, 1.0))
-    v = pot.evaluate(w, k)
-    assume(v.min_excess > 0.5)  # overlapping: the potential is not defined there
-    h = 1e-6
-    fd = np.array([(pot.log_phi_hat(w + h * e, k) - pot.log_phi_hat(w - h * e, k)) / (2 * h) for e in np.eye(len(w))])
-    assert np.abs(fd - v.gradient).max() <= 1e-5 * np.abs(fd).max()
-
-
-@settings(max_examples=25, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1))
-def test_potential_invariant_under_rigid_motion(seed, ):
-    rng = np.random.default_rng(seed)
-    x = load_chain(Path(__file__).resolve().parents[1] / "data" / "1GB1.pdb").coords
-    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    q *= np.sign(np.linalg.det(q))
-    y = x @ q.T + rng.normal(scale=50, size=3)
-    radii = np.full(len(x), 1.5)
-    f1, f2 = np.empty_like(x), np.empty_like(x)
-    s1, _ = K.pair_barrier(np.ascontiguousarray(x), radii, 2, f1)
-    s2, _ = K.pair_barrier(np.ascontiguousarray(y), radii, 2, f2)
-    assert s1 == pytest.approx(s2, rel=1e-12)
-    np.testing.assert_allclose(f1 @ q.T, f2, atol=1e-9)
-    for a, b in zip(G.torsions_from_coords(x), G.torsions_from_coords(y)):
-        d = np.abs(a - b)
-        assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)
-
-
 # ------------------------------------------------------------------ fuzz
 
 
@@ -280,135 +220,3 @@ def test_fuzz_mutated_pdb_never_tracebacks(data, tmp_path_factory, capsys):
         assert len(err.strip().splitlines()) == 1 and not out.exists()
     else:
         assert (out / "summary.json").exists()
-
-
-# ------------------------------------------------------------------ numerical edge cases
-
-
-def _chain_from_coords(x, name="TEST"):
-    from foldpath.protein.structure import Chain, _frozen
-
-    t, f = G.torsions_from_coords(x)
-    p = len(x)
-    return Chain(name, name, "A", 1, "A" * p, ("ALA",) * p, tuple(str(i + 1) for i in range(p)),
-                 _frozen(x), _frozen(G.bond_lengths(x)), _frozen(t), _frozen(f))
-
-
-def test_native_closer_than_two_radii_shrinks_radii_with_a_note(chains):
-    ch = chains("1BDD")
-    theta = ch.theta.copy()
-    theta[30] = math.radians(45)  # i, i+2 only 2.9 Å apart
-    x = G.local_coords(ch.lengths, theta, ch.phi)
-    with pytest.warns(UserWarning, match="radius shrunk"):
-        res = fold(_chain_from_coords(x), FoldParams(max_steps=2000))
-    assert res.radius < 1.5 and any("shrunk" in n for n in res.notes)
-    assert res.status == "converged"
-
-
-def test_nearly_straight_native_segment(chains):
-    ch = chains("1GB1")
-    theta = ch.theta.copy()
-    theta[-3:] = math.pi - 1e-3  # the C-terminal tail nearly straight (no clash)
-    x = G.local_coords(ch.lengths, theta, ch.phi)
-    from foldpath.protein.structure import closest_nonbonded
-
-    assert closest_nonbonded(x) > 3.0
-    res = fold(_chain_from_coords(x))
-    assert res.status == "converged" and res.final_rmsd < 0.5 and np.isfinite(res.run.series["gamma"]).all()
-
-
-def test_start_that_cannot_move_is_stuck(chains):
-    ch = chains("1BDD")
-    w = ch.torsions.copy()
-    w[: ch.n_residues - 2] = math.radians(30)  # i, i+2 overlap everywhere
-    res = fold(ch, FoldParams(), start=w)
-    assert res.status == "stuck" and res.steps == 0 and any("overlaps" in n for n in res.notes)
-
-
-def test_non_finite_numbers_stop_with_a_status(chains):
-    from foldpath.core import run_chain
-
-    ch = chains("1BDD")
-    goal = ch.torsions.copy()
-    goal[5] = 1e200  # γ overflows to inf
-    run = run_chain(ch.torsions, goal, ch.lengths, np.full(ch.n_residues, 1.5))
-    assert run.status == "numerical_error"
-    with pytest.raises(ValueError):
-        run_chain(np.full_like(goal, np.nan), ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5))
-
-
-# ------------------------------------------------------------------ downloads
-
-
-class _Resp(io.BytesIO):
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *a):
-        return False
-
-
-def test_download_validated_https_atomic_capped(tmp_path, monkeypatch, data_dir):
-    monkeypatch.setenv("FOLDPATH_CACHE", str(tmp_path / "cache"))
-    monkeypatch.delenv("FOLDPATH_OFFLINE", raising=False)
-    calls = []
-    body = (data_dir / "1UBQ.pdb").read_bytes()
-
-    def fake(req, timeout):
-        calls.append((req.full_url, timeout))
-        return _Resp(body)
-
-    monkeypatch.setattr(F.urllib.request, "urlopen", fake)
-    from foldpath.errors import FoldpathError
-
-    with pytest.raises(FoldpathError, match="file not found"):
-        F.resolve("no/such/1abc.pdb")  # not a file, not an ID: no download attempted
-    with pytest.raises(FetchError):
-        F.download("ABCD")  # IDs start with a digit
-    assert calls == []
-    path = F.resolve("9UBQ")
-    assert calls[0][0] == "https://files.rcsb.org/download/9UBQ.pdb" and calls[0][1] == F.TIMEOUT
-    assert path == tmp_path / "cache" / "9UBQ.pdb" and path.read_bytes() == body
-    assert not list((tmp_path / "cache").glob("*.part"))
-    assert F.resolve("9UBQ") == path and len(calls) == 1  # the cache answers next time
-    monkeypatch.setattr(F, "MAX_BYTES", 100)
-    with pytest.raises(FetchError, match="larger"):
-        F.download("8UBQ")
-    assert not (tmp_path / "cache" / "8UBQ.pdb").exists()
-    assert not list((tmp_path / "cache").glob("*.part"))
-
-
-def test_download_offline_and_missing(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("FOLDPATH_CACHE", str(tmp_path / "cache"))
-    monkeypatch.delenv("FOLDPATH_OFFLINE", raising=False)
-
-    def offline(req, timeout):
-        raise urllib.error.URLError("Name or service not known")
-
-    monkeypatch.setattr(F.urllib.request, "urlopen", offline)
-    code = main(["fold", "7ABC", "--out", str(tmp_path / "o")])
-    err = capsys.readouterr().err
-    assert code == 2 and "offline" in err and len(err.strip().splitlines()) == 1
-
-    def missing(req, timeout):
-        raise urllib.error.HTTPError(req.full_url, 404, "Not Found", {}, None)
-
-    monkeypatch.setattr(F.urllib.request, "urlopen", missing)
-    with pytest.raises(FetchError, match="404"):
-        F.download("7ABC")
-    assert not (tmp_path / "cache").exists() or not list((tmp_path / "cache").iterdir())
-
-
-# ------------------------------------------------------------------ reproducibility
-
-
-def test_fold_outputs_reproduce_byte_for_byte(tmp_path, data_dir):
-    for n in (1, 2):
-        assert main(["fold", str(data_dir / "1BF4.pdb"), "--out", str(tmp_path / f"r{n}"), "--quiet", "--seed", "3"]) == 0
-    for f in ("contacts.csv", "series.csv", "formation_table.csv", "trajectory.pdb"):
-        assert (tmp_path / "r1" / f).read_bytes() == (tmp_path / "r2" / f).read_bytes()
-    a, b = (json.loads((tmp_path / f"r{n}" / "summary.json").read_text()) for n in (1, 2))
-    a.pop("run_seconds"), b.pop("run_seconds")
-    a.pop("source"), b.pop("source")
-    assert a == b
-    assert a["parameters"]["seed"] == 3 and a["versions"]["numba"]
