@@ -14,6 +14,7 @@ from .contacts import pretty
 from .io import read_starts
 
 __all__ = ["write_stats", "load_stats", "format_sequences", "start_first_steps", "profile_over_starts",
+           "sequence_table", "element_times",
            "read_starts"]
 
 
@@ -30,6 +31,31 @@ def sequence_counts(df):
     rows = [(seq, int(n), 100.0 * n / total if total else 0.0) for seq, n in counts.items()]
     rows.sort(key=lambda r: (-r[1], r[0]))
     return rows, total
+
+
+def sequence_table(df):
+    """DataFrame of the distinct formation sequences over the converged starts of a batch's
+    starts (``read_starts``): sequence (space-separated), count, percentage; most frequent
+    first, ties by sequence."""
+    import pandas as pd
+
+    rows, _ = sequence_counts(df)
+    return pd.DataFrame(rows, columns=["sequence", "count", "percentage"])
+
+
+def element_times(df):
+    """DataFrame per element and element pair: mean and sample std of its mean formation time
+    over the converged starts that form it, and their number (``n_starts``)."""
+    import numpy as np
+    import pandas as pd
+
+    ok = df[df["status"] == "converged"]
+    rows = []
+    for col in [c for c in df.columns if c.startswith("t_")]:
+        v = ok[col].replace("", np.nan).astype(float).dropna()
+        rows.append((col[2:], v.mean() if len(v) else np.nan,
+                     v.std(ddof=1) if len(v) > 1 else np.nan, len(v)))
+    return pd.DataFrame(rows, columns=["element", "mean", "std", "n_starts"])
 
 
 def format_sequences(rows, total: int) -> str:
@@ -103,16 +129,13 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     out = Path(out)
     df = read_starts(out)
     rows, total = sequence_counts(df)
+    seqs = sequence_table(df)
     _atomic_write(out / "sequences.csv", "sequence,sequence_pretty,count,percentage\n" + "".join(
-        f"{seq},\"{', '.join(pretty(s) for s in seq.split())}\",{n},{pct:.2f}\n" for seq, n, pct in rows))
-    ok = df[df["status"] == "converged"]
-    lines = ["element,mean,std,n_starts\n"]
-    for col in [c for c in df.columns if c.startswith("t_")]:
-        v = ok[col].replace("", np.nan).astype(float).dropna()
-        mean = f"{v.mean():.3f}" if len(v) else ""
-        std = f"{v.std(ddof=1):.3f}" if len(v) > 1 else ""
-        lines.append(f"{col[2:]},{mean},{std},{len(v)}\n")
-    _atomic_write(out / "formation_table.csv", "".join(lines))
+        f"{r.sequence},\"{', '.join(pretty(s) for s in r.sequence.split())}\",{r.count},{r.percentage:.2f}\n"
+        for r in seqs.itertuples()))
+    f3 = lambda v: f"{v:.3f}" if np.isfinite(v) else ""  # noqa: E731
+    _atomic_write(out / "formation_table.csv", "element,mean,std,n_starts\n" + "".join(
+        f"{r.element},{f3(r.mean)},{f3(r.std)},{r.n_starts}\n" for r in element_times(df).itertuples()))
     if reference is not None:
         _write_profile(out, reference)
     ident = ident or json.loads((out / "batch.json").read_text())
