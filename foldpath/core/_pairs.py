@@ -9,6 +9,7 @@ import numba
 import numpy as np
 
 from ._jit import jit
+from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
 
 N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
 
@@ -119,10 +120,11 @@ def pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, least
 
 @jit
 def pair_term(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
-    """mode 0: plain serial loop; 1: blocked serial; 2: blocked parallel."""
-    if mode == 0:
+    """The pair term by ``mode`` (``_records``): PAIRS_SERIAL, the plain loop; PAIRS_BLOCKED, the
+    fixed blocks on one thread; PAIRS_PARALLEL, the blocks over threads (bitwise the same)."""
+    if mode == PAIRS_SERIAL:
         return pair_barrier(x, radii, min_sep, forces)
-    if mode == 1:
+    if mode == PAIRS_BLOCKED:
         return pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts)
     return pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts)
 
