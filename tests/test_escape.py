@@ -97,3 +97,28 @@ def test_a_rolled_back_attempt_is_followed_by_plain_descent(chains):
     for i in rolled:
         assert esc[i + 1]["step"] >= esc[i]["step"] + window
     assert res.status == "converged"
+
+
+def test_only_kept_flips_leave_a_winding_on_the_path(chains):
+    """Read off the path, not the records: a flip aims a φ at its native value ± 2π, so the
+    final conformation winds round the native by whole turns in at most n_flip φ per kept flip;
+    rolled-back flips and the other strategies leave no turn behind."""
+    import math
+
+    from foldpath.protein.fold import FoldParams
+
+    for pid in ("1BF4", "1UBQ"):
+        ch = chains(pid)
+        for params in (FoldParams(), FoldParams(escape="none")):
+            res = fold(ch, params)
+            if res.status != "converged":
+                continue
+            nt = ch.n_residues - 2
+            d = res.run.final_w[nt:] - ch.torsions[nt:]
+            turns = np.round(d / (2 * math.pi))
+            assert np.abs(d - 2 * math.pi * turns).max() < 0.05  # converged: whole turns only
+            kept = sum(e["accepted"] and e["strategy"] == "flip" for e in res.run.escapes)
+            assert int((turns != 0).sum()) <= 3 * kept, (pid, params.escape)
+            if kept == 0:
+                assert not turns.any()
+    assert res.status == "converged" and kept == 0  # the last one ran without escapes
