@@ -3,8 +3,10 @@
 tests/golden.json holds the sha256 of every result file a refactor must not change: for 1BDD,
 1GB1 and 2PTL the fold folder's summary.json (timings and versions removed), formation_table.csv,
 contacts.csv, series.csv, profile.csv and trajectory.pdb; starts.csv of a 48-start 1BDD batch;
-runs.csv of a robot-chain and of a free-robot sweep. Record anew (only when a change of results
-is intended, and say so in the commit) with FOLDPATH_RECORD_GOLDEN=1.
+runs.csv of a robot-chain and of a free-robot sweep, with the environment they were recorded in
+(numba, numpy, Python, machine: another one skips the test, since floating point may differ).
+Record anew (only when a change of results is intended, and say so in the commit, or in a new
+environment before a refactor) with FOLDPATH_RECORD_GOLDEN=1.
 """
 
 import hashlib
@@ -52,12 +54,29 @@ def _outputs(tmp: Path, data_dir: Path) -> dict:
     return out
 
 
+def _env() -> dict:
+    """What the bytes depend on besides foldpath: floating point is the same only with the same
+    numerical libraries and Python."""
+    import platform
+
+    import numba
+    import numpy as np
+
+    return {"numba": numba.__version__, "numpy": np.__version__,
+            "python": platform.python_version(), "machine": platform.machine()}
+
+
 def test_outputs_are_byte_identical_to_the_recorded_ones(tmp_path, data_dir):
-    got = _outputs(tmp_path, data_dir)
     if os.environ.get("FOLDPATH_RECORD_GOLDEN"):
-        GOLDEN.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
+        got = _outputs(tmp_path, data_dir)
+        GOLDEN.write_text(json.dumps({"environment": _env(), "sha256": got}, indent=1, sort_keys=True) + "\n")
         pytest.skip("recorded tests/golden.json")
-    want = json.loads(GOLDEN.read_text())
+    recorded = json.loads(GOLDEN.read_text())
+    if recorded["environment"] != _env():
+        pytest.skip(f"golden outputs were recorded with {recorded['environment']}, this is {_env()}: "
+                    "record them anew (FOLDPATH_RECORD_GOLDEN=1) before a refactor")
+    got = _outputs(tmp_path, data_dir)
+    want = recorded["sha256"]
     assert sorted(got) == sorted(want)
     changed = [k for k in want if got[k] != want[k]]
     assert not changed, f"outputs changed: {changed}"
