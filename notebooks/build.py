@@ -104,12 +104,18 @@ NOTEBOOKS = {
              "    ax.scatter(*run.frames[f].T, s=12, c=np.arange(P), cmap='viridis'); ax.scatter(*sc.goals[0].T, s=4, c='k', alpha=0.2)\n"
              "    ax.set_title(f'step {run.frame_steps[f]}'); ax.set_xticks([]); ax.set_yticks([]); ax.set_zticks([])\n"
              "fig.suptitle('Fig. 2.1 analogue: robots (coloured) moving to their goals (grey)'); plt.show()"),
-        md("**Findings against the thesis** (full size, the tables above): noise-free runs converge "
-           "without a collision at every level. nrl vs tightness is U-shaped (1.81, 1.74, 1.71, 1.76, 1.87), "
-           "not falling as Fig. 2.3 reports for 3-D. With noise nrl stays flat (1.83) while nrc rises "
-           "0.065 → 0.159 from variance 0.01 to 0.20 (Fig. 2.5: rises, staying within a level; Fig. 2.4: "
-           "nrl rises). nrl *rises* with sensing range (1.76 → 1.83; Fig. 2.6: falls). With medium noise, "
-           "nrc rises with sensing range (0 at 15ρ, 0.05 at 45ρ, 0.12–0.14 beyond), as Fig. 2.7 says."),
+        md("**Findings against the thesis** (full size, the tables above). The sweeps use the reading "
+           "chosen by the study in docs/method.md §6.1: each robot's own γ (eq. 2.6 as printed) and "
+           "noise on every position reading, its own too (eq. 2.9). Noise-free runs converge without a "
+           "collision at every level and run nearly straight (nrl 1.0001–1.0013), so Fig. 2.3's fall "
+           "with tightness has nothing to act on; nrl rises with noise (Fig. 2.4), falls with the "
+           "sensing range (Fig. 2.6), and nrc rises with the range under noise (Fig. 2.7), as the "
+           "thesis says; nrc against noise (Fig. 2.5) rises only slightly (4.07 → 4.25 here, flat "
+           "within its interval at 40 runs). With noise on every reading some runs never get within "
+           "the 1 % tolerance and jitter to the step limit (three quarters at variance 0.20), which is "
+           "most of the nrl there. `foldpath robots figures` draws every figure with intervals; the "
+           "old reading (`gamma='semi-cooperative', noise_on='others'`) gives a U-shaped nrl against "
+           "tightness and flat nrl against noise."),
     ],
     "05_robots_chain": [
         md("# Order-constrained robot chains (thesis Ch. 3): Figs. 3.2, 3.4–3.7\n\n15 robots of radius 1, "
