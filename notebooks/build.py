@@ -193,15 +193,16 @@ NOTEBOOKS = {
              "        ax.plot(d.M, d.n_sequences, marker='o', label=f'|i−j| ≥ {sep}')\n"
              "    ax.set_title(pid); ax.set_xlabel('total magnitude M (rad)'); ax.set_ylabel('distinct sequences'); ax.legend()\n"
              "fig.tight_layout(); plt.show()"),
-        md("**Reading.** With |i−j| ≥ 3 the order hardly moves; with |i−j| ≥ 2 (what `--preset thesis` uses) "
-           "a total magnitude of a few π splits protein A between the two sequences of Table 4.3 "
-           "(helix 1 or helix 3 first, α2-α3 always before α1-α3), and larger M adds rarer helix orders. "
-           "foldpath's batch default is therefore **M = 4π**. With the thesis's regions α3 first is the "
-           "majority; with the file's HELIX regions and |i−j| ≥ 3 (the defaults) M = 4π gives the two "
-           "sequences of Table 4.3 in about the thesis's proportion, α1 first in the majority "
-           "(`foldpath batch data/1BDD.pdb --starts 250 --seed 1`: 55.2 % / 44.4 %; thesis 60 / 40). "
-           "That, and Table 4.5's `α1, α3, α2` for protein A, suggest the thesis's statistics used the "
-           "record regions, not Table 4.1's."),
+        md("**Reading** (under the continuous default). With |i−j| ≥ 3 the order moves little; with "
+           "|i−j| ≥ 2 (what `--preset thesis` uses) a total magnitude of a few π splits protein A "
+           "between the two sequences of Table 4.3 (helix 1 or helix 3 first, α2-α3 always before "
+           "α1-α3), and larger M adds rarer helix orders. foldpath's batch default is therefore "
+           "**M = 4π**. With the thesis's regions α3 first is the majority. With the file's HELIX "
+           "regions and |i−j| ≥ 3 (the defaults), `foldpath batch data/1BDD.pdb --starts 250 --seed 1` "
+           "gives Table 4.3's two sequences in about the thesis's proportion only under the thesis's "
+           "step rule (`--motion thesis`: 55.2 % α1 first / 44.4 % α3 first; thesis 60 / 40); under the "
+           "continuous default 91.2 % start with α1 and 1.2 % with α3. That, and Table 4.5's `α1, α3, "
+           "α2` for protein A, suggest the thesis's statistics used the record regions, not Table 4.1's."),
     ],
 }
 
