@@ -220,3 +220,16 @@ def test_fuzz_mutated_pdb_never_tracebacks(data, tmp_path_factory, capsys):
         assert len(err.strip().splitlines()) == 1 and not out.exists()
     else:
         assert (out / "summary.json").exists()
+
+
+def test_remark_350_out_of_order_is_a_clear_error_not_a_traceback(tmp_path, data_dir, capsys):
+    """Found by the fuzz test: Biopython's header parser raises UnboundLocalError when a REMARK 350
+    'APPLY THE FOLLOWING TO CHAINS' line comes before its 'BIOMOLECULE:' line."""
+    text = (data_dir / "1BDD.pdb").read_text()
+    bad = "REMARK 350 APPLY THE FOLLOWING TO CHAINS: A\n" + text
+    f = tmp_path / "remark350.pdb"
+    f.write_text(bad)
+    assert main(["fold", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "remark350.pdb" in err and "cannot parse" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

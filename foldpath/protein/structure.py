@@ -202,6 +202,9 @@ def _parse(text: str, where: str):
         except (PDBConstructionException, ValueError, KeyError, IndexError, TypeError) as e:
             msg = str(e).splitlines()[0] if str(e) else type(e).__name__
             raise StructureError(f"cannot parse structure ({msg})", where)
+        except Exception as e:  # noqa: BLE001 - the parser's own bugs on damaged headers (e.g.
+            # an UnboundLocalError for REMARK 350 lines out of order) are still bad input here
+            raise StructureError(f"cannot parse structure (the parser failed: {type(e).__name__})", where)
     return structure, fmt
 
 
