@@ -104,10 +104,11 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
         res = fold(chain, params)
         row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
                          sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd)
+        mine = None
         if units is not None:
             names = {chain.pdb_id.upper(), str(t).upper()}
-            _score(row, res, [u for u in units if u.pdb.upper() in names
-                              and u.chain in ("", chain.chain_id)])
+            mine = [u for u in units if u.pdb.upper() in names and u.chain in ("", chain.chain_id)]
+            _score(row, res, mine)
         if starts and out is not None:
             from .plot import write_batch_figures
 
@@ -117,9 +118,8 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             seqs, total = sequence_counts(df)
             if seqs:
                 row.majority, row.majority_pct = seqs[0][0].split(), round(seqs[0][2], 1)
-            if units is not None:
-                _score_starts(row, res, df, [u for u in units if u.pdb.upper() in names
-                                             and u.chain in ("", chain.chain_id)])
+            if mine is not None:
+                _score_starts(row, res, df, mine)
         ref = table.get(chain.pdb_id)
         if ref:
             row.thesis_apf, row.thesis_prm, row.experiment = ref["apf"], ref["prm"], ref["experiment"]

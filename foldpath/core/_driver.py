@@ -262,7 +262,7 @@ def _stall_test(st, rec, wk, geo, esc, cont, bead_cap):
 
 
 @jit
-def _read_direction(st, wk, rd, geo, stp, sen, gamma):
+def _read_direction(st, wk, rd, geo, stp, sen):
     """Robots read the angles (eq. 3.15: with Gaussian noise) and act on the reading: Σ of every
     robot's own descent direction over what it senses; returns the step cap."""
     n = wk.w.shape[0]
@@ -299,7 +299,7 @@ def _direction(st, wk, rd, geo, stp, sen, esc, mot):
             grad[i] = -walk_dir[i]
         return esc.walk_sigma
     if sen.partial or sen.noise_std > 0.0:
-        return _read_direction(st, wk, rd, geo, stp, sen, st.gamma)
+        return _read_direction(st, wk, rd, geo, stp, sen)
     angle_gradient(wk.local, wk.forces, geo.n_theta, wk.grad_S)
     log_potential_gradient(wk.diff, st.gamma, st.k, wk.grad_S, wk.grad)
     if mot.lever_power > 0.0:

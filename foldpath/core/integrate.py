@@ -369,13 +369,12 @@ def run_free_bodies(
                             np.empty((nf, p, 3)), np.empty(nf, dtype=np.int64), np.zeros(p))
     if gamma not in ("semi-cooperative", "own") or noise_on not in ("others", "all") or not dt >= 0:
         raise ValueError("gamma must be semi-cooperative or own, noise_on others or all, dt ≥ 0")
-    F = _free
-    opts = np.zeros(F.FREE_N_OPTS)
-    opts[F.FREE_STEP_CAP], opts[F.FREE_NEAR_GOAL], opts[F.FREE_TOL] = step, near_goal, tol
-    opts[F.FREE_MAX_HALVINGS], opts[F.FREE_ADAPT] = max_halvings, float(bool(adapt))
-    opts[F.FREE_NOISE_OWN] = float(noise_on == "all")
-    opts[F.FREE_OWN_GAMMA] = float(gamma == "own")
-    opts[F.FREE_FIXED_DT] = dt
+    opts = np.zeros(_free.FREE_N_OPTS)
+    opts[_free.FREE_STEP_CAP], opts[_free.FREE_NEAR_GOAL], opts[_free.FREE_TOL] = step, near_goal, tol
+    opts[_free.FREE_MAX_HALVINGS], opts[_free.FREE_ADAPT] = max_halvings, float(bool(adapt))
+    opts[_free.FREE_NOISE_OWN] = float(noise_on == "all")
+    opts[_free.FREE_OWN_GAMMA] = float(gamma == "own")
+    opts[_free.FREE_FIXED_DT] = dt
     status, steps, n_frames, collisions = _free.drive_free(
         start, goals, radii, float(workspace_radius), mu, float(noise_std), guard,
         np.full(p, float(n0)), opts, int(max_steps), max(1, int(frame_stride)),

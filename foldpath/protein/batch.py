@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..executor import check_identity, read_rows, run_indexed
+from .contacts import first_reach
 from .fold import FoldParams, fold
 from .starts import perturbed_start, start_pool
 from .structure import Chain
@@ -107,17 +108,12 @@ def run_start(chain: Chain, params: FoldParams, pool: np.ndarray, seed: int, mag
                  _fmt(res.final_rmsd), str(sum(e["accepted"] for e in res.run.escapes)),
                  " ".join(res.sequence), reason]
         cells += [_fmt(table.get(k), "{:.3f}") for k in keys]
-        cells += [str(_q50_step(res)), " ".join(str(int(v)) for v in res.run.first_step)]
+        cells += [str(first_reach(res.run.series["Q"], 0.5)), " ".join(str(int(v)) for v in res.run.first_step)]
     except Exception as e:  # noqa: BLE001 - a numerical failure is a result, not a crash
         cells = [str(index), str(st.seed), str(st.pool_index), str(st.n_perturbed),
                  _fmt(st.gamma, "{:.4f}"), str(st.tries), "", "error", "", "", "", _clean(e)]
         cells += [""] * (len(keys) + len(TAIL_COLUMNS))
     return index, ",".join(cells) + "\n"
-
-
-def _q50_step(res) -> int:
-    hit = np.flatnonzero(np.asarray(res.run.series["Q"]) >= 0.5)
-    return int(hit[0]) if len(hit) else -1
 
 
 def _clean(e: Exception) -> str:

@@ -25,6 +25,7 @@ __all__ = [
     "pretty",
     "pair_name",
     "formation_profile",
+    "first_reach",
     "profile_at",
 ]
 
@@ -189,10 +190,15 @@ def formation_profile(p: int, contacts: np.ndarray, first_step: np.ndarray, q: n
     t_star : the step at which Q first reaches ``level`` (−1 if never: every fraction is then
     over the whole path).
     """
-    hit = np.flatnonzero(np.asarray(q) >= level)
-    t_star = int(hit[0]) if len(hit) else -1
+    t_star = first_reach(q, level)
     fraction, n = profile_at(p, contacts, first_step, t_star)
     return fraction, n, t_star
+
+
+def first_reach(q: np.ndarray, level: float = 0.5) -> int:
+    """The first step at which Q(t) reaches ``level``; −1 if it never does."""
+    hit = np.flatnonzero(np.asarray(q) >= level)
+    return int(hit[0]) if len(hit) else -1
 
 
 def profile_at(p: int, contacts: np.ndarray, first_step: np.ndarray, t_star: int

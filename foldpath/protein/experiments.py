@@ -110,11 +110,14 @@ def unit_contacts(residue_ids, contacts: np.ndarray, unit: Unit) -> np.ndarray:
 
 def unit_times(residue_ids, contacts: np.ndarray, first_step: np.ndarray, units) -> dict:
     """{unit name: (mean first-formation step or NaN, number of contacts)} for ``units``."""
+    return _times({u.name: unit_contacts(residue_ids, contacts, u) for u in units}, first_step)
+
+
+def _times(idx: dict, first_step: np.ndarray) -> dict:
     out = {}
-    for u in units:
-        idx = unit_contacts(residue_ids, contacts, u)
-        formed = first_step[idx][first_step[idx] >= 0]
-        out[u.name] = (float(formed.mean()) if len(formed) else math.nan, int(len(idx)))
+    for name, i in idx.items():
+        formed = first_step[i][first_step[i] >= 0]
+        out[name] = (float(formed.mean()) if len(formed) else math.nan, int(len(i)))
     return out
 
 
@@ -136,8 +139,9 @@ def scores_over_starts(residue_ids, contacts: np.ndarray, per_start, units) -> t
     ``stats.start_first_steps``), NaN for a start without a scored pair, and each unit's
     mean time over the starts that form it."""
     scores, times = [], {u.name: [] for u in units}
+    idx = {u.name: unit_contacts(residue_ids, contacts, u) for u in units}  # once, not per start
     for _, _, first in per_start:
-        t = unit_times(residue_ids, contacts, first, units)
+        t = _times(idx, first)
         scores.append(agreement(units, t)[0])
         for name, (v, _) in t.items():
             if math.isfinite(v):

@@ -109,11 +109,11 @@ def profile_over_starts(p: int, contacts, per_start) -> tuple:
     return mean, std, n, len(fr)
 
 
-def _write_profile(out: Path, reference) -> None:
+def _write_profile(out: Path, df, reference) -> None:
     import numpy as np
 
     ch = reference.chain
-    per_start = start_first_steps(read_starts(out), len(reference.contacts))
+    per_start = start_first_steps(df, len(reference.contacts))
     mean, std, n, k = profile_over_starts(ch.n_residues, reference.contacts, per_start)
     f = lambda v: "" if not np.isfinite(v) else f"{v:.6f}"  # noqa: E731
     lines = [f"# mean over {k} converged starts of the fraction of each residue's native contacts "
@@ -128,7 +128,6 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
 
     out = Path(out)
     df = read_starts(out)
-    rows, total = sequence_counts(df)
     seqs = sequence_table(df)
     _atomic_write(out / "sequences.csv", "sequence,sequence_pretty,count,percentage\n" + "".join(
         f"{r.sequence},\"{', '.join(pretty(s) for s in r.sequence.split())}\",{r.count},{r.percentage:.2f}\n"
@@ -137,7 +136,7 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     _atomic_write(out / "formation_table.csv", "element,mean,std,n_starts\n" + "".join(
         f"{r.element},{f3(r.mean)},{f3(r.std)},{r.n_starts}\n" for r in element_times(df).itertuples()))
     if reference is not None:
-        _write_profile(out, reference)
+        _write_profile(out, df, reference)
     ident = ident or json.loads((out / "batch.json").read_text())
     from ..meta import versions
 
@@ -147,7 +146,8 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
         "n_starts": int(len(df)),
         "status_counts": {k: int(v) for k, v in df["status"].value_counts().items()},
         "fraction_needing_escapes": float((escaped > 0).mean()) if len(df) else 0.0,
-        "sequences": [{"sequence": s.split(), "count": n, "percentage": round(p, 2)} for s, n, p in rows],
+        "sequences": [{"sequence": r.sequence.split(), "count": int(r.count), "percentage": round(r.percentage, 2)}
+                      for r in seqs.itertuples()],
         "start_gamma_mean": float(df["start_gamma"].astype(float).mean()),
         "versions": versions(),
     }
