@@ -120,3 +120,31 @@ def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
             assert dense - clr <= 2 * superposed_max_move(x1, x0) + 0.25 + 1e-6
             checked += 1
     assert checked > 10
+
+
+def test_top_eigenvector_by_jacobi_matches_lapack_also_when_degenerate():
+    from foldpath.core._motion import _top_eigenvector4
+
+    rng = np.random.default_rng(5)
+    for case in range(300):
+        q, _ = np.linalg.qr(rng.normal(size=(4, 4)))
+        top = 5.0 + (1e-10 * rng.random() if case % 2 else 0.0)  # (nearly) double top eigenvalue
+        d = np.array([-3.0, 1.0, 5.0, top]) if case % 3 else rng.normal(size=4) * 4
+        m = q @ np.diag(d) @ q.T
+        v = np.array(_top_eigenvector4(m.copy()))
+        assert abs(np.linalg.norm(v) - 1) < 1e-12
+        assert v @ m @ v == pytest.approx(np.linalg.eigvalsh(m)[-1], abs=1e-12)
+
+
+def test_collinear_beads_superpose_exactly():
+    """A straight chain leaves its rotation about its own axis undetermined; any choice moves no
+    bead, so the move of a rigidly moved copy is 0 and a shifted bead shows its own shift."""
+    a = np.zeros((20, 3))
+    a[:, 0] = 3.8 * np.arange(20)
+    q, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
+    q *= np.sign(np.linalg.det(q))
+    b = a @ q.T + [1.0, -2.0, 0.5]
+    assert superposed_max_move(a, b) < 1e-9
+    c = a.copy()
+    c[:, 1] += np.linspace(0, 0.3, 20)
+    assert superposed_max_move(c, a) == pytest.approx(kabsch_max_move(c, a), abs=1e-9)

@@ -131,3 +131,22 @@ def test_potential_invariant_under_rigid_motion(seed, ):
     for a, b in zip(G.torsions_from_coords(x), G.torsions_from_coords(y)):
         d = np.abs(a - b)
         assert np.all(np.minimum(d, 2 * math.pi - d) < 1e-9)
+
+
+@pytest.mark.parametrize("p, spread", [(40, 3.0), (600, 400.0)])
+def test_pair_term_equals_a_plain_sum_of_logs(p, spread):
+    """S is summed as the log of running products (logged before they leave 1e±200); against
+    Σ log(δ² − ρ²) and its forces by plain numpy, for tight and for far-flung beads."""
+    rng = np.random.default_rng(p)
+    x = rng.uniform(-spread, spread, size=(p, 3))
+    radii = np.full(p, 0.01)
+    f = np.empty_like(x)
+    s, least = K.pair_barrier(x, radii, 2, f)
+    i, j = np.triu_indices(p, 2)
+    d = x[i] - x[j]
+    e = (d * d).sum(1) - 0.02 ** 2
+    assert s == pytest.approx(np.log(e).sum(), rel=1e-12) and least == pytest.approx(e.min())
+    ref = np.zeros_like(x)
+    np.add.at(ref, i, 2 * d / e[:, None])
+    np.add.at(ref, j, -2 * d / e[:, None])
+    np.testing.assert_allclose(f, ref, rtol=1e-10, atol=1e-12)

@@ -31,7 +31,9 @@ MAX_SUBSTEPS = 64
 def superposed_max_move(a, b):
     """Largest |R a_i + t − b_i| (Å) after superposing a on b by least squares.
 
-    The rotation is Horn's: the top eigenvector of his symmetric 4×4 quaternion matrix.
+    The rotation is Horn's: the top eigenvector of his symmetric 4×4 quaternion matrix, found
+    by cyclic Jacobi rotations (``_top_eigenvector4``; LAPACK's eigh cost ~3 µs a call here, and
+    a step makes five or more of them).
     """
     p = a.shape[0]
     ca0 = ca1 = ca2 = cb0 = cb1 = cb2 = 0.0
@@ -76,9 +78,7 @@ def superposed_max_move(a, b):
     n[2, 2] = -sxx + syy - szz
     n[2, 3] = n[3, 2] = syz + szy
     n[3, 3] = -sxx - syy + szz
-    _, vecs = np.linalg.eigh(n)
-    q = vecs[:, 3]
-    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    q0, q1, q2, q3 = _top_eigenvector4(n)
     r00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
     r01 = 2.0 * (q1 * q2 - q0 * q3)
     r02 = 2.0 * (q1 * q3 + q0 * q2)
@@ -100,6 +100,62 @@ def superposed_max_move(a, b):
         if s > big:
             big = s
     return math.sqrt(big)
+
+
+@jit
+def _top_eigenvector4(a):
+    """Unit eigenvector of the largest eigenvalue of the symmetric 4×4 ``a`` (overwritten).
+
+    Cyclic Jacobi: each rotation zeroes one off-diagonal entry; the off-diagonal mass falls
+    quadratically, so a handful of sweeps reach rounding level. Robust when eigenvalues are
+    (nearly) equal, e.g. for collinear beads, where any vector of the top eigenspace is an
+    equally good superposition.
+    """
+    v = np.zeros((4, 4))
+    for i in range(4):
+        v[i, i] = 1.0
+    for _ in range(50):
+        off = 0.0
+        diag = 0.0
+        for i in range(4):
+            diag += a[i, i] * a[i, i]
+            for j in range(i + 1, 4):
+                off += a[i, j] * a[i, j]
+        if off <= 1e-32 * diag or off == 0.0:
+            break
+        for i in range(3):
+            for j in range(i + 1, 4):
+                aij = a[i, j]
+                if aij == 0.0:
+                    continue
+                theta = (a[j, j] - a[i, i]) / (2.0 * aij)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(4):  # columns i, j of a·G
+                    aki = a[k, i]
+                    akj = a[k, j]
+                    a[k, i] = c * aki - s * akj
+                    a[k, j] = s * aki + c * akj
+                for k in range(4):  # rows i, j of Gᵀ·(a·G)
+                    aik = a[i, k]
+                    ajk = a[j, k]
+                    a[i, k] = c * aik - s * ajk
+                    a[j, k] = s * aik + c * ajk
+                a[i, j] = 0.0
+                a[j, i] = 0.0
+                for k in range(4):
+                    vki = v[k, i]
+                    vkj = v[k, j]
+                    v[k, i] = c * vki - s * vkj
+                    v[k, j] = s * vki + c * vkj
+    top = 0
+    for i in range(1, 4):
+        if a[i, i] > a[top, top]:
+            top = i
+    return v[0, top], v[1, top], v[2, top], v[3, top]
 
 
 @jit
@@ -172,13 +228,17 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
             d0 = x0[m, 0] - x0[j, 0]
             d1 = x0[m, 1] - x0[j, 1]
             d2 = x0[m, 2] - x0[j, 2]
-            g = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[m] - radii[j] + shrink
-            if g > margin:
-                certified = min(certified, g - margin)
+            dd = d0 * d0 + d1 * d1 + d2 * d2
+            far = margin + radii[m] + radii[j] - shrink  # certified when δ > far
+            if far < 0.0 or dd > far * far:
+                # √ only where it can lower the certificate: δ − far < certified
+                lim = certified + far
+                if lim > 0.0 and dd < lim * lim:
+                    certified = min(certified, math.sqrt(dd) - far)
             elif n_close < close.shape[0]:
                 close[n_close, 0] = m
                 close[n_close, 1] = j
-                dprev[n_close] = g + radii[m] + radii[j] - shrink
+                dprev[n_close] = math.sqrt(dd)
                 n_close += 1
             else:
                 overflow = True

@@ -12,6 +12,7 @@ from ._jit import jit
 from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
 
 N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
+PROD_LO, PROD_HI = 1e-200, 1e200  # the running product of excesses is logged before it leaves these
 
 
 @jit
@@ -45,6 +46,7 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
         buf[m, 1] = 0.0
         buf[m, 2] = 0.0
     total = 0.0
+    prod = 1.0  # Σ log e as log Π e: one log per many pairs (the log was most of the loop's time)
     least = np.inf
     for m in range(lo, hi):
         xm0 = x[m, 0]
@@ -63,7 +65,10 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
             if e < least:
                 least = e
             if e > 0.0:
-                total += math.log(e)
+                prod *= e
+                if not PROD_LO < prod < PROD_HI:
+                    total += math.log(prod)
+                    prod = 1.0
                 c = 2.0 / e
                 f0 += c * d0
                 f1 += c * d1
@@ -74,7 +79,7 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
         buf[m, 0] += f0
         buf[m, 1] += f1
         buf[m, 2] += f2
-    return total, least
+    return total + math.log(prod), least
 
 
 @jit
