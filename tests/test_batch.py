@@ -100,6 +100,11 @@ def test_workers_do_not_change_results(bdd, tmp_path):
     with open(a / "sequences.csv") as fh:
         got = {r["sequence"]: int(r["count"]) for r in csv.DictReader(fh)}
     assert got == seqs
+    from foldpath.protein.stats import load_stats
+
+    frame, summary = load_stats(a)  # the library's view: a DataFrame, not printed text
+    assert dict(zip(frame["sequence"], frame["count"])) == seqs
+    assert frame["percentage"].sum() == pytest.approx(100.0) and summary["n_starts"] == 12
 
 
 def test_other_parameters_refused(bdd, tmp_path):

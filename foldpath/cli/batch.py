@@ -12,7 +12,7 @@ def cmd_batch(args) -> int:
     from ..errors import ParameterError
     from ..plot import write_batch_figures
     from ..protein.batch import BatchSpec, run_batch
-    from ..protein.stats import load_stats
+    from ..protein.stats import format_sequence_table, load_stats
 
     targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
     if not targets:
@@ -32,16 +32,16 @@ def cmd_batch(args) -> int:
             table, summary = load_stats(out)
             print(f"{chain.pdb_id}: {args.starts} perturbed starts, magnitude {args.magnitude:.4g} rad, "
                   f"seed {args.seed}; status {summary.get('status_counts')}")
-            print(table)
+            print(format_sequence_table(table))
             print(f"Wrote {out}/")
     return 0
 
 
 def cmd_stats(args) -> int:
-    from ..protein.stats import load_stats
+    from ..protein.stats import format_sequence_table, load_stats
 
     table, summary = load_stats(args.dir)
-    print(table)
+    print(format_sequence_table(table))
     if summary:
         print(f"status: {summary.get('status_counts')}, needing escapes: "
               f"{summary.get('fraction_needing_escapes', 0):.0%}")

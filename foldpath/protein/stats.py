@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from .contacts import pretty
 from .io import read_starts
 
-__all__ = ["write_stats", "load_stats", "format_sequences", "start_first_steps", "profile_over_starts",
+__all__ = ["write_stats", "load_stats", "format_sequences", "format_sequence_table", "start_first_steps", "profile_over_starts",
            "sequence_table", "element_times",
            "read_starts"]
 
@@ -158,12 +158,19 @@ def write_stats(out: Path, chain=None, ident=None, reference=None) -> dict:
     return summary
 
 
-def load_stats(out: str | Path) -> tuple[str, dict]:
-    """The printed sequence table and summary of a finished (or partial) batch folder."""
+def load_stats(out: str | Path):
+    """(sequence table, summary) of a finished (or partial) batch folder: the DataFrame of
+    ``sequence_table`` and summary.json as a dict (empty while the batch is running). Print the
+    table with ``format_sequence_table``."""
     out = Path(out)
     if not out.is_dir():
         raise ParameterError("not a folder", str(out))
     df = read_starts(out)
-    rows, total = sequence_counts(df)
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
-    return format_sequences(rows, total), summary
+    return sequence_table(df), summary
+
+
+def format_sequence_table(table) -> str:
+    """The printed form of a ``sequence_table`` (element names spelled out, with the total)."""
+    rows = list(table[["sequence", "count", "percentage"]].itertuples(index=False, name=None))
+    return format_sequences(rows, int(table["count"].sum()))
