@@ -89,14 +89,17 @@ def test_stall_verdict_tells_a_crawl_from_a_minimum():
 def test_a_rolled_back_attempt_is_followed_by_plain_descent(chains):
     """After an attempt is rolled back to its stall, the next one starts a whole stall window
     later: the plain descent went on from the stall first."""
-    res = fold(chains("1BF4"))
-    esc = res.run.escapes
-    window = res.params.stall_window
-    rolled = [i for i, e in enumerate(esc[:-1]) if not e["accepted"]]
-    assert rolled, "1BF4 needs rolled-back attempts"
-    for i in rolled:
-        assert esc[i + 1]["step"] >= esc[i]["step"] + window
-    assert res.status == "converged"
+    seen = 0
+    for pid in ("1BF4", "2PTL", "1TEN"):
+        res = fold(chains(pid))
+        esc = res.run.escapes
+        window = res.params.stall_window
+        rolled = [i for i, e in enumerate(esc[:-1]) if not e["accepted"]]
+        seen += len(rolled)
+        for i in rolled:
+            assert esc[i + 1]["step"] >= esc[i]["step"] + window
+        assert res.status == "converged"
+    assert seen, "these folds need rolled-back attempts"
 
 
 def test_only_kept_flips_leave_a_winding_on_the_path(chains):

@@ -38,10 +38,10 @@ def test_default_path_is_a_motion(pid, data_dir, tmp_path):
 
 
 def test_escapes_and_rollbacks_keep_the_guarantee(data_dir, tmp_path):
-    """1BF4 needs escapes (flip, walk) with rolled-back attempts: the recorded path stays a
+    """2PTL needs escapes (flip, walk) with rolled-back attempts: the recorded path stays a
     motion, because a rolled-back attempt is cut out and the path resumes at its stall, a state
     already on the path."""
-    s, models = _fold_cli(data_dir / "1BF4.pdb", tmp_path / "o")
+    s, models = _fold_cli(data_dir / "2PTL.pdb", tmp_path / "o")
     esc = s["escapes"]
     assert any(not e["accepted"] for e in esc) and {"flip", "random-walk"} & {e["strategy"] for e in esc}
     c = check_path(models)

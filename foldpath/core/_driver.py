@@ -20,15 +20,18 @@ from ._kinematics import angle_gradient, nerf
 from ._pairs import count_new_overlaps, pair_term
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
-from ._motion import MAX_SUBSTEPS, cap_bead_move, lever_norms, superposed_max_move, swept_clearance
+from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, superposed_max_move,
+                      swept_clearance)
+from ._escapes import pick_flips
 from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
-                       ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, NUMERICAL, PAIRS_SERIAL,
-                       PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED, STALL, STALLED, STUCK)
+                       ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, NUMERICAL,
+                       PAIRS_SERIAL, PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED,
+                       SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
 
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose")
+                          "s_w s_goal s_first s_pose push step0")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -64,28 +67,6 @@ def _track_contacts(x, ci, cj, cutoff2, step, first_step):
     if ci.shape[0] == 0:
         return 0.0
     return formed / ci.shape[0]
-
-
-@jit
-def _pick_flips(diff, grad_S, n_theta, n_flip, out_idx):
-    """Choose the φ most blocked by the repulsive tier: attraction and repulsion opposed."""
-    n = diff.shape[0]
-    score = np.full(n, np.inf)
-    for i in range(n_theta, n):
-        # attraction wants −diff; the repulsive tier pushes along +grad_S
-        a = -diff[i]
-        r = grad_S[i]
-        if a * r < 0.0:
-            score[i] = a * r / (abs(a) + 1e-12)
-    order = np.argsort(score)
-    m = 0
-    for q in range(n):
-        i = order[q]
-        if m >= n_flip or not math.isfinite(score[i]):
-            break
-        out_idx[m] = i
-        m += 1
-    return m
 
 
 @jit
@@ -167,17 +148,23 @@ def _judge_escape(st, rec, wk, geo, esc):
         st.tries_here = 0
         return False
     rec.esc_rec[p_i, 4] = 0.0
-    st.gamma = _restore(wk.w, wk.goal, rec.first_step, wk.pose, wk.s_w, wk.s_goal, wk.s_first,
-                        wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
+    _roll_back(st, rec, wk, geo)
     st.k = st.snap_k
-    st.s = st.snap_step
-    st.n_frames = st.snap_frames
     st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
     if st.n_esc < esc.max_escapes:
         st.window_start = st.s
         st.crawl_left = esc.crawl_windows
         return True
     return False
+
+
+@jit
+def _roll_back(st, rec, wk, geo):
+    """Back to the stall the pending attempt left; the attempt's frames are cut off the path."""
+    st.gamma = _restore(wk.w, wk.goal, rec.first_step, wk.pose, wk.s_w, wk.s_goal, wk.s_first,
+                        wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
+    st.s = st.snap_step
+    st.n_frames = st.snap_frames
 
 
 @jit
@@ -215,7 +202,7 @@ def _begin_escape(st, rec, wk, geo, esc):
     else:
         # turn the most blocked φ the other way round the circle (goal ± 2π)
         angle_gradient(wk.local, wk.forces, geo.n_theta, wk.grad_S)
-        m = _pick_flips(wk.diff, wk.grad_S, geo.n_theta, esc.n_flip, wk.flips)
+        m = pick_flips(wk.diff, wk.grad_S, geo.n_theta, esc.n_flip, wk.flips)
         for q2 in range(m):
             i = wk.flips[q2]
             if np.random.random() < 0.5 or q2 == 0:
@@ -351,9 +338,10 @@ def _shape_step(st, wk, geo, stp, cap, pc, sig):
 
 
 @piece
-def _guarded_step(st, wk, geo, stp, mot, cont, guard):
+def _guarded_step(st, wk, geo, stp, mot, cont, guard, fresh):
     """Halve the step until no pair overlaps at its end (and, under continuous motion, along the
     whole straight torsion-space motion); the trial state is left in wk.trial/t_local/t_forces.
+    ``fresh``: measure the move at h = 0 too (the step is not the one the cap measured).
     Returns (accepted, log β of the trial)."""
     w, trial, step, dwt = wk.w, wk.trial, wk.step, wk.dwt  # locals: no tuple access in the loops
     n = w.shape[0]
@@ -367,7 +355,7 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         if cont and st.least > 0.0:
             for i in range(n):
                 dwt[i] = trial[i] - w[i]
-            if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
+            if h > 0 or fresh:  # halved: the move shrank (the cap's measure holds for h = 0)
                 st.move = superposed_max_move(wk.t_local, wk.local)
             st.clearance, _, _ = swept_clearance(w, dwt, geo.lengths, geo.n_theta, wk.local,
                                                  wk.t_local, geo.radii, geo.min_sep, mot.sub_len,
@@ -380,6 +368,35 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         for i in range(n):
             step[i] *= 0.5
     return False, S_t
+
+
+@jit
+def _slide(st, wk, geo, stp, mot, accepted, S_t):
+    """The guard halved the step more than SLIDE_AFTER times (or could not take it): slide along
+    the contacts instead (``slide_step``), if that is taken with fewer halvings; else the halved
+    step after all. Returns (accepted, log β of the trial)."""
+    halved = st.halvings
+    step = wk.step
+    step[:] = wk.step0
+    if slide_step(wk.local, step, geo.radii, geo.min_sep, geo.n_theta, SLIDE_GAP, wk.push,
+                  wk.grad_S) == 0:
+        return accepted, S_t  # no contact to slide along: the trial state is the halved step's
+    move = cap_bead_move(wk.w, step, geo.lengths, geo.n_theta, wk.local, mot.bead_cap, wk.dwt,
+                         wk.t_local)
+    st.move = move
+    ok, S_s = _guarded_step(st, wk, geo, stp, mot, True, True, False)
+    if ok and (not accepted or st.halvings < halved):
+        return True, S_s
+    if not accepted:
+        return False, S_s
+    # the halved plain step was better: take it again (the same step, accepted as before)
+    step[:] = wk.step0
+    cap_bead_move(wk.w, step, geo.lengths, geo.n_theta, wk.local, mot.bead_cap, wk.dwt, wk.t_local)
+    for i in range(step.shape[0]):
+        step[i] *= 0.5 ** halved
+    ok, S_t = _guarded_step(st, wk, geo, stp, mot, True, True, True)
+    st.halvings = halved
+    return ok, S_t
 
 
 @jit
@@ -439,7 +456,8 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
                 np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty((p, 3)),
                 np.empty((p, 3)), pose, np.empty(max(esc.n_flip, 1), dtype=np.int64),
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
-                w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy())
+                w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
+                np.zeros((p, 3)), np.empty(n))
 
 
 @jit
@@ -462,10 +480,7 @@ def _finish(st, rec, wk, geo):
         if r[4] == 0.0:
             # the budget ran out inside an attempt that had not beaten its stall: the path ends
             # at the stall (the best state it knows), not half-way through the attempt
-            st.gamma = _restore(wk.w, wk.goal, rec.first_step, wk.pose, wk.s_w, wk.s_goal,
-                                wk.s_first, wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
-            st.s = st.snap_step
-            st.n_frames = st.snap_frames
+            _roll_back(st, rec, wk, geo)
     if st.n_frames == 0 or rec.frame_steps[st.n_frames - 1] != st.s:
         _store_frame(st, rec, wk.w, wk.pose)
 
@@ -543,9 +558,12 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
             st.status = STUCK
             break
         if cont:  # no bead moves more than the bead cap (superposed)
+            wk.step0[:] = wk.step
             st.move = cap_bead_move(wk.w, wk.step, geo.lengths, geo.n_theta, wk.local,
                                     mot.bead_cap, wk.dwt, wk.t_local)
-        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
+        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard, False)
+        if cont and st.walk_left == 0 and (not accepted or st.halvings > SLIDE_AFTER):
+            accepted, S_t = _slide(st, wk, geo, stp, mot, accepted, S_t)
         if not accepted:
             if st.walk_left > 0:  # blocked: turn to a new random direction
                 walk_dir = wk.walk_dir

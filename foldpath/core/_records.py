@@ -11,6 +11,9 @@ from collections import namedtuple
 
 import numpy as np
 
+SLIDE_AFTER = 6  # continuous motion: a step the guard halves more often than this slides instead
+SLIDE_GAP = 1.0  # Å: pairs this close (surface gap) are the contacts a sliding step keeps
+
 # run status
 CONVERGED = 0
 MAX_STEPS = 1
