@@ -149,3 +149,119 @@ def free_robots_reference(start, goals, radii, rho0, steps, step=0.25, near_goal
         b = b + dx
         out.append(b.copy())
     return np.array(out)
+
+
+def run_with_escapes(start, goal, lengths, radii, *, max_steps, window, fraction, max_escapes,
+                     walk_steps, walk_deg, n_flip, seed, auto_order=("flip", "random-walk"),
+                     gamma_tol=1.0, step_deg=1.0, near=0.2, max_halvings=30, min_sep=2):
+    """The thesis's rule with the stall test and the auto escapes (flip, random walk), written
+    plainly from method §9 for the kernel's escape bookkeeping: a window of γ falling by less than
+    ``fraction`` is a stall (no crawl allowance); at a stall the pending escape is kept if γ lies
+    below the stall it left, else rolled back, and the plain descent goes on a window; escapes
+    are begun from what auto_order says at this stall. Random draws in the kernel's order from
+    one Mersenne twister seeded with ``seed``. Returns (status, steps, work, escapes as tuples
+    (step, strategy, γ before, γ after, accepted, work), γ per step, final w)."""
+    deg = 180 / math.pi
+    p = len(lengths) + 1
+    nt = p - 2
+    rng = np.random.RandomState(seed)
+    w, goal = np.array(start, float), np.array(goal, float)
+    x = kinematics(lengths, w[:nt], w[nt:])
+    S, _ = log_beta(x, radii, min_sep)
+    k, s, work, window_start, walk_left, blocked = 1.0, 0, 0, 0, 0, False
+    gammas = np.full(max_steps + 1, np.nan)
+    escapes, pending, tries, snap, walk_dir = [], None, 0, None, None
+    status = None
+    while True:
+        diff = w - goal
+        gamma = float(np.sum(diff**2)) * deg * deg
+        if walk_left == 0 and gamma > gamma_tol and gamma > 1.0:
+            while math.log(1000) + k * math.log(gamma) - S <= 0:
+                k *= 2
+        gammas[s] = gamma
+        if gamma < gamma_tol:
+            status = "converged"
+            break
+        if s >= max_steps:
+            status = "max_steps"
+            break
+        if walk_left == 0 and (blocked or s - window_start >= window):
+            progress = not blocked and gamma <= (1 - fraction) * gammas[max(s - window, 0)]
+            blocked = False
+            if not progress:
+                if pending is not None:  # judge the attempt at its next stall
+                    e = escapes[pending]
+                    e[3], e[5] = gamma, work - e[5]
+                    pending = None
+                    if gamma < snap["gamma"]:
+                        e[4], tries = True, 0
+                    else:  # roll back to the stall; descend a window before the next attempt
+                        w, goal, k, s = snap["w"].copy(), snap["goal"].copy(), snap["k"], snap["s"]
+                        x = kinematics(lengths, w[:nt], w[nt:])
+                        S, _ = log_beta(x, radii, min_sep)
+                        if len(escapes) < max_escapes:
+                            window_start = s
+                            continue
+                if len(escapes) >= max_escapes:
+                    status = "stalled"
+                    break
+                snap = dict(w=w.copy(), goal=goal.copy(), k=k, s=s, gamma=gamma)
+                strategy = auto_order[tries % len(auto_order)]
+                tries += 1
+                escapes.append([s, strategy, gamma, np.nan, False, work])
+                pending = len(escapes) - 1
+                if strategy == "random-walk":
+                    walk_dir = rng.standard_normal(len(w))
+                    walk_left = walk_steps
+                else:  # flip the φ where attraction and repulsion are most opposed
+                    gs = angle_gradient(x, cartesian_gradient(x, radii, min_sep), nt)
+                    a, r = -diff[nt:], gs[nt:]
+                    score = np.where(a * r < 0, a * r / (np.abs(a) + 1e-12), np.inf)
+                    order = [nt + i for i in np.argsort(score) if np.isfinite(score[i])][:n_flip]
+                    for q, i in enumerate(order):
+                        if rng.random_sample() < 0.5 or q == 0:
+                            goal[i] += 2 * math.pi if diff[i] > 0 else -2 * math.pi
+                window_start = s
+                continue
+        if walk_left > 0:
+            grad, cap = -walk_dir, math.radians(walk_deg)
+        else:
+            gs = angle_gradient(x, cartesian_gradient(x, radii, min_sep), nt)
+            grad = k * 2 * diff / np.sum(diff**2) - gs
+            cap = min(math.radians(step_deg), near * math.sqrt(gamma) / deg, np.abs(diff).max())
+        step = -grad * cap / np.abs(grad).max()
+        for _ in range(max_halvings + 1):
+            trial = w + step
+            trial[:nt] = np.clip(trial[:nt], 1e-4, math.pi - 1e-4)
+            xt = kinematics(lengths, trial[:nt], trial[nt:])
+            St, least = log_beta(xt, radii, min_sep)
+            if least > 0:
+                break
+            step *= 0.5
+        else:
+            if walk_left > 0:  # a blocked walk turns to a new random direction
+                walk_dir = rng.standard_normal(len(w))
+                walk_left -= 1
+                work += 1
+                if walk_left == 0:
+                    window_start = s
+                continue
+            if len(escapes) < max_escapes or pending is not None:
+                blocked = True
+                continue
+            status = "stuck"
+            break
+        w, x, S = trial, xt, St
+        s += 1
+        work += 1
+        if walk_left > 0:
+            walk_left -= 1
+            if walk_left == 0:
+                window_start = s
+    if pending is not None:  # the budget ran out inside an attempt
+        e = escapes[pending]
+        e[3], e[5] = gamma, work - e[5]
+        e[4] = status == "converged" or gamma < snap["gamma"]
+        if not e[4]:
+            w, s = snap["w"], snap["s"]
+    return status, s, work, [tuple(e) for e in escapes], gammas[: s + 1], w

@@ -125,3 +125,34 @@ def test_only_kept_flips_leave_a_winding_on_the_path(chains):
             if kept == 0:
                 assert not turns.any()
     assert res.status == "converged" and kept == 0  # the last one ran without escapes
+
+
+@pytest.mark.parametrize("seed, window, fraction", [(0, 10, 0.3), (4, 12, 0.2)])
+def test_escape_bookkeeping_equals_a_plain_reference(chains, seed, window, fraction):
+    """Stalls, flips, random walks, keeps and rollbacks against tests/reference.py's plain
+    re-implementation (method §9, thesis rule): a short window and a high fraction make protein
+    A stall often, so both strategies, kept and rolled-back attempts and descent after a
+    rollback all occur within 160 steps."""
+    import reference
+
+    from foldpath.core import EscapePolicy, StepRule, run_chain
+    from foldpath.protein import extended_start
+
+    ch = chains("1BDD")
+    w0, radii = extended_start(ch), np.full(ch.n_residues, 1.5)
+    kw = dict(max_steps=160, window=window, fraction=fraction, max_escapes=8, walk_steps=6,
+              walk_deg=1.0, n_flip=3, seed=seed)
+    status, steps, work, esc, gammas, w = reference.run_with_escapes(w0, ch.torsions, ch.lengths,
+                                                                     radii, **kw)
+    run = run_chain(w0, ch.torsions, ch.lengths, radii, rule=StepRule(max_steps=160),
+                    escape=EscapePolicy(strategy="auto", stall_window=window, stall_fraction=fraction,
+                                        max_escapes=8, walk_steps=6, walk_step_deg=1.0, n_flip=3,
+                                        seed=seed, crawl_windows=0))
+    got = [(e["step"], e["strategy"], e["accepted"], e["work_steps"]) for e in run.escapes]
+    assert got == [(e[0], e[1], e[4], e[5]) for e in esc]
+    np.testing.assert_allclose([e["gamma_before"] for e in run.escapes], [e[2] for e in esc], rtol=1e-9)
+    np.testing.assert_allclose([e["gamma_after"] for e in run.escapes], [e[3] for e in esc], rtol=1e-9)
+    assert (run.status, run.steps, run.work_steps) == (status, steps, work)
+    np.testing.assert_allclose(run.series["gamma"], gammas, rtol=1e-9)
+    np.testing.assert_allclose(run.final_w, w, atol=1e-9)
+    assert {e[1] for e in esc} == {"flip", "random-walk"} and {e[4] for e in esc} == {True, False}

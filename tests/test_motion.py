@@ -148,3 +148,47 @@ def test_collinear_beads_superpose_exactly():
     c = a.copy()
     c[:, 1] += np.linspace(0, 0.3, 20)
     assert superposed_max_move(c, a) == pytest.approx(kabsch_max_move(c, a), abs=1e-9)
+
+
+def test_slide_step_stops_closing_the_contact_it_presses_on():
+    """The closest pair taken as the one contact: after slide_step the step no longer closes it
+    to first order (finite differences of its distance on chains rebuilt by the reference NeRF),
+    the step keeps its largest angle; a step that opens it, or no pair near contact, is left
+    alone."""
+    from reference import kinematics
+
+    from foldpath.core._motion import slide_step
+
+    rng = np.random.default_rng(11)
+    p, nt = 20, 18
+    lengths = np.full(p - 1, 3.8)
+    radii = np.full(p, 1.5)
+    i, j = np.triu_indices(p, 2)
+    slid_cases = 0
+    for _ in range(40):
+        w = np.concatenate([rng.uniform(1.2, 2.0, nt), rng.uniform(0, 2 * np.pi, p - 3)])
+        x = kinematics(lengths, w[:nt], w[nt:])
+        gaps = np.linalg.norm(x[i] - x[j], axis=1) - 3.0
+        order = np.argsort(gaps)
+        m, k = i[order[0]], j[order[0]]
+        one = 0.5 * (gaps[order[0]] + gaps[order[1]])  # only the closest pair is a contact
+        step = rng.normal(size=w.size) * 1e-2
+
+        def closing(s):
+            h = 1e-6
+            a = kinematics(lengths, (w + h * s)[:nt], (w + h * s)[nt:])
+            return (np.linalg.norm(a[m] - a[k]) - np.linalg.norm(x[m] - x[k])) / h
+
+        out = step.copy()
+        n = slide_step(np.ascontiguousarray(x), out, radii, 2, nt, one, np.zeros((p, 3)), np.empty(w.size))
+        if closing(step) < 0:
+            assert n >= 1 and abs(closing(out)) < 1e-5 * np.abs(out).max() / 1e-2
+            assert np.abs(out).max() == pytest.approx(np.abs(step).max())
+            slid_cases += 1
+        else:
+            assert n == 0 and np.array_equal(out, step)
+        out = step.copy()
+        assert slide_step(np.ascontiguousarray(x), out, radii, 2, nt, gaps[order[0]] - 1e-3,
+                          np.zeros((p, 3)), np.empty(w.size)) == 0
+        assert np.array_equal(out, step)
+    assert slid_cases >= 10
