@@ -156,3 +156,13 @@ def test_escape_bookkeeping_equals_a_plain_reference(chains, seed, window, fract
     np.testing.assert_allclose(run.series["gamma"], gammas, rtol=1e-9)
     np.testing.assert_allclose(run.final_w, w, atol=1e-9)
     assert {e[1] for e in esc} == {"flip", "random-walk"} and {e[4] for e in esc} == {True, False}
+
+
+def test_work_budget_ends_the_run_at_its_best_stall(chains):
+    """1TEN spends ~17 000 work steps on its escapes by default; with a budget of 3000 the run
+    ends with status max_work, within budget, on a state of its own path, and says so."""
+    res = fold(chains("1TEN"), FoldParams(max_work=3000))
+    assert res.status == "max_work" and res.run.work_steps <= 3000
+    assert res.run.steps <= res.run.work_steps and res.run.frame_steps[-1] == res.run.steps
+    assert any("max_work" in n for n in res.notes)
+    assert FoldParams().escape_policy().max_work == 2 * FoldParams().max_steps

@@ -101,14 +101,18 @@ def add_run(p: argparse.ArgumentParser) -> None:
                    help="local-minimum escape when a run stalls (γ fell < 1%% over the stall "
                         "window): flip turns the most blocked φ the other way round the circle; "
                         "random-walk walks 60 guarded random steps; k doubles k, so attraction "
-                        "outweighs the repulsion of all pairs; auto (default) tries flip, then a "
-                        "random walk, then k at a stall where the previous attempts failed; none "
+                        "outweighs the repulsion of all pairs; auto (default) tries flip and a "
+                        "random walk in turn at a stall where the previous attempt failed; none "
                         "stops with status 'stalled'")
     g.add_argument("--stall-window", type=positive_int, default=None,
                    help="a run is stalled when γ fell < 1%% over this many steps while the "
                         "collision guard left most steps whole (default 100)")
     g.add_argument("--max-escapes", type=positive_int, default=None,
                    help="escape attempts at most (default 100)")
+    g.add_argument("--max-work", type=positive_int, default=None,
+                   help="steps of the path and of rolled-back escape attempts together at most "
+                        "(default twice --max-steps); a run that reaches it ends with status "
+                        "'max_work' at its best stall")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
 
@@ -136,7 +140,7 @@ def fold_params(args, preset_sep: bool, residues: int = 0):
         wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,
         max_escapes=args.max_escapes if args.max_escapes is not None else FoldParams.max_escapes,
         stall_window=window, seed=args.seed, bead_cap=bead_cap,
-        frame_stride=getattr(args, "frames", 0),
+        frame_stride=getattr(args, "frames", 0), max_work=args.max_work or 0,
     )
 
 

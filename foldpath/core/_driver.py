@@ -24,7 +24,7 @@ from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, supe
                       swept_clearance)
 from ._escapes import pick_flips
 from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
-                       ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, NUMERICAL,
+                       ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, MAX_WORK, NUMERICAL,
                        PAIRS_SERIAL, PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED,
                        SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
 
@@ -546,6 +546,9 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
             break
         if st.s >= stp.max_steps:
             st.status = MAX_STEPS
+            break
+        if esc.max_work > 0 and st.work >= esc.max_work:
+            st.status = MAX_WORK
             break
         if _window_ends(st, esc):  # the rare path is a call of its own, off the hot loop
             act = _stall_test(st, rec, wk, geo, esc, cont, mot.bead_cap)

@@ -21,6 +21,8 @@ STUCK = 2
 STALLED = 3
 NUMERICAL = 4
 
+MAX_WORK = 5  # the work budget (path steps and rolled-back attempts) ran out
+
 # escape strategies
 ESCAPE_NONE = 0
 ESCAPE_RANDOM_WALK = 1
@@ -52,8 +54,9 @@ Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_step
 # continuous motion: bead cap (Å, ≤ 0 off), sub-step (Å), lever power, barrier margin (Å)
 Motion = namedtuple("Motion", "bead_cap sub_len lever_power margin")
 # stall test and escapes; auto_order: the strategies auto tries at one stall, in turn
+# max_work: steps of the path and of rolled-back attempts together (≤ 0: no bound)
 Escapes = namedtuple("Escapes", "stall_window stall_fraction strategy max_escapes walk_steps "
-                                "walk_sigma n_flip seed crawl_windows auto_order")
+                                "walk_sigma n_flip seed crawl_windows auto_order max_work")
 # what is tracked: contact pairs and cutoff (Å), frame stride, extrinsic pose (eq. 3.13)
 Tracking = namedtuple("Tracking", "contact_i contact_j cutoff frame_stride pose0 pose_goal pose_rate")
 # pair loop (mode, block bounds) and partial information / noisy readings (Ch. 3)

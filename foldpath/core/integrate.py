@@ -19,6 +19,7 @@ __all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "STATUS", "ESCAP
 STATUS = {
     R.CONVERGED: "converged",
     R.MAX_STEPS: "max_steps",
+    R.MAX_WORK: "max_work",
     R.STUCK: "stuck",
     R.STALLED: "stalled",
     R.NUMERICAL: "numerical_error",
@@ -111,6 +112,9 @@ class EscapePolicy:
     crawl_windows : a window in which γ fell less than stall_fraction while the collision guard
         halved most steps is a crawl past an obstacle, not a minimum: up to this many such windows
         in a row are given to the plain descent before it counts as a stall (0: the old test).
+    max_work : the run ends (status "max_work", at its last stall if inside a failed attempt)
+        once the steps of the path and of rolled-back attempts together reach this (0: no bound;
+        without it every attempt may spend what is left of max_steps again).
     """
 
     strategy: str = "random-walk"
@@ -123,8 +127,11 @@ class EscapePolicy:
     seed: int = 0
     crawl_windows: int = 0
     auto_order: tuple = ("flip", "random-walk")
+    max_work: int = 0
 
     def __post_init__(self):
+        if self.max_work < 0:
+            raise ValueError("max_work must be ≥ 0 (0: no bound)")
         if self.strategy not in ESCAPES:
             raise ValueError(f"unknown escape strategy {self.strategy!r}: {', '.join(ESCAPES)}")
         if not self.auto_order or any(a not in ESCAPES or a in ("auto", "none") for a in self.auto_order):
@@ -253,7 +260,8 @@ def run_chain(
     esc = R.Escapes(int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
                     int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
                     int(escape.n_flip), int(escape.seed) % (2**32), int(escape.crawl_windows),
-                    np.array([ESCAPES[a] for a in escape.auto_order], dtype=float))
+                    np.array([ESCAPES[a] for a in escape.auto_order], dtype=float),
+                    int(escape.max_work))
     status, steps, nf, n_esc, work, final_gamma = _driver.drive_chain(start, goal, geo, stp, mot, esc,
                                                                     trk, sen, rec)
     return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)

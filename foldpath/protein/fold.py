@@ -20,6 +20,7 @@ __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 # the k escape with a short window, which folds the synthetic helix bundles of 1000 beads under
 # the thesis's rule (README, Scale); no longer a default: `auto` reaches k at a stubborn stall
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
+WORK_FACTOR = 2  # default work budget: this many times max_steps (README, Real structures)
 MAX_FRAME_ATOMS = 10_000_000  # frames × residues kept by default (trajectory.pdb ≤ ~800 MB)
 
 
@@ -70,6 +71,7 @@ class FoldParams:
     crawl_windows: int = 4
     auto_order: tuple = ("flip", "random-walk")
     frame_stride: int = 0  # 0: every step up to MAX_FRAME_ATOMS stored atoms (auto_stride)
+    max_work: int = 0  # steps of path and rolled-back attempts together; 0: WORK_FACTOR × max_steps
 
     def __post_init__(self):
         checks = [
@@ -98,7 +100,8 @@ class FoldParams:
     def escape_policy(self) -> EscapePolicy:
         return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,
                             self.walk_steps, self.walk_step_deg, self.n_flip, self.seed,
-                            self.crawl_windows, tuple(self.auto_order))
+                            self.crawl_windows, tuple(self.auto_order),
+                            self.max_work or WORK_FACTOR * self.max_steps)
 
     def as_dict(self) -> dict:
         """Every parameter, JSON-ready (tuples as lists), so a run can be redone from it."""
