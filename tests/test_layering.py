@@ -151,3 +151,21 @@ def test_every_figure_is_drawn_in_plot():
                 names.add(node.module or "")
         if any(n.startswith("matplotlib") for n in names):
             assert path.name == "plot.py" and path.parent == PKG, path
+
+
+def test_no_long_function_and_no_kernel_with_a_wall_of_parameters():
+    """No function past 120 lines; no numba kernel (``@jit``, ``@piece``, ``numba.njit``) with
+    more than 15 parameters: parameters travel as the named records of core/_records.py."""
+    long, wide, kernels = [], [], 0
+    for path in PKG.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.FunctionDef):
+                continue
+            if node.end_lineno - node.lineno + 1 > 120:
+                long.append(f"{path.name}:{node.name}")
+            names = {ast.unparse(d).split("(")[0] for d in node.decorator_list}
+            if names & {"jit", "piece", "numba.njit"}:
+                kernels += 1
+                if len(node.args.args) > 15:
+                    wide.append(f"{path.name}:{node.name}")
+    assert kernels > 40 and not long and not wide, (kernels, long, wide)
