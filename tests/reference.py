@@ -66,6 +66,21 @@ def angle_gradient(x, g, n_theta):
     return out
 
 
+def guarded_step(w, step, lengths, radii, max_halvings, min_sep):
+    """The collision guard: halve the step until its end state has no overlap; returns (w, x,
+    log β) of that state, or None when max_halvings halvings were not enough."""
+    nt = len(lengths) - 1
+    for _ in range(max_halvings + 1):
+        trial = w + step
+        trial[:nt] = np.clip(trial[:nt], 1e-4, math.pi - 1e-4)
+        xt = kinematics(lengths, trial[:nt], trial[nt:])
+        St, least = log_beta(xt, radii, min_sep)
+        if least > 0:
+            return trial, xt, St
+        step = step * 0.5
+    return None
+
+
 def run(start, goal, lengths, radii, max_steps=5000, gamma_tol=1.0, step_deg=1.0, near=0.2,
         max_halvings=30, min_sep=2):
     """The default run: returns (status, steps, gammas, ks, final w)."""
@@ -94,17 +109,10 @@ def run(start, goal, lengths, radii, max_steps=5000, gamma_tol=1.0, step_deg=1.0
         grad = k * 2 * diff / np.sum(diff**2) - gs
         cap = min(math.radians(step_deg), near * math.sqrt(gamma) / deg)
         step = -grad * cap / np.abs(grad).max()
-        for _ in range(max_halvings + 1):
-            trial = w + step
-            trial[:nt] = np.clip(trial[:nt], 1e-4, math.pi - 1e-4)
-            xt = kinematics(lengths, trial[:nt], trial[nt:])
-            St, least = log_beta(xt, radii, min_sep)
-            if least > 0:
-                break
-            step *= 0.5
-        else:
+        taken = guarded_step(w, step, lengths, radii, max_halvings, min_sep)
+        if taken is None:
             return "stuck", s, np.array(gammas), np.array(ks), w
-        w, x, S = trial, xt, St
+        w, x, S = taken
         s += 1
 
 
@@ -230,15 +238,8 @@ def run_with_escapes(start, goal, lengths, radii, *, max_steps, window, fraction
             grad = k * 2 * diff / np.sum(diff**2) - gs
             cap = min(math.radians(step_deg), near * math.sqrt(gamma) / deg, np.abs(diff).max())
         step = -grad * cap / np.abs(grad).max()
-        for _ in range(max_halvings + 1):
-            trial = w + step
-            trial[:nt] = np.clip(trial[:nt], 1e-4, math.pi - 1e-4)
-            xt = kinematics(lengths, trial[:nt], trial[nt:])
-            St, least = log_beta(xt, radii, min_sep)
-            if least > 0:
-                break
-            step *= 0.5
-        else:
+        taken = guarded_step(w, step, lengths, radii, max_halvings, min_sep)
+        if taken is None:
             if walk_left > 0:  # a blocked walk turns to a new random direction
                 walk_dir = rng.standard_normal(len(w))
                 walk_left -= 1
@@ -251,7 +252,7 @@ def run_with_escapes(start, goal, lengths, radii, *, max_steps, window, fraction
                 continue
             status = "stuck"
             break
-        w, x, S = trial, xt, St
+        w, x, S = taken
         s += 1
         work += 1
         if walk_left > 0:

@@ -31,7 +31,7 @@ from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ES
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0")
+                          "s_w s_goal s_first s_pose push step0 kept")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -338,10 +338,9 @@ def _shape_step(st, wk, geo, stp, cap, pc, sig):
 
 
 @piece
-def _guarded_step(st, wk, geo, stp, mot, cont, guard, fresh):
+def _guarded_step(st, wk, geo, stp, mot, cont, guard):
     """Halve the step until no pair overlaps at its end (and, under continuous motion, along the
     whole straight torsion-space motion); the trial state is left in wk.trial/t_local/t_forces.
-    ``fresh``: measure the move at h = 0 too (the step is not the one the cap measured).
     Returns (accepted, log β of the trial)."""
     w, trial, step, dwt = wk.w, wk.trial, wk.step, wk.dwt  # locals: no tuple access in the loops
     n = w.shape[0]
@@ -355,7 +354,7 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard, fresh):
         if cont and st.least > 0.0:
             for i in range(n):
                 dwt[i] = trial[i] - w[i]
-            if h > 0 or fresh:  # halved: the move shrank (the cap's measure holds for h = 0)
+            if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
                 st.move = superposed_max_move(wk.t_local, wk.local)
             st.clearance, _, _ = swept_clearance(w, dwt, geo.lengths, geo.n_theta, wk.local,
                                                  wk.t_local, geo.radii, geo.min_sep, mot.sub_len,
@@ -375,28 +374,30 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
     """The guard halved the step more than SLIDE_AFTER times (or could not take it): slide along
     the contacts instead (``slide_step``), if that is taken with fewer halvings; else the halved
     step after all. Returns (accepted, log β of the trial)."""
-    halved = st.halvings
     step = wk.step
     step[:] = wk.step0
     if slide_step(wk.local, step, geo.radii, geo.min_sep, geo.n_theta, SLIDE_GAP, wk.push,
                   wk.grad_S) == 0:
         return accepted, S_t  # no contact to slide along: the trial state is the halved step's
-    move = cap_bead_move(wk.w, step, geo.lengths, geo.n_theta, wk.local, mot.bead_cap, wk.dwt,
-                         wk.t_local)
-    st.move = move
-    ok, S_s = _guarded_step(st, wk, geo, stp, mot, True, True, False)
+    halved, move, clearance, least = st.halvings, st.move, st.clearance, st.least
+    k_trial, k_local, k_forces = wk.kept
+    if accepted:  # keep the halved plain step's trial state, should it be the better one
+        k_trial[:] = wk.trial
+        k_local[:, :] = wk.t_local
+        k_forces[:, :] = wk.t_forces
+    st.move = cap_bead_move(wk.w, step, geo.lengths, geo.n_theta, wk.local, mot.bead_cap,
+                            wk.dwt, wk.t_local)
+    ok, S_s = _guarded_step(st, wk, geo, stp, mot, True, True)
     if ok and (not accepted or st.halvings < halved):
         return True, S_s
     if not accepted:
         return False, S_s
-    # the halved plain step was better: take it again (the same step, accepted as before)
-    step[:] = wk.step0
-    cap_bead_move(wk.w, step, geo.lengths, geo.n_theta, wk.local, mot.bead_cap, wk.dwt, wk.t_local)
-    for i in range(step.shape[0]):
-        step[i] *= 0.5 ** halved
-    ok, S_t = _guarded_step(st, wk, geo, stp, mot, True, True, True)
-    st.halvings = halved
-    return ok, S_t
+    # the halved plain step was better: take its trial state back
+    wk.trial[:] = k_trial
+    wk.t_local[:, :] = k_local
+    wk.t_forces[:, :] = k_forces
+    st.halvings, st.move, st.clearance, st.least = halved, move, clearance, least
+    return True, S_t
 
 
 @jit
@@ -457,7 +458,7 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
                 np.empty((p, 3)), pose, np.empty(max(esc.n_flip, 1), dtype=np.int64),
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
                 w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
-                np.zeros((p, 3)), np.empty(n))
+                np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))))
 
 
 @jit
@@ -564,7 +565,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
             wk.step0[:] = wk.step
             st.move = cap_bead_move(wk.w, wk.step, geo.lengths, geo.n_theta, wk.local,
                                     mot.bead_cap, wk.dwt, wk.t_local)
-        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard, False)
+        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
         if cont and st.walk_left == 0 and (not accepted or st.halvings > SLIDE_AFTER):
             accepted, S_t = _slide(st, wk, geo, stp, mot, accepted, S_t)
         if not accepted:

@@ -334,7 +334,7 @@ def slide_step(x, step, radii, min_sep, n_theta, active_gap, push, grad):
     guard halves it ten times and more (0.001 Å a step on 3ENL). Every pair whose surface gap is
     below ``active_gap`` (Å) and that the step closes to first order (∂δ/∂w · Δw < 0, the
     distance gradient from ``angle_gradient`` of unit forces ±(x_m − x_j)/δ) has that closing
-    component removed, two sweeps over the pairs in turn (the tangent step of a contact); the
+    component removed, two sweeps over those pairs in turn (the tangent step of a contact); the
     result is scaled back to the step's largest angle. Returns the number of pairs it slid along
     (0: the step is unchanged).
     """
@@ -343,36 +343,48 @@ def slide_step(x, step, radii, min_sep, n_theta, active_gap, push, grad):
     big = 0.0
     for i in range(n):
         big = max(big, abs(step[i]))
+    active = np.empty((8 * p, 2), dtype=np.int64)  # the contacts, in pair order (grown if full)
+    n_act = 0
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            d0 = x[m, 0] - x[j, 0]
+            d1 = x[m, 1] - x[j, 1]
+            d2 = x[m, 2] - x[j, 2]
+            if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[m] - radii[j] < active_gap:
+                if n_act == active.shape[0]:
+                    active = np.concatenate((active, np.empty_like(active)))
+                active[n_act, 0] = m
+                active[n_act, 1] = j
+                n_act += 1
     slid = 0
     for _ in range(2):
-        for m in range(p):
-            for j in range(m + min_sep, p):
-                d0 = x[m, 0] - x[j, 0]
-                d1 = x[m, 1] - x[j, 1]
-                d2 = x[m, 2] - x[j, 2]
-                d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                if d - radii[m] - radii[j] >= active_gap:
-                    continue
-                push[m, 0] = d0 / d
-                push[m, 1] = d1 / d
-                push[m, 2] = d2 / d
-                push[j, 0] = -d0 / d
-                push[j, 1] = -d1 / d
-                push[j, 2] = -d2 / d
-                angle_gradient(x, push, n_theta, grad)
-                for r in range(3):
-                    push[m, r] = 0.0
-                    push[j, r] = 0.0
-                c = 0.0
-                nn = 0.0
+        for a in range(n_act):
+            m = active[a, 0]
+            j = active[a, 1]
+            d0 = x[m, 0] - x[j, 0]
+            d1 = x[m, 1] - x[j, 1]
+            d2 = x[m, 2] - x[j, 2]
+            d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            push[m, 0] = d0 / d
+            push[m, 1] = d1 / d
+            push[m, 2] = d2 / d
+            push[j, 0] = -d0 / d
+            push[j, 1] = -d1 / d
+            push[j, 2] = -d2 / d
+            angle_gradient(x, push, n_theta, grad)
+            for r in range(3):
+                push[m, r] = 0.0
+                push[j, r] = 0.0
+            c = 0.0
+            nn = 0.0
+            for i in range(n):
+                c += grad[i] * step[i]
+                nn += grad[i] * grad[i]
+            if c < 0.0 and nn > 0.0:
+                f = c / nn
                 for i in range(n):
-                    c += grad[i] * step[i]
-                    nn += grad[i] * grad[i]
-                if c < 0.0 and nn > 0.0:
-                    f = c / nn
-                    for i in range(n):
-                        step[i] -= f * grad[i]
-                    slid += 1
+                    step[i] -= f * grad[i]
+                slid += 1
     now = 0.0
     for i in range(n):
         now = max(now, abs(step[i]))
