@@ -13,6 +13,7 @@ from ..core import geometry as G
 from ..core.integrate import ChainRun, EscapePolicy, StepRule, run_chain
 from ..errors import ParameterError, SelectionError
 from .contacts import formation_sequence, formation_table, native_contacts
+from .jams import describe, threading
 from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
@@ -128,6 +129,7 @@ class FoldResult:
     notes: list = field(default_factory=list)
     best_rmsd: float = math.nan  # smallest C-alpha RMSD over the stored frames, Å
     frame_stride: int = 1  # steps between stored frames (the resolved value of params.frame_stride)
+    jam: dict | None = None  # not converged: the pair a direct motion would cross (jams.py)
 
     @property
     def status(self) -> str:
@@ -284,6 +286,7 @@ def fold(
     xf = G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:])
     final_rmsd = G.rmsd(xf, chain.coords)
     best = final_rmsd
+    jam = None
     if run.status != "converged":
         best = min(G.rmsd(G.local_coords(chain.lengths, w[:nt], w[nt:]), chain.coords)
                    for w in run.frames)
@@ -291,9 +294,13 @@ def fold(
         notes.append(f"not converged ({run.status}): best RMSD on the path {best:.2f} Å, final "
                      f"{final_rmsd:.2f} Å; escapes tried: {', '.join(tried) or 'none'} "
                      f"({len(run.escapes)} attempts)")
+        if run.steps > 0:
+            jam = threading(chain, run.final_w, radius, min_separation=params.beta_separation)
+            if jam:
+                notes.append(describe(jam, chain.chain_id))
     return FoldResult(
         chain=chain, params=params, run=run, start=w0, contacts=contacts, native_distance=nd,
         table=table, table_count=count, sequence=seq, final_rmsd=final_rmsd,
         run_seconds=seconds, radius=radius, start_label=label, notes=notes, best_rmsd=best,
-        frame_stride=stride,
+        frame_stride=stride, jam=jam,
     )

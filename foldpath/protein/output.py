@@ -87,6 +87,7 @@ def summary_dict(res: FoldResult) -> dict:
         "breaks": [dict(after=b.left, before=b.right, length=round(b.length, 3), missing=b.missing,
                         kind=b.kind) for b in ch.breaks],
         "best_rmsd": round(res.best_rmsd, 4),
+        "jam": res.jam,
         "parameters": res.params.as_dict(),
         "seed": res.params.seed,
         "notes": list(res.notes),
