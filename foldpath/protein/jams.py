@@ -25,10 +25,10 @@ __all__ = ["threading", "describe"]
 
 
 def threading(chain: Chain, w: np.ndarray, radius: float, n_sub: int = 40,
-              min_separation: int = 2) -> dict | None:
+              min_separation: int = 2, goal: np.ndarray | None = None) -> dict | None:
     """The closest approach of two C-alphas (at least ``min_separation`` apart in the chain)
-    along the straight torsion-space segment from ``w`` (radians, [θ…, φ…]) to the native, when
-    it comes closer than 2·``radius`` (Å); else None.
+    along the straight torsion-space segment from ``w`` (radians, [θ…, φ…]) to the native (or
+    to ``goal``), when it comes closer than 2·``radius`` (Å); else None.
 
     Returns a dict: ``residues`` (the two residue IDs), ``index`` (bead indices), ``closest``
     (Å, on the segment), ``at`` (its fraction of the way, 0 = ``w``), ``now`` and ``native`` (the
@@ -37,7 +37,7 @@ def threading(chain: Chain, w: np.ndarray, radius: float, n_sub: int = 40,
     p = chain.n_residues
     nt = p - 2
     w = np.asarray(w, dtype=float)
-    goal = chain.torsions
+    goal = chain.torsions if goal is None else np.asarray(goal, dtype=float)
     if w.shape != goal.shape:
         raise ValueError(f"w must have 2p−5 = {goal.shape[0]} angles")
     i, j = np.triu_indices(p, min_separation)
