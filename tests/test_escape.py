@@ -86,6 +86,30 @@ def test_stall_verdict_tells_a_crawl_from_a_minimum():
     assert _stall_verdict(series, series[:, 0], 200, 100, 0.01, 0.0) == PROGRESS
 
 
+def test_travel_at_the_bead_cap_is_not_a_stall():
+    """A long chain far from its goal lowers γ by far less than 1 % per window while every step
+    moves the full bead cap down the potential (3ENL from a 3° perturbed extended start: 0.008 %
+    in its first 100 steps, which used to start an escape at step 100)."""
+    from foldpath.core._driver import PROGRESS, STALL, _stall_verdict
+
+    n = 201
+    series = np.zeros((n, 9))
+    series[:, 0] = np.linspace(6.63e6, 6.6299e6, n)  # 0.0015 % per window: not even a crawl
+    series[:, 2] = np.linspace(8.0e6, 7.9e6, n)  # log φ̂ falls at every step
+    series[1:, 7] = 0.97
+    best = np.minimum.accumulate(series[:, 0])
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == PROGRESS
+    assert _stall_verdict(series, best, 200, 100, 0.01, 0.0) == STALL  # no cap: a minimum
+    series[150, 2] = series[149, 2] + 1.0  # one step up the potential (or a k doubling)
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == STALL
+    series[150, 2] = series[149, 2] - 1.0
+    series[120, 6] = 1.0  # one halved step: the guard is at work, not free travel
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == STALL
+    series[120, 6] = 0.0
+    series[180, 7] = 0.5  # one step below the cap
+    assert _stall_verdict(series, best, 200, 100, 0.01, 1.0) == STALL
+
+
 def test_a_rolled_back_attempt_is_followed_by_plain_descent(chains):
     """After an attempt is rolled back to its stall, the next one starts a whole stall window
     later: the plain descent went on from the stall first."""

@@ -84,19 +84,36 @@ def _restore(w, goal, first_step, pose, s_w, s_goal, s_first, s_pose, n_theta, w
 def _stall_verdict(series, best_g, s, window, fraction, bead_cap):
     """Why γ did or did not fall over the last ``window`` steps (series rows s − window … s).
 
-    PROGRESS: γ fell by at least ``fraction``. CRAWL: it did not, but most of those steps were
-    limited (the collision guard halved them, or they moved a bead by the full bead cap) and the
-    lowest γ so far still crept down (by ≥ fraction/20): the chain is being steered past an
-    obstacle, or travels as fast as the cap allows. STALL: γ flat with free steps (a minimum or a
-    cycle).
+    PROGRESS: γ fell by at least ``fraction``, or the chain is travelling: every step of the
+    window moved a bead by the full bead cap, none was halved, and log φ̂ fell at every one (a
+    long or kinked chain far from its goal can lower γ by far less than ``fraction`` per window
+    at the cap's speed, and its γ may even rise while the potential it descends falls). CRAWL: γ
+    did not fall enough, but most of those steps were limited (the collision guard halved them, or
+    they moved a bead by the full bead cap) and the lowest γ so far still crept down (by ≥
+    fraction/20): the chain is being steered past an obstacle. STALL: γ flat with free steps (a
+    minimum or a cycle).
     """
     then = max(s - window, 0)
     if series[s, 0] <= (1.0 - fraction) * series[then, 0]:
+        return PROGRESS
+    if bead_cap > 0.0 and _travelling(series, s, window, bead_cap):
         return PROGRESS
     if best_g[s] < (1.0 - 0.05 * fraction) * best_g[then] and \
             _limited_share(series, s, window, bead_cap) > 0.5:
         return CRAWL
     return STALL
+
+
+@jit
+def _travelling(series, s, window, bead_cap):
+    """Every step of the last ``window`` moved the full bead cap, unhalved, down log φ̂."""
+    if s < window:
+        return False
+    for q in range(s - window + 1, s + 1):
+        if series[q, 6] > 0.0 or not series[q, 7] >= 0.9 * bead_cap or \
+                not series[q, 2] < series[q - 1, 2]:
+            return False
+    return True
 
 
 @jit
