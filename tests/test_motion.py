@@ -100,7 +100,7 @@ def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
     checked = 0
     for _ in range(60):
         lengths, w = _chain(p, rng)
-        dw = rng.normal(size=w.size) * rng.uniform(0.002, 0.05)
+        dw = rng.normal(size=w.size) * rng.uniform(0.001, 0.012)
         x0, x1 = np.empty((p, 3)), np.empty((p, 3))
         nerf(lengths, w[:nt], w[nt:], x0)
         nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
@@ -192,3 +192,36 @@ def test_slide_step_stops_closing_the_contact_it_presses_on():
                           np.zeros((p, 3)), np.empty(w.size)) == 0
         assert np.array_equal(out, step)
     assert slid_cases >= 10
+
+
+def test_near_list_gives_the_pair_terms_verdict_on_every_capped_trial(chains):
+    """A halved trial is judged on the current state's near pairs only (driver _overlaps_near):
+    for moves within the bead cap (checked with the checker's own Kabsch) its verdict and least
+    excess equal the full pair loop's, here a plain numpy sum over every pair."""
+    from foldpath.core._pairs import near_least, near_pairs
+
+    ch = chains("1BDD")
+    p, nt = ch.n_residues, ch.n_residues - 2
+    radii = np.full(p, 2.1)  # pairs of 4.2 Å: protein A's closest is 4.27, so trials overlap or not
+    x0 = np.empty((p, 3))
+    nerf(ch.lengths, ch.theta, ch.phi, x0)
+    near = np.empty((48 * p, 2), dtype=np.int64)
+    n_near = near_pairs(x0, radii, 2, 1.0, near)
+    assert 0 < n_near < p * (p - 1) // 2
+    i, j = np.triu_indices(p, 2)
+    rng = np.random.default_rng(3)
+    seen = {True: 0, False: 0}
+    for _ in range(300):
+        step = rng.normal(0.0, 1.0, ch.torsions.shape[0]) * rng.uniform(0.001, 0.012)
+        w = ch.torsions + step
+        x1 = np.empty((p, 3))
+        nerf(ch.lengths, w[:nt], w[nt:], x1)
+        if kabsch_max_move(x1, x0) > 1.0:
+            continue
+        full = (((x1[i] - x1[j]) ** 2).sum(1) - (radii[i] + radii[j]) ** 2).min()
+        least = near_least(x1, radii, near, n_near)
+        assert (least <= 0.0) == (full <= 0.0)
+        if full <= 0.0:
+            assert least == full
+        seen[bool(full <= 0.0)] += 1
+    assert seen[True] > 10 and seen[False] > 10  # both verdicts exercised

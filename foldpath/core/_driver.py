@@ -17,7 +17,7 @@ from ._jit import jit, piece
 from ._apf import (K_MAX, adapted_k, gamma_deg2, goal_offsets, log_phi_hat,
                    log_potential_gradient, phi_check)
 from ._kinematics import angle_gradient, nerf
-from ._pairs import count_new_overlaps, pair_term
+from ._pairs import count_new_overlaps, near_least, near_pairs, pair_term
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, superposed_max_move,
@@ -31,7 +31,7 @@ from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ES
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0 kept")
+                          "s_w s_goal s_first s_pose push step0 kept near")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -182,6 +182,7 @@ def _roll_back(st, rec, wk, geo):
                         wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
     st.s = st.snap_step
     st.n_frames = st.snap_frames
+    st.n_near = -1
 
 
 @jit
@@ -367,6 +368,12 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         for i in range(n):
             trial[i] = w[i] + step[i]
         clamp_theta(trial, geo.n_theta, 1e-4, math.pi - 1e-4)
+        if cont and h > 0 and _overlaps_near(st, wk, geo, mot):
+            # a halved trial that overlaps among the near pairs: the pair term would say so too
+            st.halvings += 1
+            for i in range(n):
+                step[i] *= 0.5
+            continue
         S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
         if cont and st.least > 0.0:
             for i in range(n):
@@ -384,6 +391,29 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         for i in range(n):
             step[i] *= 0.5
     return False, S_t
+
+
+@jit
+def _overlaps_near(st, wk, geo, mot):
+    """True when the trial in wk.trial overlaps among the current state's near pairs (built once
+    per state, on the first halving): the same verdict as the full pair term at O(near) instead
+    of O(p²), since a pair off the list cannot close its gap by a move within the bead cap. The
+    trial's beads and superposed move are left in wk.t_local and st.move."""
+    if st.n_near == -2:
+        return False
+    nerf(geo.lengths, wk.trial[:geo.n_theta], wk.trial[geo.n_theta:], wk.t_local)
+    st.move = superposed_max_move(wk.t_local, wk.local)
+    if not st.move <= mot.bead_cap:
+        return False
+    if st.n_near == -1:
+        st.n_near = near_pairs(wk.local, geo.radii, geo.min_sep, mot.bead_cap, wk.near)
+        if st.n_near == -2:
+            return False
+    least = near_least(wk.t_local, geo.radii, wk.near, st.n_near)
+    if least <= 0.0:
+        st.least = least
+        return True
+    return False
 
 
 @jit
@@ -441,6 +471,7 @@ def _accept(st, rec, wk, rd, geo, esc, trk, S_t, cont, guard):
         st.move = superposed_max_move(wk.t_local, wk.local)
     w[:] = trial
     wk.local[:, :] = wk.t_local
+    st.n_near = -1
     if not guard:
         rec.counts[0] += count_new_overlaps(wk.local, geo.radii, geo.min_sep, rd.over)
     wk.forces[:, :] = wk.t_forces
@@ -475,7 +506,8 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
                 np.empty((p, 3)), pose, np.empty(max(esc.n_flip, 1), dtype=np.int64),
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
                 w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
-                np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))))
+                np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))),
+                np.empty((n_close, 2), dtype=np.int64))
 
 
 @jit
@@ -536,6 +568,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     st.k = 1.0
     st.pending = -1
     st.status = MAX_STEPS
+    st.n_near = -1
     cutoff2 = trk.cutoff * trk.cutoff
     st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
     if not st.least > 0.0:  # the start itself overlaps: record it and stop

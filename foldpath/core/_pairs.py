@@ -135,6 +135,46 @@ def pair_term(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
 
 
 @jit
+def near_pairs(x, radii, min_sep, reach, near):
+    """Pairs (j − m ≥ min_sep) closer than ρ_m + ρ_j + 2·reach + 1e-6 Å into ``near`` (c, 2):
+    the only pairs a move of at most ``reach`` per bead (after superposition, which keeps every
+    distance) can bring into overlap. Returns their count, or −2 when ``near`` cannot hold them."""
+    p = x.shape[0]
+    n = 0
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            lim = radii[m] + radii[j] + 2.0 * reach + 1e-6
+            d0 = x[m, 0] - x[j, 0]
+            d1 = x[m, 1] - x[j, 1]
+            d2 = x[m, 2] - x[j, 2]
+            if d0 * d0 + d1 * d1 + d2 * d2 < lim * lim:
+                if n >= near.shape[0]:
+                    return -2
+                near[n, 0] = m
+                near[n, 1] = j
+                n += 1
+    return n
+
+
+@jit
+def near_least(x, radii, near, n_near):
+    """Smallest δ² − ρ² over the first ``n_near`` pairs of ``near``, computed as the pair term
+    computes it: when it is ≤ 0 it is the pair term's least excess too."""
+    least = np.inf
+    for c in range(n_near):
+        m = near[c, 0]
+        j = near[c, 1]
+        d0 = x[m, 0] - x[j, 0]
+        d1 = x[m, 1] - x[j, 1]
+        d2 = x[m, 2] - x[j, 2]
+        r = radii[m] + radii[j]
+        e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+        if e < least:
+            least = e
+    return least
+
+
+@jit
 def count_new_overlaps(x, radii, min_sep, over):
     """Pairs (j − m ≥ min_sep) that overlap now but did not at the previous call."""
     p = x.shape[0]

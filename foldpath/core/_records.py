@@ -75,4 +75,5 @@ DRIVER_STATE = np.dtype([
     ("move", np.float64), ("clearance", np.float64), ("snap_k", np.float64),
     ("snap_gamma", np.float64),
     ("blocked", np.int64),  # 0 or 1; every field 8 bytes, so every field is aligned
+    ("n_near", np.int64),  # pairs in the current state's near list; −1 not built, −2 too many
 ], align=True)
