@@ -16,6 +16,7 @@ import math
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable
 
@@ -111,7 +112,9 @@ def run_indexed(
             for chunk in _chunks(todo, 1):
                 record(_run_chunk(fn, shared, chunk))
         elif todo:
-            with ProcessPoolExecutor(max_workers=workers) as ex:
+            # fresh interpreters, not forks: forked workers of a process that has run the numba
+            # kernels died now and then of a segmentation fault (worker or parent, ~1 batch in 3)
+            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as ex:
                 futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(todo, workers)]
                 for f in as_completed(futs):
                     record(f.result())
