@@ -16,6 +16,7 @@ import math
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable
@@ -112,12 +113,7 @@ def run_indexed(
             for chunk in _chunks(todo, 1):
                 record(_run_chunk(fn, shared, chunk))
         elif todo:
-            # fresh interpreters, not forks: forked workers of a process that has run the numba
-            # kernels died now and then of a segmentation fault (worker or parent, ~1 batch in 3)
-            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as ex:
-                futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(todo, workers)]
-                for f in as_completed(futs):
-                    record(f.result())
+            _run_pool(fn, shared, todo, workers, rows, record)
     bar.close()
     if all(i in rows for i in range(n)):
         tmp = path.with_suffix(".csv.tmp")
@@ -127,6 +123,37 @@ def run_indexed(
                 fh.write(rows[i])
         os.replace(tmp, path)
     return rows
+
+
+POOL_RETRIES = 3  # fresh pools after a worker died, before the batch gives up
+
+
+def _run_pool(fn, shared, todo, workers, rows, record) -> None:
+    """The missing starts on local worker processes; a pool whose worker died is replaced and the
+    starts it had not returned are run again (each start is a pure function of its index, so the
+    rows are the same as an uninterrupted run's).
+
+    Workers are fresh interpreters, not forks: forked workers of a process that had run the numba
+    kernels died of a segmentation fault in about one notebook run in three. A rarer fault remains
+    (README, Limits: a worker dies now and then inside the kernel, nondeterministically); it is
+    reported on stderr and the start is retried.
+    """
+    for attempt in range(POOL_RETRIES + 1):
+        left = [i for i in todo if i not in rows]
+        if not left:
+            return
+        try:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as ex:
+                futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(left, workers)]
+                for f in as_completed(futs):
+                    record(f.result())
+            return
+        except BrokenProcessPool:
+            missing = sum(i not in rows for i in todo)
+            if attempt == POOL_RETRIES:
+                raise
+            print(f"foldpath: a worker process died; running its {missing} unfinished start(s) "
+                  f"again in a fresh pool", file=sys.stderr, flush=True)
 
 
 def _run_dask(client, scheduler, fn, shared, chunks, record) -> None:
