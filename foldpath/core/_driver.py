@@ -368,13 +368,10 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         for i in range(n):
             trial[i] = w[i] + step[i]
         clamp_theta(trial, geo.n_theta, 1e-4, math.pi - 1e-4)
-        if cont and h > 0 and _overlaps_near(st, wk, geo, mot):
-            # a halved trial that overlaps among the near pairs: the pair term would say so too
-            st.halvings += 1
-            for i in range(n):
-                step[i] *= 0.5
-            continue
-        S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
+        # a halved trial that overlaps among the near pairs is rejected without the pair term,
+        # which would say the same (st.least ≤ 0 is left by _overlaps_near)
+        if not (cont and h > 0 and _overlaps_near(st, wk, geo, mot)):
+            S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
         if cont and st.least > 0.0:
             for i in range(n):
                 dwt[i] = trial[i] - w[i]

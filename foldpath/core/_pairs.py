@@ -164,11 +164,7 @@ def near_least(x, radii, near, n_near):
     for c in range(n_near):
         m = near[c, 0]
         j = near[c, 1]
-        d0 = x[m, 0] - x[j, 0]
-        d1 = x[m, 1] - x[j, 1]
-        d2 = x[m, 2] - x[j, 2]
-        r = radii[m] + radii[j]
-        e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+        e = _pair_excess(x[m, 0], x[m, 1], x[m, 2], x[j, 0], x[j, 1], x[j, 2], radii[m] + radii[j])
         if e < least:
             least = e
     return least

@@ -40,10 +40,9 @@ def threading(chain: Chain, w: np.ndarray, radius: float, n_sub: int = 40,
     goal = chain.torsions if goal is None else np.asarray(goal, dtype=float)
     if w.shape != goal.shape:
         raise ValueError(f"w must have 2p−5 = {goal.shape[0]} angles")
-    i, j = np.triu_indices(p, min_separation)
-    keep = np.zeros((p, p), dtype=bool)
-    keep[i, j] = True
-    mask = keep[np.triu_indices(p, 1)]  # pdist's condensed order, pairs at least min_sep apart
+    i, j = np.triu_indices(p, 1)  # pdist's condensed order
+    mask = j - i >= min_separation
+    i, j = i[mask], j[mask]
     best, best_t, best_k = np.inf, 0.0, -1
     for t in np.linspace(0.0, 1.0, n_sub + 1):
         v = w + t * (goal - w)
