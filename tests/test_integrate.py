@@ -103,3 +103,27 @@ def test_stall_is_reported_with_escape_off(chains):
     assert run.steps < 5000
     g = run.series["gamma"]
     assert g[-1] > 0.99 * g[-101]
+
+
+def test_kernel_state_lives_in_the_callers_array(chains):
+    """The driver's scalars live in the record array the caller passes (Records.state). A numba
+    record does not keep its array alive, so an array the kernel allocated itself would be freed
+    right after ``st = state[0]`` and the run would read and write freed memory (the rare batch
+    segfault). After the run the caller's record holds what the kernel returned."""
+    from foldpath.core import _driver
+    from foldpath.core.integrate import chain_inputs
+
+    ch = chains("1BDD")
+    w0, goal, lengths, radii = _setup(ch)
+    args = chain_inputs(w0, goal, lengths, radii, contacts=None, cutoff=7.0, min_separation=2,
+                        wrap_phi=False, rule=StepRule(max_steps=80), escape=EscapePolicy(),
+                        frame_stride=10, start_pose=None, goal_pose=None, pose_rate=0.05,
+                        parallel=None, sensing=None, noise_std=0.0)
+    rec = args[-1]
+    assert rec.state.shape == (1,) and rec.state[0]["s"] == 0
+    status, steps, nf, n_esc, work, gamma = _driver.drive_chain(*args)
+    st = rec.state[0]
+    assert steps == 80 and status == 1  # MAX_STEPS
+    assert (st["status"], st["s"], st["n_frames"], st["n_esc"], st["work"]) == (
+        status, steps, nf, n_esc, work)
+    assert st["gamma"] == gamma

@@ -23,7 +23,7 @@ from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, superposed_max_move,
                       swept_clearance)
 from ._escapes import pick_flips
-from ._records import (CONVERGED, CRAWL, DRIVER_STATE, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
+from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
                        ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, MAX_WORK, NUMERICAL,
                        PAIRS_SERIAL, PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED,
                        SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
@@ -556,8 +556,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     cont = mot.bead_cap > 0.0 and guard
     wk = _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, rec.series.shape[0])
     rd = _readings(n, p, sen)
-    state = np.zeros(1, dtype=DRIVER_STATE)
-    st = state[0]
+    st = rec.state[0]  # the caller's zeroed array (``_records.Records``): it outlives this view
     st.clearance = np.nan
     st.crawl_left = esc.crawl_windows
     st.snap_gamma = np.inf

@@ -61,9 +61,12 @@ Escapes = namedtuple("Escapes", "stall_window stall_fraction strategy max_escape
 Tracking = namedtuple("Tracking", "contact_i contact_j cutoff frame_stride pose0 pose_goal pose_rate")
 # pair loop (mode, block bounds) and partial information / noisy readings (Ch. 3)
 Sensing = namedtuple("Sensing", "pair_mode bounds partial mu noise_std k_rob")
-# the outputs the caller allocates
+# the outputs the caller allocates; ``state`` is a (1,) DRIVER_STATE array the kernel works in.
+# The caller owns it because a numba record taken from an array does not keep that array alive:
+# an array allocated inside the kernel is freed right after ``st = state[0]`` (its last use) and
+# ``st`` then points into freed memory that later allocations reuse (numba issue #9698)
 Records = namedtuple("Records", "series frames frame_steps frame_pose first_step esc_rec "
-                                "angle_path counts")
+                                "angle_path counts state")
 
 # the loop's scalars, updated in place by every piece of the loop
 DRIVER_STATE = np.dtype([

@@ -218,6 +218,21 @@ def run_chain(
     noise_std : Gaussian noise (radians) on every angle reading, drawn each step (eq. 3.15); the
         collision guard is then off and the overlaps that start are counted (``collisions``).
     """
+    args = chain_inputs(start, goal, lengths, radii, contacts=contacts, cutoff=cutoff,
+                        min_separation=min_separation, wrap_phi=wrap_phi, rule=rule, escape=escape,
+                        frame_stride=frame_stride, start_pose=start_pose, goal_pose=goal_pose,
+                        pose_rate=pose_rate, parallel=parallel, sensing=sensing,
+                        noise_std=noise_std)
+    status, steps, nf, n_esc, work, final_gamma = _driver.drive_chain(*args)
+    sen, rec = args[-2], args[-1]
+    return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)
+
+
+def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, min_separation, wrap_phi, rule,
+                 escape, frame_stride, start_pose, goal_pose, pose_rate, parallel, sensing,
+                 noise_std) -> tuple:
+    """:func:`run_chain`'s arguments checked and packed as ``_driver.drive_chain`` takes them:
+    (start, goal, Geometry, Stepping, Motion, Escapes, Tracking, Sensing, Records)."""
     # fresh writeable copies: numba compiles read-only arrays as another type
     start = np.array(start, dtype=float, order="C")
     goal = np.array(goal, dtype=float, order="C")
@@ -243,7 +258,8 @@ def run_chain(
         frame_pose=np.empty((n_frames_max, 6)),
         first_step=np.full(contacts.shape[0], -1, dtype=np.int64),
         esc_rec=np.full((max(1, int(escape.max_escapes)), 6), np.nan),
-        angle_path=np.zeros(n), counts=np.zeros(1, dtype=np.int64))
+        angle_path=np.zeros(n), counts=np.zeros(1, dtype=np.int64),
+        state=np.zeros(1, dtype=R.DRIVER_STATE))
     pose0 = np.zeros(6) if start_pose is None else np.asarray(start_pose, float)
     poseg = pose0.copy() if goal_pose is None else np.asarray(goal_pose, float)
     trk = R.Tracking(contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff), frame_stride,
@@ -262,9 +278,7 @@ def run_chain(
                     int(escape.n_flip), int(escape.seed) % (2**32), int(escape.crawl_windows),
                     np.array([ESCAPES[a] for a in escape.auto_order], dtype=float),
                     int(escape.max_work))
-    status, steps, nf, n_esc, work, final_gamma = _driver.drive_chain(start, goal, geo, stp, mot, esc,
-                                                                    trk, sen, rec)
-    return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)
+    return start, goal, geo, stp, mot, esc, trk, sen, rec
 
 
 def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sensing:
