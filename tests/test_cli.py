@@ -202,3 +202,14 @@ def test_fold_uses_the_library_defaults_for_every_length(tmp_path, capsys):
     summary = json.loads((tmp_path / "a" / "summary.json").read_text())
     want = FoldParams(max_steps=30, frame_stride=50).as_dict()
     assert code == 0 and summary["parameters"] == want
+
+
+def test_rmsd_tol_is_checked_and_recorded(data_dir, tmp_path, capsys):
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--rmsd-tol", "-1", "--out", tmp_path / "o"],
+                           capsys)
+    assert code == 2 and "--rmsd-tol" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+    code, _, _ = run_cli(["fold", data_dir / "1BDD.pdb", "--rmsd-tol", "0", "--out", tmp_path / "z"],
+                         capsys)
+    s = json.loads((tmp_path / "z" / "summary.json").read_text())
+    assert code == 0 and s["parameters"]["rmsd_tol"] == 0.0

@@ -77,3 +77,25 @@ def test_fold_outputs_reproduce_byte_for_byte(tmp_path, data_dir):
     a.pop("source"), b.pop("source")
     assert a == b
     assert a["parameters"]["seed"] == 3 and a["versions"]["numba"]
+
+
+def test_converged_means_close_to_the_native_in_rmsd():
+    """γ < 1 deg² summed over ~600 angles leaves 2.5 Å on this 300-bead bundle (γ alone, the
+    thesis's stop); with the RMSD criterion (default 0.5 Å) the run goes on a few steps to below
+    it. The RMSD is checked here with the geometry module's own Kabsch, not the kernel's."""
+    from foldpath.protein.synthetic import helix_bundle
+
+    ch = helix_bundle(300, seed=2)
+    nt = ch.n_residues - 2
+
+    def final_rmsd(r):
+        x = G.local_coords(ch.lengths, r.run.final_w[:nt], r.run.final_w[nt:])
+        return G.rmsd(x, ch.coords)
+
+    plain = fold(ch, FoldParams(rmsd_tol=0.0))
+    assert plain.status == "converged" and final_rmsd(plain) > 1.0
+    close = fold(ch, FoldParams())
+    assert close.status == "converged" and final_rmsd(close) < 0.5
+    assert plain.steps < close.steps < plain.steps + 50
+    np.testing.assert_array_equal(close.run.series["gamma"][: plain.steps + 1],
+                                  plain.run.series["gamma"])

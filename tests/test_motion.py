@@ -77,6 +77,22 @@ def test_superposed_move_matches_svd_kabsch():
         assert abs(superposed_max_move(a, b) - kabsch_max_move(a, b)) < 1e-9
 
 
+def test_superposed_rmsd_matches_biopython():
+    from Bio.SVDSuperimposer import SVDSuperimposer
+
+    from foldpath.core._motion import superposed_rmsd
+
+    rng = np.random.default_rng(1)
+    sup = SVDSuperimposer()
+    for _ in range(50):
+        a = rng.normal(size=(40, 3)) * 10
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        b = a @ q.T + rng.normal(size=3) * 20 + rng.normal(size=(40, 3)) * rng.uniform(0.01, 3)
+        sup.set(b, a)  # reference, mobile
+        sup.run()
+        assert abs(superposed_rmsd(a, b) - sup.get_rms()) < 1e-9
+
+
 def _chain(p, rng):
     lengths = np.full(p - 1, 3.8)
     theta = rng.uniform(1.4, 2.2, p - 2)

@@ -95,6 +95,9 @@ def add_run(p: argparse.ArgumentParser) -> None:
     g.add_argument("--bead-cap", type=float, default=None, metavar="Å",
                    help="largest bead move per step with --motion continuous (default 1.0 Å)")
     g.add_argument("--radius", type=float, default=1.5, help="C-alpha radius ρ, Å (default 1.5)")
+    g.add_argument("--rmsd-tol", type=float, default=None, metavar="Å",
+                   help="a run has converged when γ < 1 deg² and its C-alpha RMSD to the native "
+                        "is below this (default 0.5 Å; 0: γ alone, the thesis's stop)")
     g.add_argument("--wrap-phi", action="store_true",
                    help="take φ differences on the shortest arc (default: plain, as the thesis)")
     g.add_argument("--escape", choices=["flip", "random-walk", "auto", "k", "none"], default=None,
@@ -135,12 +138,17 @@ def fold_params(args, preset_sep: bool, residues: int = 0):
     elif bead_cap is None:
         bead_cap = FoldParams.bead_cap
     window = args.stall_window or FoldParams.stall_window
+    rmsd_tol = getattr(args, "rmsd_tol", None)
+    if rmsd_tol is None:
+        rmsd_tol = FoldParams.rmsd_tol
+    elif not rmsd_tol >= 0:
+        raise ParameterError("--rmsd-tol must be ≥ 0 Å")
     return FoldParams(
         max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
         wrap_phi=args.wrap_phi, rule=args.rule, dt=args.dt, escape=escape,
         max_escapes=args.max_escapes if args.max_escapes is not None else FoldParams.max_escapes,
         stall_window=window, seed=args.seed, bead_cap=bead_cap,
-        frame_stride=getattr(args, "frames", 0), max_work=args.max_work or 0,
+        frame_stride=getattr(args, "frames", 0), max_work=args.max_work or 0, rmsd_tol=rmsd_tol,
     )
 
 

@@ -21,7 +21,7 @@ from ._pairs import count_new_overlaps, near_least, near_pairs, pair_term
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, superposed_max_move,
-                      swept_clearance)
+                      superposed_rmsd, swept_clearance)
 from ._escapes import pick_flips
 from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
                        ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, MAX_WORK, NUMERICAL,
@@ -31,7 +31,7 @@ from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0 kept near")
+                          "s_w s_goal s_first s_pose push step0 kept near native")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -444,6 +444,12 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
     return True, S_t
 
 
+@piece
+def _at_goal(wk, stp):
+    """The RMSD half of convergence (γ < gamma_tol is the other): off when rmsd_tol ≤ 0."""
+    return stp.rmsd_tol <= 0.0 or superposed_rmsd(wk.local, wk.native) < stp.rmsd_tol
+
+
 @jit
 def _blocked(st, esc):
     """No step could be taken (outside a walk). Returns NEXT (a stall like any other: escape or
@@ -498,13 +504,15 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
     mwork = (np.empty(n), np.empty((n_sub_max, p, 3)), np.empty(MAX_SUBSTEPS),
              np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
     pose = trk.pose0.copy()
+    native = np.empty((p, 3))  # the goal conformation (flips turn the goal by 2π: the same one)
+    nerf(geo.lengths, w_goal[:geo.n_theta], w_goal[geo.n_theta:], native)
     return Work(w0.copy(), w_goal.copy(), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
                 np.empty(n), np.empty((p, 3)), np.empty((p, 3)), np.empty((p, 3)),
                 np.empty((p, 3)), pose, np.empty(max(esc.n_flip, 1), dtype=np.int64),
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
                 w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
                 np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))),
-                np.empty((n_close, 2), dtype=np.int64))
+                np.empty((n_close, 2), dtype=np.int64), native)
 
 
 @jit
@@ -588,7 +596,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
         pc, sig = phi_check(lph, st.k)
         q_now = _track_contacts(wk.local, trk.contact_i, trk.contact_j, cutoff2, st.s, rec.first_step)
         _record(st, rec, wk, trk, lph, pc, q_now)
-        if st.gamma < stp.gamma_tol:
+        if st.gamma < stp.gamma_tol and _at_goal(wk, stp):
             st.status = CONVERGED
             break
         if st.s >= stp.max_steps:

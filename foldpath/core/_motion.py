@@ -28,8 +28,9 @@ MAX_SUBSTEPS = 64
 
 
 @jit
-def superposed_max_move(a, b):
-    """Largest |R a_i + t − b_i| (Å) after superposing a on b by least squares.
+def _superposition(a, b):
+    """The least-squares superposition of a on b: (rotation R row by row as 9 numbers, a's
+    centroid, b's centroid), so that R (a_i − ca) + cb ≈ b_i.
 
     The rotation is Horn's: the top eigenvector of his symmetric 4×4 quaternion matrix, found
     by cyclic Jacobi rotations (``_top_eigenvector4``; LAPACK's eigh cost ~3 µs a call here, and
@@ -79,27 +80,47 @@ def superposed_max_move(a, b):
     n[2, 3] = n[3, 2] = syz + szy
     n[3, 3] = -sxx - syy + szz
     q0, q1, q2, q3 = _top_eigenvector4(n)
-    r00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
-    r01 = 2.0 * (q1 * q2 - q0 * q3)
-    r02 = 2.0 * (q1 * q3 + q0 * q2)
-    r10 = 2.0 * (q1 * q2 + q0 * q3)
-    r11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
-    r12 = 2.0 * (q2 * q3 - q0 * q1)
-    r20 = 2.0 * (q1 * q3 - q0 * q2)
-    r21 = 2.0 * (q2 * q3 + q0 * q1)
-    r22 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    rot = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2.0 * (q1 * q2 - q0 * q3),
+           2.0 * (q1 * q3 + q0 * q2), 2.0 * (q1 * q2 + q0 * q3),
+           q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2.0 * (q2 * q3 - q0 * q1),
+           2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1),
+           q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)
+    return rot, (ca0, ca1, ca2), (cb0, cb1, cb2)
+
+
+@jit
+def _superposed_sq(a, b, i, rot, ca, cb):
+    """|R (a_i − ca) + cb − b_i|²."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    x = a[i, 0] - ca[0]
+    y = a[i, 1] - ca[1]
+    z = a[i, 2] - ca[2]
+    d0 = r00 * x + r01 * y + r02 * z + cb[0] - b[i, 0]
+    d1 = r10 * x + r11 * y + r12 * z + cb[1] - b[i, 1]
+    d2 = r20 * x + r21 * y + r22 * z + cb[2] - b[i, 2]
+    return d0 * d0 + d1 * d1 + d2 * d2
+
+
+@jit
+def superposed_max_move(a, b):
+    """Largest |R a_i + t − b_i| (Å) after superposing a on b by least squares."""
+    rot, ca, cb = _superposition(a, b)
     big = 0.0
-    for i in range(p):
-        x = a[i, 0] - ca0
-        y = a[i, 1] - ca1
-        z = a[i, 2] - ca2
-        d0 = r00 * x + r01 * y + r02 * z + cb0 - b[i, 0]
-        d1 = r10 * x + r11 * y + r12 * z + cb1 - b[i, 1]
-        d2 = r20 * x + r21 * y + r22 * z + cb2 - b[i, 2]
-        s = d0 * d0 + d1 * d1 + d2 * d2
+    for i in range(a.shape[0]):
+        s = _superposed_sq(a, b, i, rot, ca, cb)
         if s > big:
             big = s
     return math.sqrt(big)
+
+
+@jit
+def superposed_rmsd(a, b):
+    """C-alpha RMSD (Å) of a and b after superposing a on b by least squares."""
+    rot, ca, cb = _superposition(a, b)
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += _superposed_sq(a, b, i, rot, ca, cb)
+    return math.sqrt(total / a.shape[0])
 
 
 @jit

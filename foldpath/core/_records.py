@@ -49,8 +49,10 @@ STALL = 2
 
 # the chain: bond lengths (Å), radii (Å), number of θ, smallest |i − j| in β, φ wrapped
 Geometry = namedtuple("Geometry", "lengths radii n_theta min_sep wrap_phi")
-# how a step is taken (radians; γ in deg²)
-Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_steps max_halvings reach")
+# how a step is taken (radians; γ in deg²); rmsd_tol (Å, ≤ 0 off): convergence also needs the
+# superposed C-alpha RMSD to the goal conformation below it
+Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_steps max_halvings reach "
+                                  "rmsd_tol")
 # continuous motion: bead cap (Å, ≤ 0 off), sub-step (Å), lever power, barrier margin (Å)
 Motion = namedtuple("Motion", "bead_cap sub_len lever_power margin")
 # stall test and escapes; auto_order: the strategies auto tries at one stall, in turn

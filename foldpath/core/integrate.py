@@ -50,6 +50,10 @@ class StepRule:
         scaled by min(1, reach / the lever arm it swings; reach 30 Å by default), so no bead moves
         much more than step_deg × reach per step however long the chain).
     gamma_tol : convergence when γ < gamma_tol (deg²).
+    rmsd_tol : Å; > 0: convergence also needs the C-alpha RMSD to the goal conformation (after
+        superposition) below it. On a long chain γ < 1 deg² summed over all angles can still leave
+        several Å through the lever arms; the last few Å then cost a few steps. 0: γ alone (the
+        thesis's stop).
     max_halvings : the collision guard halves an overlapping step at most this often.
     bead_cap : Å; > 0 makes the path a continuous motion: every step is shrunk until no bead
         moves more than this after superposing the two conformations, and is accepted only when
@@ -74,6 +78,7 @@ class StepRule:
     bead_cap: float = 0.0
     sub_step: float = 0.25
     lever_power: float = 0.0
+    rmsd_tol: float = 0.0
 
     def __post_init__(self):
         if self.rule not in RULES:
@@ -84,6 +89,8 @@ class StepRule:
             raise ValueError("max_steps and max_halvings must be ≥ 0")
         if not (self.bead_cap >= 0 and self.sub_step > 0 and self.lever_power >= 0):
             raise ValueError("bead_cap and lever_power must be ≥ 0 and sub_step > 0")
+        if not self.rmsd_tol >= 0:
+            raise ValueError("rmsd_tol must be ≥ 0 Å")
 
     @property
     def barrier_margin(self) -> float:
@@ -271,7 +278,7 @@ def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, min_separatio
     geo = R.Geometry(lengths, radii + margin, p - 2, int(min_separation), bool(wrap_phi))
     stp = R.Stepping(RULES[rule.rule], math.radians(rule.step_deg), float(rule.near_goal),
                      float(rule.dt), float(rule.gamma_tol), max_steps, int(rule.max_halvings),
-                     float(rule.reach))
+                     float(rule.reach), float(rule.rmsd_tol))
     mot = R.Motion(float(rule.bead_cap), float(rule.sub_step), float(rule.lever_power), margin)
     esc = R.Escapes(int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
                     int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),

@@ -55,6 +55,7 @@ class FoldParams:
     near_goal: float = StepRule.near_goal
     dt: float = StepRule.dt
     gamma_tol: float = StepRule.gamma_tol
+    rmsd_tol: float = 0.5  # Å: converged also needs this RMSD to the native (0: γ alone, the spec's)
     max_halvings: int = StepRule.max_halvings
     bead_cap: float = 1.0  # Å: continuous motion (README, Pathways are motions); 0 = thesis rule
     sub_step: float = StepRule.sub_step
@@ -96,7 +97,8 @@ class FoldParams:
     def step_rule(self) -> StepRule:
         return StepRule(self.rule, self.step_deg, self.near_goal, self.dt, self.gamma_tol,
                         self.max_steps, self.max_halvings, bead_cap=self.bead_cap,
-                        sub_step=self.sub_step, lever_power=self.lever_power)
+                        sub_step=self.sub_step, lever_power=self.lever_power,
+                        rmsd_tol=self.rmsd_tol)
 
     def escape_policy(self) -> EscapePolicy:
         return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,
