@@ -10,7 +10,7 @@ not converge is retried from the last converged prefix with half the increment, 
 residue. Prints one line per stage and a summary; asserts nothing. The path this builds is not one
 run of the chain (beads are added between stages), so this is a study, not a fold mode.
 
-    python benchmarks/study_growth.py ../shared/data/pdb-large/3ENL.pdb --first 60 --step 10
+    python benchmarks/study_growth.py MY_ENTRY.pdb --first 60 --step 10
 """
 
 from __future__ import annotations

@@ -554,7 +554,9 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     rec.series (max_steps+1, 9): γ [deg²], log β, log φ̂, φ̌, k, Q, halvings, largest bead move
     (Å), swept clearance (Å) — row s is the state after s accepted steps; rows past the final s
     belong to rolled-back attempts. rec.esc_rec (max_escapes, 6): stall step, strategy, γ at
-    stall, γ at next stall/end, accepted, steps spent.
+    stall, γ at next stall/end, accepted, steps spent. rec.state (1,) ``DRIVER_STATE``, zeroed by
+    the caller: the loop's scalars, left as they ended. Converged: γ < gamma_tol and, when
+    stp.rmsd_tol > 0, the superposed C-alpha RMSD to the goal conformation below it.
     Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
     """
     np.random.seed(esc.seed)

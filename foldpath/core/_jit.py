@@ -1,6 +1,49 @@
-"""The one numba decorator of the core's kernels: compiled lazily, cached on disk."""
+"""The one numba decorator of the core's kernels: compiled lazily, cached on disk.
+
+numba checks only a kernel's own source file before it loads the kernel from its cache: a kernel
+that calls into another module keeps the callee it was compiled with after that module changed
+(an update, an edit), which gives stale results or a crash. So the caches are dropped whenever any
+kernel source changes: ``drop_stale_caches`` compares a hash of every ``*.py`` here (and numba's
+version) with the one recorded beside the caches. Skipped when ``NUMBA_CACHE_DIR`` moves the
+caches elsewhere.
+"""
+
+import hashlib
+import os
+from pathlib import Path
 
 import numba
+
+STAMP = "foldpath-kernels.sha256"
+
+
+def drop_stale_caches(src: Path, cache: Path) -> bool:
+    """Delete numba's cache files in ``cache`` unless they were written for the current sources
+    in ``src``; returns True when they were dropped. Never raises (a read-only install keeps
+    whatever it has)."""
+    h = hashlib.sha256(numba.__version__.encode())
+    for f in sorted(src.glob("*.py")):
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    digest = h.hexdigest()
+    stamp = cache / STAMP
+    try:
+        if stamp.read_text() == digest:
+            return False
+    except OSError:
+        pass
+    try:
+        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+            f.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        return False
+    return True
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    drop_stale_caches(Path(__file__).parent, Path(__file__).parent / "__pycache__")
 
 jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 
