@@ -133,10 +133,9 @@ def _run_pool(fn, shared, todo, workers, rows, record) -> None:
     starts it had not returned are run again (each start is a pure function of its index, so the
     rows are the same as an uninterrupted run's).
 
-    Workers are fresh interpreters, not forks: forked workers of a process that had run the numba
-    kernels died of a segmentation fault in about one notebook run in three. A rarer fault remains
-    (README, Limits: a worker dies now and then inside the kernel, nondeterministically); it is
-    reported on stderr and the start is retried.
+    Workers are fresh interpreters, not forks (a fork of a process whose OpenMP threads ran the
+    parallel pair loop is not safe). A worker that dies anyway (killed, out of memory) is
+    reported on stderr and its starts are retried.
     """
     for attempt in range(POOL_RETRIES + 1):
         left = [i for i in todo if i not in rows]

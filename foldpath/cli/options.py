@@ -138,10 +138,8 @@ def fold_params(args, preset_sep: bool, residues: int = 0):
     elif bead_cap is None:
         bead_cap = FoldParams.bead_cap
     window = args.stall_window or FoldParams.stall_window
-    rmsd_tol = getattr(args, "rmsd_tol", None)
-    if rmsd_tol is None:
-        rmsd_tol = FoldParams.rmsd_tol
-    elif not rmsd_tol >= 0:
+    rmsd_tol = FoldParams.rmsd_tol if args.rmsd_tol is None else args.rmsd_tol
+    if not rmsd_tol >= 0:
         raise ParameterError("--rmsd-tol must be ≥ 0 Å")
     return FoldParams(
         max_steps=args.max_steps, cutoff=args.cutoff, min_separation=sep, radius=args.radius,
