@@ -47,13 +47,15 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--check", action="store_true", help="run the independent path checker too")
     ap.add_argument("--max-residues", type=int, default=100000)
+    ap.add_argument("--fallback", choices=["unfold", "none"], default=FoldParams.fallback,
+                    help="what a jammed forward flow does next (default: the library's)")
     args = ap.parse_args()
     dirs = [ROOT / "data"] + list(args.dirs or [])
     warm_up()
     for strategy in args.strategies:
         print(f"\n### {strategy} ({args.motion} motion, seed {args.seed})\n")
-        head = ("| structure | residues | status | RMSD Å | steps | work | escapes kept/tried | run s | "
-                "wall s | max move Å | min swept clearance Å |")
+        head = ("| structure | residues | status | route | RMSD Å | steps | work | escapes kept/tried | "
+                "run s | wall s | max move Å | min swept clearance Å |")
         print(head + (" checker: max move Å | checker: closest swept Å |" if args.check else ""))
         print("|" + "---|" * (head.count("|") - 1 + (2 if args.check else 0)))
         for path in structures(dirs):
@@ -62,7 +64,7 @@ def main() -> None:
                 ch = load_chain(path)
                 if ch.n_residues > args.max_residues:
                     continue
-                params = FoldParams(seed=args.seed)
+                params = FoldParams(seed=args.seed, fallback=args.fallback)
                 if strategy != "default":
                     params = replace(params, escape=strategy)
                 if args.motion == "thesis":
@@ -70,11 +72,18 @@ def main() -> None:
                 t0 = time.perf_counter()
                 r = fold(ch, params)
                 wall = time.perf_counter() - t0
-            kept = sum(e["accepted"] for e in r.run.escapes)
+            kept, tried = sum(e["accepted"] for e in r.run.escapes), len(r.run.escapes)
+            route = "forward"
+            if "forward" in r.route:  # the forward flow jammed: its escapes, and what came next
+                fw = r.route["forward"]
+                kept, tried = fw["n_escapes"], fw["n_escape_attempts"]
+                route = (f"reversed unfolding (forward {fw['status']} {fw['final_rmsd']:.2f} Å)"
+                         if r.route["kind"] == "reversed-unfolding"
+                         else f"forward; unfolding {r.route['unfolding']['status']}")
             moves, clear = r.run.series["max_move"][1:], r.run.series["swept_clearance"][1:]
             clr = f"{np.nanmin(clear):.3f}" if np.isfinite(clear).any() else "–"
-            row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {r.final_rmsd:.2f} | {r.steps} | "
-                   f"{r.run.work_steps} | {kept}/{len(r.run.escapes)} | {r.run_seconds:.2f} | {wall:.1f} | "
+            row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {route} | {r.final_rmsd:.2f} | "
+                   f"{r.steps} | {r.run.work_steps} | {kept}/{tried} | {r.run_seconds:.2f} | {wall:.1f} | "
                    f"{np.nanmax(moves):.2f} | {clr} |")
             if args.check:
                 from pathcheck import check_path

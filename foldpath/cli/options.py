@@ -116,6 +116,12 @@ def add_run(p: argparse.ArgumentParser) -> None:
                    help="steps of the path and of rolled-back escape attempts together at most "
                         "(default twice --max-steps); a run that reaches it ends with status "
                         "'max_work' at its best stall")
+    g.add_argument("--fallback", choices=["unfold", "none"], default=None,
+                   help="when the forward flow ends short of the native: unfold (default with "
+                        "continuous motion) runs the same APF from the native to the start and, if "
+                        "that reaches the start, reports that motion read backwards as the pathway "
+                        "(said in the notes and summary.json 'route'); none keeps the jammed run "
+                        "(default with --motion thesis)")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
 
@@ -147,6 +153,7 @@ def fold_params(args, preset_sep: bool, residues: int = 0):
         max_escapes=args.max_escapes if args.max_escapes is not None else FoldParams.max_escapes,
         stall_window=window, seed=args.seed, bead_cap=bead_cap,
         frame_stride=getattr(args, "frames", 0), max_work=args.max_work or 0, rmsd_tol=rmsd_tol,
+        fallback=args.fallback or ("none" if motion == "thesis" else FoldParams.fallback),
     )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -22,6 +22,7 @@ __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 # the thesis's rule (README, Scale); no longer a default: `auto` reaches k at a stubborn stall
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
 WORK_FACTOR = 2  # default work budget: this many times max_steps (README, Real structures)
+FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
 MAX_FRAME_ATOMS = 10_000_000  # frames × residues kept by default (trajectory.pdb ≤ ~800 MB)
 
 
@@ -74,6 +75,7 @@ class FoldParams:
     auto_order: tuple = ("flip", "random-walk")
     frame_stride: int = 0  # 0: every step up to MAX_FRAME_ATOMS stored atoms (auto_stride)
     max_work: int = 0  # steps of path and rolled-back attempts together; 0: WORK_FACTOR × max_steps
+    fallback: str = "unfold"  # a jammed forward flow: the reversed unfolding (reverse.py); "none"
 
     def __post_init__(self):
         checks = [
@@ -84,6 +86,7 @@ class FoldParams:
             (self.beta_separation >= 2, "beta_separation must be ≥ 2"),
             (0 < self.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
             (self.frame_stride >= 0, "frame stride must be ≥ 1 (0: automatic)"),
+            (self.fallback in FALLBACKS, f"fallback must be one of {', '.join(FALLBACKS)}"),
         ]
         for ok, msg in checks:
             if not ok:
@@ -132,6 +135,7 @@ class FoldResult:
     best_rmsd: float = math.nan  # smallest C-alpha RMSD over the stored frames, Å
     frame_stride: int = 1  # steps between stored frames (the resolved value of params.frame_stride)
     jam: dict | None = None  # not converged: the pair a direct motion would cross (jams.py)
+    route: dict = field(default_factory=lambda: {"kind": "forward"})  # how the path was made
 
     @property
     def status(self) -> str:
@@ -279,6 +283,9 @@ def fold(
         wrap_phi=params.wrap_phi, rule=params.step_rule(), escape=params.escape_policy(),
         frame_stride=stride,
     )
+    route = {"kind": "forward"}
+    if run.status != "converged" and params.fallback == "unfold" and params.bead_cap > 0:
+        run, route = _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes)
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
@@ -304,5 +311,35 @@ def fold(
         chain=chain, params=params, run=run, start=w0, contacts=contacts, native_distance=nd,
         table=table, table_count=count, sequence=seq, final_rmsd=final_rmsd,
         run_seconds=seconds, radius=radius, start_label=label, notes=notes, best_rmsd=best,
-        frame_stride=stride, jam=jam,
+        frame_stride=stride, jam=jam, route=route,
     )
+
+
+def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
+    """The forward flow jammed: try the reversed unfolding (reverse.py). Returns the run to
+    report (the reversed pathway if it was found, else the forward run) and the route record."""
+    from .reverse import reversed_unfolding
+
+    nt = chain.n_residues - 2
+    fwd_rmsd = G.rmsd(G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:]),
+                      chain.coords)
+    forward = dict(status=run.status, steps=run.steps, work_steps=run.work_steps,
+                   final_rmsd=round(fwd_rmsd, 4), n_escape_attempts=len(run.escapes),
+                   n_escapes=sum(e["accepted"] for e in run.escapes))
+    path, un = reversed_unfolding(chain, params, w0, radius, contacts, stride)
+    unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
+                     n_escape_attempts=len(un.escapes), escapes=un.escapes)
+    if path is None:
+        notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å; the unfolding "
+                     f"from the native to the start ended {un.status} too, so no pathway reached "
+                     f"the native")
+        return run, {"kind": "forward", "forward": forward, "unfolding": unfolding}
+    join = path.steps - un.steps
+    path = replace(path, work_steps=path.work_steps + run.work_steps)  # the fold's work in all
+    notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å after "
+                 f"{run.work_steps} work steps; this pathway is the APF flow from the native to the "
+                 f"start ({un.steps} steps) read backwards, after {join} straight step"
+                 f"{'s' if join != 1 else ''} from the start: formation times are the reverse of "
+                 f"the order in which the unfolding last broke each contact")
+    return path, {"kind": "reversed-unfolding", "forward": forward, "unfolding": unfolding,
+                  "join_steps": join}

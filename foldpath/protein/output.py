@@ -88,6 +88,7 @@ def summary_dict(res: FoldResult) -> dict:
                         kind=b.kind) for b in ch.breaks],
         "best_rmsd": round(res.best_rmsd, 4),
         "jam": res.jam,
+        "route": res.route,
         "parameters": res.params.as_dict(),
         "seed": res.params.seed,
         "notes": list(res.notes),
@@ -169,10 +170,16 @@ def _write_series(res: FoldResult, fh) -> None:
              "swept_clearance,escape\n")
     for t in range(len(s["gamma"])):
         fh.write(
-            f"{t},{s['gamma'][t]:.10g},{s['log_beta'][t]:.10g},{s['log_phi_hat'][t]:.10g},"
-            f"{s['phi_check'][t]:.10g},{s['k'][t]:.10g},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
+            f"{t},{_g(s['gamma'][t])},{_g(s['log_beta'][t])},{_g(s['log_phi_hat'][t])},"
+            f"{_g(s['phi_check'][t])},{_g(s['k'][t])},{s['Q'][t]:.6f},{int(s['halvings'][t])},"
             f"{_cell(s['max_move'][t])},{_cell(s['swept_clearance'][t])},{started.get(t, '')}\n"
         )
+
+
+def _g(v: float) -> str:
+    """A series value; empty where the path does not define it (a reversed unfolding's γ between
+    stored frames, its log φ̂: reverse.py)."""
+    return "" if math.isnan(v) else f"{v:.10g}"
 
 
 def _cell(v: float) -> str:

@@ -1,0 +1,162 @@
+"""The pathway of a jammed fold as the time-reverse of the APF flow from the native to the start.
+
+When the forward flow (start → native) ends short of the native, the same kernel is run the
+other way: from the native to the start, under the same step rule, collision guard and escape
+policy. Unfolding meets far fewer jams than folding (an expanding chain moves away from its own
+segments instead of collapsing onto them; measured in README, "Real structures"). If it reaches
+the start, its recorded motion, read backwards, is a motion from the start to the native: every
+step is the same straight torsion-space segment, walked the other way, so the bead cap and the
+swept-clearance certificate of each step hold unchanged. The unfolding stops within the
+convergence tolerances of the start, not on it; the remaining gap (a small fraction of a degree
+per angle) is crossed by straight steps from the start, each within the bead cap, whose swept
+clearance is certified here in numpy by the same bound the kernel uses (method §8).
+
+The result is a pathway of the same kind as a forward one (frames, per-step series, first
+formation of every native contact), but it is not the APF's gradient flow towards the native:
+formation times are the order in which contacts are *last broken* in the unfolding, reversed.
+``fold`` says so in the notes and in ``summary.json`` (``route``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..core import geometry as G
+from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain
+
+__all__ = ["reversed_unfolding", "straight_join", "first_formation"]
+
+
+def _coords(lengths, w, nt):
+    return G.local_coords(lengths, w[:nt], w[nt:])
+
+
+def _pairs(p, min_sep):
+    i, j = np.triu_indices(p, min_sep)
+    return i, j
+
+
+def _max_move(a, b):
+    """Largest bead displacement between two conformations after superposing a on b (Å)."""
+    return float(np.max(np.linalg.norm(G.superpose(a, b) - b, axis=1)))
+
+
+def straight_join(w_from, w_to, lengths, radius, min_sep, bead_cap, sub_step):
+    """Straight torsion-space steps from ``w_from`` to ``w_to``, none moving a bead more than
+    ``bead_cap`` (superposed), the whole segment certified free of overlap below 2·``radius``.
+
+    The segment is sampled so that no bead moves more than ``sub_step`` between two samples; for
+    a pair at distances δ_a, δ_b at two neighbouring samples, with no bead moving more than ε
+    between them, the distance in between is at least (δ_a + δ_b)/2 − ε (method §8). Returns
+    (steps, rows): the torsions after each step (n, 2p − 5) and per step (largest move, smallest
+    certified clearance beyond 2ρ); or None if the segment cannot be certified.
+    """
+    p = len(lengths) + 1
+    nt = p - 2
+    dw = w_to - w_from
+    if not np.any(dw):
+        return np.empty((0, w_from.size)), np.empty((0, 2))
+    x0, x1 = _coords(lengths, w_from, nt), _coords(lengths, w_to, nt)
+    total = _max_move(x0, x1)
+    n_steps = max(1, math.ceil(total / bead_cap))
+    i, j = _pairs(p, min_sep)
+    steps, rows = [], []
+    prev_w = w_from
+    for s in range(1, n_steps + 1):
+        w_s = w_from + dw * (s / n_steps)
+        n_sub = max(1, math.ceil(_max_move(_coords(lengths, prev_w, nt),
+                                           _coords(lengths, w_s, nt)) / sub_step) * 2)
+        pts = [_coords(lengths, prev_w + (w_s - prev_w) * (t / n_sub), nt) for t in range(n_sub + 1)]
+        d = [np.linalg.norm(x[i] - x[j], axis=1) for x in pts]
+        clear = np.inf
+        for a in range(n_sub):
+            eps = _max_move(pts[a], pts[a + 1])
+            clear = min(clear, float(np.min((d[a] + d[a + 1]) / 2 - eps)) - 2 * radius)
+        if not clear > 0:
+            return None
+        steps.append(w_s)
+        rows.append((_max_move(pts[0], pts[-1]), clear))
+        prev_w = w_s
+    steps[-1] = np.array(w_to, dtype=float)
+    return np.array(steps), np.array(rows)
+
+
+def first_formation(frames_x, frame_steps, contacts, cutoff):
+    """First recorded step at which each contact is within ``cutoff`` (Å), −1 if never; and Q
+    (the fraction within it) at every frame. ``frames_x``: (F, p, 3)."""
+    a, b = contacts[:, 0], contacts[:, 1]
+    within = np.linalg.norm(frames_x[:, a] - frames_x[:, b], axis=2) < cutoff  # (F, c)
+    first = np.where(within.any(0), frame_steps[np.argmax(within, axis=0)], -1)
+    q = within.mean(1) if len(a) else np.zeros(len(frames_x))
+    return first.astype(np.int64), q
+
+
+def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
+    """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding run).
+
+    pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
+        the unfolding does not reach ``w0`` or the join cannot be certified.
+    The unfolding uses ``params``' step rule and escape policy; its work budget is
+    ``params.max_steps`` (the forward run has spent its own already).
+    """
+    p = chain.n_residues
+    nt = p - 2
+    rule = params.step_rule()
+    esc = replace(params.escape_policy(), max_work=params.max_steps)
+    un = run_chain(chain.torsions, w0, chain.lengths, np.full(p, radius), contacts=contacts,
+                   cutoff=params.cutoff, min_separation=params.beta_separation,
+                   wrap_phi=params.wrap_phi, rule=rule, escape=esc, frame_stride=frame_stride)
+    if un.status != "converged":
+        return None, un
+    # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
+    # angle is not; wind the unfolding's φ back so that its end meets w0 (the same conformations)
+    turns = np.zeros_like(w0)
+    turns[nt:] = 2 * math.pi * np.round((un.final_w[nt:] - w0[nt:]) / (2 * math.pi))
+    un = replace(un, frames=un.frames - turns)
+    join = straight_join(w0, un.final_w, chain.lengths, radius, params.beta_separation,
+                         params.bead_cap, params.sub_step)
+    if join is None:
+        return None, un
+    return _compose(chain, params, w0, join, un, contacts), un
+
+
+def _compose(chain, params, w0, join, un, contacts):
+    """The pathway: w0, the join's steps, then the unfolding's frames backwards."""
+    p = chain.n_residues
+    nt = p - 2
+    j_w, j_rows = join
+    J, T = len(j_w), un.steps
+    total = J + T
+    # frames: w0 (step 0), every join step, then the unfolding's frames (step s ↦ T − s), the
+    # unfolding's last frame (its step T) being the join's end, already stored
+    keep = un.frame_steps < T
+    rev_steps = (T - un.frame_steps[keep])[::-1] + J
+    frames = np.concatenate([w0[None, :], j_w, un.frames[keep][::-1]])
+    frame_steps = np.concatenate([np.arange(J + 1), rev_steps]).astype(np.int64)
+    series = {name: np.full(total + 1, np.nan) for name in SERIES_COLUMNS}
+    # per-step columns of the unfolding: its row s is the step that reached s from s − 1, which
+    # reversed is the step from T − s + 1 … i.e. pathway row J + T − s + 1 for s = 1 … T
+    s = np.arange(1, T + 1)
+    for name in ("max_move", "swept_clearance", "halvings"):
+        series[name][J + T - s + 1] = un.series[name][s]
+    for name in ("log_beta", "k", "Q"):
+        series[name][J + T - np.arange(T + 1)] = un.series[name][: T + 1]
+    series["max_move"][1:J + 1] = j_rows[:, 0]
+    series["swept_clearance"][1:J + 1] = j_rows[:, 1]
+    series["halvings"][: J + 1] = 0
+    xs = np.stack([_coords(chain.lengths, w, nt) for w in frames])
+    first, q = first_formation(xs, frame_steps, contacts, params.cutoff)
+    series["Q"][frame_steps] = q
+    series["k"][: J + 1] = un.series["k"][T]
+    diff = frames - chain.torsions
+    diff[:, nt:] = (diff[:, nt:] + math.pi) % (2 * math.pi) - math.pi  # the native, however wound
+    series["gamma"][frame_steps] = np.sum(np.degrees(diff) ** 2, axis=1)
+    return ChainRun(
+        status="converged", steps=int(total), work_steps=int(un.work_steps + J),
+        final_gamma=float(series["gamma"][total]), series=series, frames=frames,
+        frame_steps=frame_steps, poses=np.zeros((len(frames), 6)), first_step=first,
+        escapes=[],
+    )

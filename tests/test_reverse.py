@@ -1,0 +1,120 @@
+"""A jammed forward flow falls back to the reversed unfolding (foldpath/protein/reverse.py).
+
+1TEN with escapes off stalls forward at ~3.4 Å (a threading: README, Real structures), while the
+APF flow from its native to the extended start converges. The pathway is then that motion read
+backwards; it is checked here by the path checker (tests/pathcheck.py, its own Kabsch and NeRF on
+the written trajectory.pdb), against a separate run of the kernel from the native, and its
+formation steps against a plain loop over the written frames.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from pathcheck import build, check_path, closest_pair, read_models
+
+from foldpath.cli import main
+from foldpath.core import geometry as G
+from foldpath.core.integrate import run_chain
+from foldpath.protein import FoldParams, fold
+from foldpath.protein.fold import extended_start
+from foldpath.protein.reverse import straight_join
+
+JAMMED = dict(escape="none")  # 1TEN's forward flow then stalls
+
+
+@pytest.fixture(scope="module")
+def reversed_1ten(data_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("rev") / "o"
+    code = main(["fold", str(data_dir / "1TEN.pdb"), "--escape", "none", "--out", str(out), "--quiet"])
+    assert code == 0
+    return json.loads((out / "summary.json").read_text()), out
+
+
+def test_jammed_fold_converges_through_the_reversed_unfolding(reversed_1ten):
+    s, _ = reversed_1ten
+    assert s["status"] == "converged" and s["final_rmsd"] < 1e-6
+    r = s["route"]
+    assert r["kind"] == "reversed-unfolding"
+    assert r["forward"]["status"] == "stalled" and r["forward"]["final_rmsd"] > 2.0
+    assert r["unfolding"]["status"] == "converged"
+    assert s["steps"] == r["unfolding"]["steps"] + r["join_steps"]
+    assert s["parameters"]["fallback"] == "unfold"
+    assert any("read backwards" in n for n in s["notes"])
+
+
+def test_reversed_pathway_is_a_motion(reversed_1ten):
+    s, out = reversed_1ten
+    models = read_models(out / "trajectory.pdb")
+    assert len(models) == s["steps"] + 1
+    c = check_path(models)
+    assert c["max_move"].max() <= 1.0 + 2e-3
+    assert c["closest"].min() > 3.0 - 2e-3
+
+
+def test_reversed_pathway_is_the_unfolding_backwards(chains):
+    ch = chains("1TEN")
+    res = fold(ch, FoldParams(**JAMMED))
+    w0 = extended_start(ch)
+    np.testing.assert_array_equal(res.run.frames[0], w0)  # starts exactly at the start
+    p = FoldParams(**JAMMED)
+    un = run_chain(ch.torsions, w0, ch.lengths, np.full(ch.n_residues, res.radius),
+                   contacts=res.contacts, cutoff=p.cutoff, min_separation=p.beta_separation,
+                   rule=p.step_rule(), escape=p.escape_policy())
+    J = res.route["join_steps"]
+    nt = ch.n_residues - 2
+    x = lambda w: G.local_coords(ch.lengths, w[:nt], w[nt:])  # noqa: E731
+    back = res.run.frames[J:][::-1]
+    assert len(back) == un.steps + 1
+    for a, b in zip(back[:: 25], un.frames[:: 25]):
+        assert G.rmsd(x(a), x(b)) < 1e-9
+    assert G.rmsd(x(res.run.frames[-1]), ch.coords) < 1e-9  # ends on the native
+
+
+def test_formation_steps_match_a_plain_loop_over_the_frames(reversed_1ten):
+    s, out = reversed_1ten
+    models = read_models(out / "trajectory.pdb")
+    rows = (out / "contacts.csv").read_text().splitlines()[1:]
+    checked = 0
+    for row in rows[::7]:
+        f = row.split(",")
+        i, j, first = int(f[0]) - 1, int(f[1]) - 1, f[-1]
+        ref = next((t for t, x in enumerate(models) if np.linalg.norm(x[i] - x[j]) < 7.0), None)
+        if ref is None:
+            assert first == ""
+        else:  # the file's coordinates carry 0.0005 Å of rounding: allow a neighbouring frame
+            assert abs(int(first) - ref) <= 1
+        checked += 1
+    assert checked > 10
+
+
+def test_fallback_none_keeps_the_jammed_run(chains):
+    res = fold(chains("1TEN"), FoldParams(fallback="none", **JAMMED))
+    assert res.status == "stalled" and res.route == {"kind": "forward"} and res.final_rmsd > 2.0
+
+
+def test_thesis_rule_never_falls_back(tmp_path, data_dir):
+    out = tmp_path / "o"
+    assert main(["fold", str(data_dir / "1BDD.pdb"), "--preset", "thesis", "--out", str(out),
+                 "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["parameters"]["fallback"] == "none" and s["route"] == {"kind": "forward"}
+
+
+def test_straight_join_refuses_a_segment_through_the_chain(chains):
+    # a full turn of one φ of protein A: the same conformation at both ends, but the straight
+    # way sweeps the tail through the helices (the threading test of test_jams.py)
+    ch = chains("1BDD")
+    nt = ch.n_residues - 2
+    w = ch.torsions.copy()
+    w[nt + 25] += 2.0 * np.pi
+    ts = np.linspace(0.0, 1.0, 41)[:, None]
+    v = ch.torsions[None, :] + ts * (w - ch.torsions)[None, :]
+    lengths = np.broadcast_to(ch.lengths, (len(ts), ch.lengths.shape[0]))
+    assert closest_pair(build(lengths, v[:, :nt], -v[:, nt:]), 2).min() < 3.0  # it does collide
+    assert straight_join(ch.torsions, w, ch.lengths, 1.5, 2, 1.0, 0.25) is None
+    # a small straight move is cut into steps within the cap and certified
+    small = ch.torsions + np.radians(0.5)
+    steps, rows = straight_join(ch.torsions, small, ch.lengths, 1.5, 2, 0.2, 0.05)
+    np.testing.assert_array_equal(steps[-1], small)
+    assert (rows[:, 0] <= 0.2 + 1e-9).all() and (rows[:, 1] > 0).all() and len(steps) >= 2
