@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from foldpath.errors import FoldpathError
 from foldpath.protein import FoldParams, fold, load_chain
 from foldpath.protein.fold import warm_up
 
@@ -61,7 +62,11 @@ def main() -> None:
         for path in structures(dirs):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                ch = load_chain(path)
+                try:
+                    ch = load_chain(path)
+                except FoldpathError as e:  # a file that cannot be folded is listed, not fatal
+                    print(f"| {path.stem} | – | refused: {e} |" + " |" * 9, flush=True)
+                    continue
                 if ch.n_residues > args.max_residues:
                     continue
                 params = FoldParams(seed=args.seed, fallback=args.fallback)
