@@ -9,7 +9,8 @@ HARD = ["1TEN", "2PTL", "1A2P", "1BF4"]
 
 @pytest.mark.parametrize("pid", HARD)
 def test_stalls_without_escape(chains, pid):
-    res = fold(chains(pid), FoldParams(escape="none"))
+    # the forward flow alone (no reversed-unfolding fallback: test_reverse.py)
+    res = fold(chains(pid), FoldParams(escape="none", fallback="none"))
     assert res.status == "stalled" and res.final_rmsd > 1.0
 
 
@@ -185,7 +186,7 @@ def test_escape_bookkeeping_equals_a_plain_reference(chains, seed, window, fract
 def test_work_budget_ends_the_run_at_its_best_stall(chains):
     """1TEN spends ~17 000 work steps on its escapes by default; with a budget of 3000 the run
     ends with status max_work, within budget, on a state of its own path, and says so."""
-    res = fold(chains("1TEN"), FoldParams(max_work=3000))
+    res = fold(chains("1TEN"), FoldParams(max_work=3000, fallback="none"))
     assert res.status == "max_work" and res.run.work_steps <= 3000
     assert res.run.steps <= res.run.work_steps and res.run.frame_steps[-1] == res.run.steps
     assert any("max_work" in n for n in res.notes)
