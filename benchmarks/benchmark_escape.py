@@ -24,7 +24,7 @@ import numpy as np
 
 from foldpath.errors import FoldpathError
 from foldpath.protein import FoldParams, fold, load_chain
-from foldpath.protein.fold import warm_up
+from foldpath.protein.fold import FALLBACKS, warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -48,7 +48,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--check", action="store_true", help="run the independent path checker too")
     ap.add_argument("--max-residues", type=int, default=100000)
-    ap.add_argument("--fallback", choices=["unfold", "none"], default=FoldParams.fallback,
+    ap.add_argument("--fallback", choices=FALLBACKS, default=FoldParams.fallback,
                     help="what a jammed forward flow does next (default: the library's)")
     args = ap.parse_args()
     dirs = [ROOT / "data"] + list(args.dirs or [])

@@ -13,8 +13,11 @@ import numpy as np
 
 from . import _driver, _free, _pairs
 from . import _records as R
+from ._kinematics import nerf
+from ._motion import MAX_SUBSTEPS, superposed_max_move, swept_clearance
 
-__all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "STATUS", "ESCAPES"]
+__all__ = ["StepRule", "EscapePolicy", "ChainRun", "run_chain", "straight_join", "STATUS",
+           "ESCAPES"]
 
 STATUS = {
     R.CONVERGED: "converged",
@@ -286,6 +289,51 @@ def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, min_separatio
                     np.array([ESCAPES[a] for a in escape.auto_order], dtype=float),
                     int(escape.max_work))
     return start, goal, geo, stp, mot, esc, trk, sen, rec
+
+
+def straight_join(w_from, w_to, lengths, radius, min_separation, bead_cap, sub_step,
+                  max_angle_deg=1.0):
+    """Straight torsion-space steps from ``w_from`` to ``w_to`` under the continuous rule's
+    guarantee, or None where it cannot be given.
+
+    The segment is cut into equal steps, each moving no bead more than ``bead_cap`` (superposed)
+    and no angle more than ``max_angle_deg`` (the step rule's own cap, so that a step stays short
+    along the way as well as between its ends), and each step is certified by the kernel's swept
+    guard (``_motion.swept_clearance``, sub-steps of at most ``sub_step`` Å) for radius ρ and
+    pairs at least ``min_separation`` apart. Returns (steps, rows): the torsions after each step
+    (n, 2p − 5), the last one ``w_to`` itself, and per step (largest move Å, certified clearance
+    beyond 2ρ Å).
+    """
+    w_from = np.array(w_from, dtype=float)
+    w_to = np.array(w_to, dtype=float)
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    dw = w_to - w_from
+    p, n = lengths.shape[0] + 1, w_from.shape[0]
+    nt = p - 2
+    if not np.any(dw):
+        return np.empty((0, n)), np.empty((0, 2))
+    xa, xb = np.empty((p, 3)), np.empty((p, 3))
+    nerf(lengths, w_from[:nt], w_from[nt:], xa)
+    nerf(lengths, w_to[:nt], w_to[nt:], xb)
+    n_steps = max(1, math.ceil(superposed_max_move(xb, xa) / bead_cap),
+                  math.ceil(np.abs(dw).max() / math.radians(max_angle_deg)))
+    n_close = min(p * (p - 1) // 2, 48 * p)  # as the driver's workspace
+    work = (np.empty(n), np.empty((MAX_SUBSTEPS + 1, p, 3)), np.empty(MAX_SUBSTEPS),
+            np.empty((n_close, 2), dtype=np.int64), np.empty(n_close))
+    radii = np.full(p, float(radius))
+    steps, rows = np.empty((n_steps, n)), np.empty((n_steps, 2))
+    w, x0, x1 = w_from, xa, np.empty((p, 3))
+    for s in range(1, n_steps + 1):
+        nxt = w_to if s == n_steps else w_from + dw * (s / n_steps)
+        nerf(lengths, nxt[:nt], nxt[nt:], x1)
+        move = superposed_max_move(x1, x0)
+        clear, _, _ = swept_clearance(w, nxt - w, lengths, nt, x0, x1, radii, min_separation,
+                                      sub_step, 0.0, move, work)
+        if not (clear > 0.0 and move <= bead_cap * (1 + 1e-9)):
+            return None
+        steps[s - 1], rows[s - 1] = nxt, (move, clear)
+        w, x0, x1 = nxt, x1, x0
+    return steps, rows
 
 
 def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sensing:

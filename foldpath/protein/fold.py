@@ -14,6 +14,7 @@ from ..core.integrate import ChainRun, EscapePolicy, StepRule, run_chain
 from ..errors import ParameterError, SelectionError
 from .contacts import formation_sequence, formation_table, native_contacts
 from .jams import describe, threading
+from .reverse import reversed_unfolding
 from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
@@ -318,8 +319,6 @@ def fold(
 def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
     """The forward flow jammed: try the reversed unfolding (reverse.py). Returns the run to
     report (the reversed pathway if it was found, else the forward run) and the route record."""
-    from .reverse import reversed_unfolding
-
     nt = chain.n_residues - 2
     fwd_rmsd = G.rmsd(G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:]),
                       chain.coords)

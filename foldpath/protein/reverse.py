@@ -8,8 +8,8 @@ the start, its recorded motion, read backwards, is a motion from the start to th
 step is the same straight torsion-space segment, walked the other way, so the bead cap and the
 swept-clearance certificate of each step hold unchanged. The unfolding stops within the
 convergence tolerances of the start, not on it; the remaining gap (a small fraction of a degree
-per angle) is crossed by straight steps from the start, each within the bead cap, whose swept
-clearance is certified here in numpy by the same bound the kernel uses (method §8).
+per angle) is crossed by straight steps from the start, each within the bead cap and certified
+by the kernel's own swept guard (``core.integrate.straight_join``, method §8).
 
 The result is a pathway of the same kind as a forward one (frames, per-step series, first
 formation of every native contact), but it is not the APF's gradient flow towards the native:
@@ -25,63 +25,13 @@ from dataclasses import replace
 import numpy as np
 
 from ..core import geometry as G
-from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain
+from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain, straight_join
 
-__all__ = ["reversed_unfolding", "straight_join", "first_formation"]
+__all__ = ["reversed_unfolding", "first_formation"]
 
 
 def _coords(lengths, w, nt):
     return G.local_coords(lengths, w[:nt], w[nt:])
-
-
-def _pairs(p, min_sep):
-    i, j = np.triu_indices(p, min_sep)
-    return i, j
-
-
-def _max_move(a, b):
-    """Largest bead displacement between two conformations after superposing a on b (Å)."""
-    return float(np.max(np.linalg.norm(G.superpose(a, b) - b, axis=1)))
-
-
-def straight_join(w_from, w_to, lengths, radius, min_sep, bead_cap, sub_step):
-    """Straight torsion-space steps from ``w_from`` to ``w_to``, none moving a bead more than
-    ``bead_cap`` (superposed), the whole segment certified free of overlap below 2·``radius``.
-
-    The segment is sampled so that no bead moves more than ``sub_step`` between two samples; for
-    a pair at distances δ_a, δ_b at two neighbouring samples, with no bead moving more than ε
-    between them, the distance in between is at least (δ_a + δ_b)/2 − ε (method §8). Returns
-    (steps, rows): the torsions after each step (n, 2p − 5) and per step (largest move, smallest
-    certified clearance beyond 2ρ); or None if the segment cannot be certified.
-    """
-    p = len(lengths) + 1
-    nt = p - 2
-    dw = w_to - w_from
-    if not np.any(dw):
-        return np.empty((0, w_from.size)), np.empty((0, 2))
-    x0, x1 = _coords(lengths, w_from, nt), _coords(lengths, w_to, nt)
-    total = _max_move(x0, x1)
-    n_steps = max(1, math.ceil(total / bead_cap))
-    i, j = _pairs(p, min_sep)
-    steps, rows = [], []
-    prev_w = w_from
-    for s in range(1, n_steps + 1):
-        w_s = w_from + dw * (s / n_steps)
-        n_sub = max(1, math.ceil(_max_move(_coords(lengths, prev_w, nt),
-                                           _coords(lengths, w_s, nt)) / sub_step) * 2)
-        pts = [_coords(lengths, prev_w + (w_s - prev_w) * (t / n_sub), nt) for t in range(n_sub + 1)]
-        d = [np.linalg.norm(x[i] - x[j], axis=1) for x in pts]
-        clear = np.inf
-        for a in range(n_sub):
-            eps = _max_move(pts[a], pts[a + 1])
-            clear = min(clear, float(np.min((d[a] + d[a + 1]) / 2 - eps)) - 2 * radius)
-        if not clear > 0:
-            return None
-        steps.append(w_s)
-        rows.append((_max_move(pts[0], pts[-1]), clear))
-        prev_w = w_s
-    steps[-1] = np.array(w_to, dtype=float)
-    return np.array(steps), np.array(rows)
 
 
 def first_formation(frames_x, frame_steps, contacts, cutoff):
@@ -149,7 +99,7 @@ def _compose(chain, params, w0, join, un, contacts):
     series["halvings"][: J + 1] = 0
     xs = np.stack([_coords(chain.lengths, w, nt) for w in frames])
     first, q = first_formation(xs, frame_steps, contacts, params.cutoff)
-    series["Q"][frame_steps] = q
+    series["Q"][: J + 1] = q[: J + 1]  # the join's; the rest is the kernel's, reversed above
     series["k"][: J + 1] = un.series["k"][T]
     diff = frames - chain.torsions
     diff[:, nt:] = (diff[:, nt:] + math.pi) % (2 * math.pi) - math.pi  # the native, however wound
