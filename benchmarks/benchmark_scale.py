@@ -1,14 +1,17 @@
 """Scale of the APF path (issue 7): per-step cost against p, serial and parallel pair loops,
 fitted exponent, steps to converge and whole-run time. Prints a table; asserts nothing.
 
-    python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold] [--cli]
+    python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold [--check N]]
+                                         [--cli]
 
 p = 60 and 108 are real chains (1BDD, 1A2P); the others are synthetic helix-bundle natives built
 with the kinematics (foldpath.protein.synthetic). Per-step cost is timed over 40 steps from the
 extended start with escapes off (the thesis's step rule). --fold also folds every size from the
 extended start with `foldpath fold`'s defaults (continuous motion, auto escapes; --thesis-rule:
 the thesis's rule with the k escape and a 20-step window) and reports the largest bead move per
-step after superposing consecutive frames (median and max, Å). --cli times
+step after superposing consecutive frames (median and max, Å; every step stored), the route
+(forward, or the reversed unfolding when the forward flow jams) and the wall time of the fold;
+--check N adds the independent path checker on N steps drawn with seed 0. --cli times
 ``foldpath fold`` end to end on the 1000-bead bundle written as a PDB file, with its peak memory.
 """
 
@@ -20,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numba
@@ -52,16 +56,35 @@ def per_step(ch, parallel, steps=40):
     return best
 
 
-def fold_row(ch, thesis_rule=False):
+def fold_row(ch, thesis_rule=False, check=0):
     """Fold with the defaults (`foldpath fold`'s), or the thesis's step rule with the k escape
-    and a 20-step window (the long-chain settings of the thesis rule)."""
-    r = fold(ch, FoldParams(bead_cap=0.0, **LONG_CHAIN_ESCAPE) if thesis_rule else FoldParams())
+    and a 20-step window (the long-chain settings of the thesis rule). Every step is stored, so
+    the largest bead move is measured per step (superposed consecutive frames). With ``check``,
+    the independent checker (tests/pathcheck.py: its own Kabsch and NeRF, each step walked in 10
+    sub-steps) reads ``check`` steps drawn with seed 0 (every step if the path is shorter)."""
+    params = FoldParams(bead_cap=0.0, **LONG_CHAIN_ESCAPE) if thesis_rule else FoldParams()
+    t0 = time.perf_counter()
+    r = fold(ch, replace(params, frame_stride=1))
+    wall = time.perf_counter() - t0
     nt = ch.n_residues - 2
     xs = [G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in r.run.frames]
     moves = [np.linalg.norm(G.superpose(b, a) - a, axis=1).max() for a, b in zip(xs, xs[1:])]
     mx = max(moves) if moves else 0.0
-    return (f"  {r.steps:5d}  {r.status:9s} {r.final_rmsd:6.2f} {r.run_seconds:7.2f}"
+    route = "reversed" if r.route["kind"] == "reversed-unfolding" else "forward"
+    line = (f"  {r.steps:5d}  {r.status:9s} {route:8s} {r.final_rmsd:6.2f} {wall:7.1f}"
             f" {len(r.run.escapes):4d} {np.median(moves) if moves else 0.0:9.2f} {mx:6.2f}")
+    if check and len(xs) > 1:
+        sys.path.insert(0, str(ROOT / "tests"))
+        from pathcheck import check_path
+
+        traj = r.trajectory()
+        n = len(traj) - 1
+        idx = np.arange(n) if n <= check else np.sort(
+            np.random.default_rng(0).choice(n, size=check, replace=False))
+        c = [check_path([traj[i], traj[i + 1]]) for i in idx]
+        line += (f"  checked {len(idx)} steps: move ≤ {max(x['max_move'].max() for x in c):.2f} Å,"
+                 f" closest {min(x['closest'].min() for x in c):.2f} Å")
+    return line
 
 
 def cli_row(p=1000, seed=0):
@@ -83,12 +106,14 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="*", default=[60, 120, 250, 500, 1000, 2000])
     ap.add_argument("--fold", action="store_true")
     ap.add_argument("--cli", action="store_true")
+    ap.add_argument("--check", type=int, default=0, metavar="N",
+                    help="with --fold: the independent checker on N sampled steps of each path")
     ap.add_argument("--thesis-rule", action="store_true",
                     help="fold with the thesis's step rule (k escape, 20-step window) instead")
     args = ap.parse_args()
     print(f"threads: {numba.get_num_threads()}")
     print(f"{'p':>5s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
-          + ("  steps  status     RMSD   run s  esc  move Å/step (median, max)" if args.fold else ""))
+          + ("  steps  status    route      RMSD  wall s  esc  move Å/step (median, max)" if args.fold else ""))
     rows = []
     for p in args.sizes:
         ch = chain_of(p)
@@ -97,7 +122,7 @@ def main() -> None:
         pairs = (p - 1) * (p - 2) / 2
         line = f"{p:5d} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
         if args.fold:
-            line += fold_row(ch, args.thesis_rule)
+            line += fold_row(ch, args.thesis_rule, args.check)
         print(line, flush=True)
         rows.append((p, ts, tp))
     a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])
