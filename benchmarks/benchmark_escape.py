@@ -82,9 +82,12 @@ def main() -> None:
             if "forward" in r.route:  # the forward flow jammed: its escapes, and what came next
                 fw = r.route["forward"]
                 kept, tried = fw["n_escapes"], fw["n_escape_attempts"]
-                route = (f"reversed unfolding (forward {fw['status']} {fw['final_rmsd']:.2f} Å)"
+                n_ph = len(r.route["unfolding"].get("phases", [])) or 1
+                route = (f"reversed unfolding, {n_ph} phase{'s' if n_ph > 1 else ''} (forward "
+                         f"{fw['status']} {fw['final_rmsd']:.2f} Å)"
                          if r.route["kind"] == "reversed-unfolding"
-                         else f"forward; unfolding {r.route['unfolding']['status']}")
+                         else f"forward; unfolding {r.route['unfolding']['status']} "
+                              f"({n_ph} phases)")
             moves, clear = r.run.series["max_move"][1:], r.run.series["swept_clearance"][1:]
             clr = f"{np.nanmin(clear):.3f}" if np.isfinite(clear).any() else "–"
             row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {route} | {r.final_rmsd:.2f} | "

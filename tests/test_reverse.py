@@ -8,6 +8,7 @@ formation steps against a plain loop over the written frames.
 """
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -118,3 +119,40 @@ def test_straight_join_refuses_a_segment_through_the_chain(chains):
     steps, rows = straight_join(ch.torsions, small, ch.lengths, 1.5, 2, 0.2, 0.05)
     np.testing.assert_array_equal(steps[-1], small)
     assert (rows[:, 0] <= 0.2 + 1e-9).all() and (rows[:, 1] > 0).all() and len(steps) >= 2
+
+
+def test_unfolding_in_phases_alternates_directions_and_stays_a_motion(chains, tmp_path):
+    """Short phases cut 1TEN's unfolding (331 steps in one plain run) into several: each
+    phase continues from the last one's end, the directions alternate (plain, lever-scaled), and
+    the joined path read backwards is still a motion from the start to the native."""
+    ch = chains("1TEN")
+    params = FoldParams(escape="none", max_steps=400, unfold_phase_work=150)
+    res = fold(ch, params)
+    assert res.status == "converged" and res.route["kind"] == "reversed-unfolding"
+    phases = res.route["unfolding"]["phases"]
+    assert len(phases) >= 2 and phases[-1]["status"] == "converged"
+    assert all(ph["status"] != "converged" for ph in phases[:-1])
+    assert [ph["lever_power"] for ph in phases] == [[0.0, 1.0][i % 2] for i in range(len(phases))]
+    assert res.route["unfolding"]["steps"] == sum(ph["steps"] for ph in phases)
+    assert res.steps == res.route["unfolding"]["steps"] + res.route["join_steps"]
+    # every phase's own kernel run, chained by hand, is the path read backwards
+    w0 = extended_start(ch)
+    nt = ch.n_residues - 2
+    x = lambda w: G.local_coords(ch.lengths, w[:nt], w[nt:])  # noqa: E731
+    back = res.run.frames[res.route["join_steps"]:][::-1]
+    cur, at = ch.torsions, 0
+    for i, ph in enumerate(phases):
+        rule = replace(params.step_rule(), lever_power=ph["lever_power"], max_steps=150)
+        r = run_chain(cur, w0, ch.lengths, np.full(ch.n_residues, res.radius),
+                      contacts=res.contacts, cutoff=params.cutoff,
+                      min_separation=params.beta_separation, rule=rule,
+                      escape=replace(params.escape_policy(), max_work=150,
+                                     seed=params.seed + i))
+        assert r.steps == ph["steps"]
+        for s in range(0, r.steps + 1, 20):
+            assert G.rmsd(x(back[at + s]), x(r.frames[s])) < 1e-9
+        at += r.steps
+        cur = r.final_w
+    assert at == len(back) - 1
+    c = check_path([res.frame_coords(f) for f in range(len(res.run.frames))])
+    assert c["max_move"].max() <= 1.0 + 1e-6 and c["closest"].min() > 3.0

@@ -122,6 +122,10 @@ def add_run(p: argparse.ArgumentParser) -> None:
                         "that reaches the start, reports that motion read backwards as the pathway "
                         "(said in the notes and summary.json 'route'); none keeps the jammed run "
                         "(default with --motion thesis)")
+    g.add_argument("--unfold-work", type=positive_int, default=None,
+                   help="work steps of the fallback's unfolding in all (its phases of 5000 "
+                        "together; default 4 x --max-steps, and at most 10^10 pair evaluations "
+                        "for long chains: 14 351 steps at 1181 residues)")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
 
@@ -154,6 +158,7 @@ def fold_params(args, preset_sep: bool, residues: int = 0):
         stall_window=window, seed=args.seed, bead_cap=bead_cap,
         frame_stride=getattr(args, "frames", 0), max_work=args.max_work or 0, rmsd_tol=rmsd_tol,
         fallback=args.fallback or ("none" if motion == "thesis" else FoldParams.fallback),
+        unfold_work=getattr(args, "unfold_work", None) or 0,
     )
 
 

@@ -23,6 +23,8 @@ __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 # the thesis's rule (README, Scale); no longer a default: `auto` reaches k at a stubborn stall
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
 WORK_FACTOR = 2  # default work budget: this many times max_steps (README, Real structures)
+UNFOLD_FACTOR = 4  # default work budget of the fallback's unfolding, times max_steps (reverse.py)
+UNFOLD_PAIR_WORK = 1e10  # … and at most this many pair evaluations (steps × pairs; README)
 FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
 MAX_FRAME_ATOMS = 10_000_000  # frames × residues kept by default (trajectory.pdb ≤ ~800 MB)
 
@@ -77,6 +79,9 @@ class FoldParams:
     frame_stride: int = 0  # 0: every step up to MAX_FRAME_ATOMS stored atoms (auto_stride)
     max_work: int = 0  # steps of path and rolled-back attempts together; 0: WORK_FACTOR × max_steps
     fallback: str = "unfold"  # a jammed forward flow: the reversed unfolding (reverse.py); "none"
+    unfold_lever_power: float = 1.0  # the unfolding's second direction (reverse.unfold)
+    unfold_phase_work: int = 5000  # work steps of one unfolding phase (reverse.unfold)
+    unfold_work: int = 0  # the unfolding's work in all; 0: automatic (unfolding_work)
 
     def __post_init__(self):
         checks = [
@@ -88,6 +93,9 @@ class FoldParams:
             (0 < self.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
             (self.frame_stride >= 0, "frame stride must be ≥ 1 (0: automatic)"),
             (self.fallback in FALLBACKS, f"fallback must be one of {', '.join(FALLBACKS)}"),
+            (self.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
+            (self.unfold_phase_work >= 1, "unfold_phase_work must be ≥ 1"),
+            (self.unfold_work >= 0, "unfold_work must be ≥ 0 (0: automatic)"),
         ]
         for ok, msg in checks:
             if not ok:
@@ -109,6 +117,15 @@ class FoldParams:
                             self.walk_steps, self.walk_step_deg, self.n_flip, self.seed,
                             self.crawl_windows, tuple(self.auto_order),
                             self.max_work or WORK_FACTOR * self.max_steps)
+
+    def unfolding_work(self, p: int) -> int:
+        """The fallback unfolding's work budget in all (its phases together) for p residues:
+        ``unfold_work``, or by default UNFOLD_FACTOR × max_steps but no more steps than
+        UNFOLD_PAIR_WORK pair evaluations allow (p(p − 1)/2 pairs per step), so that a long chain
+        that does not unfold fails in minutes, not in a quarter of an hour."""
+        if self.unfold_work:
+            return self.unfold_work
+        return int(min(UNFOLD_FACTOR * self.max_steps, UNFOLD_PAIR_WORK // (p * (p - 1) // 2)))
 
     def as_dict(self) -> dict:
         """Every parameter, JSON-ready (tuples as lists), so a run can be redone from it."""
@@ -325,19 +342,22 @@ def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
     forward = dict(status=run.status, steps=run.steps, work_steps=run.work_steps,
                    final_rmsd=round(fwd_rmsd, 4), n_escape_attempts=len(run.escapes),
                    n_escapes=sum(e["accepted"] for e in run.escapes))
-    path, un = reversed_unfolding(chain, params, w0, radius, contacts, stride)
+    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, stride)
     unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
-                     n_escape_attempts=len(un.escapes), escapes=un.escapes)
+                     work_budget=params.unfolding_work(chain.n_residues),
+                     n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
     if path is None:
         notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å; the unfolding "
-                     f"from the native to the start ended {un.status} too, so no pathway reached "
-                     f"the native")
+                     f"from the native to the start ended {un.status} too ({len(phases)} phase"
+                     f"{'s' if len(phases) != 1 else ''}, {un.work_steps} work steps), so no "
+                     f"pathway reached the native")
         return run, {"kind": "forward", "forward": forward, "unfolding": unfolding}
     join = path.steps - un.steps
     path = replace(path, work_steps=path.work_steps + run.work_steps)  # the fold's work in all
     notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å after "
                  f"{run.work_steps} work steps; this pathway is the APF flow from the native to the "
-                 f"start ({un.steps} steps) read backwards, after {join} straight step"
+                 f"start ({un.steps} steps in {len(phases)} phase{'s' if len(phases) != 1 else ''})"
+                 f" read backwards, after {join} straight step"
                  f"{'s' if join != 1 else ''} from the start: formation times are the reverse of "
                  f"the order in which the unfolding last broke each contact")
     return path, {"kind": "reversed-unfolding", "forward": forward, "unfolding": unfolding,

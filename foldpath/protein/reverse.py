@@ -27,7 +27,7 @@ import numpy as np
 from ..core import geometry as G
 from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain, straight_join
 
-__all__ = ["reversed_unfolding", "first_formation"]
+__all__ = ["reversed_unfolding", "unfold", "join_runs", "first_formation"]
 
 
 def _coords(lengths, w, nt):
@@ -45,32 +45,95 @@ def first_formation(frames_x, frame_steps, contacts, cutoff):
 
 
 def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
-    """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding run).
+    """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding, phases).
 
     pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
         the unfolding does not reach ``w0`` or the join cannot be certified.
-    The unfolding uses ``params``' step rule and escape policy; its work budget is
-    ``params.max_steps`` (the forward run has spent its own already).
+    unfolding : the unfolding's phases joined into one run (:func:`unfold`); phases: one record
+        per phase (direction, status, steps, work).
     """
-    p = chain.n_residues
-    nt = p - 2
-    rule = params.step_rule()
-    esc = replace(params.escape_policy(), max_work=params.max_steps)
-    un = run_chain(chain.torsions, w0, chain.lengths, np.full(p, radius), contacts=contacts,
-                   cutoff=params.cutoff, min_separation=params.beta_separation,
-                   wrap_phi=params.wrap_phi, rule=rule, escape=esc, frame_stride=frame_stride)
+    un, phases = unfold(chain, params, w0, radius, contacts, frame_stride)
     if un.status != "converged":
-        return None, un
+        return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
     # angle is not; wind the unfolding's φ back so that its end meets w0 (the same conformations)
-    turns = np.zeros_like(w0)
-    turns[nt:] = 2 * math.pi * np.round((un.final_w[nt:] - w0[nt:]) / (2 * math.pi))
-    un = replace(un, frames=un.frames - turns)
+    un = replace(un, frames=un.frames - _turns(un.final_w, w0, chain.n_residues - 2))
     join = straight_join(w0, un.final_w, chain.lengths, radius, params.beta_separation,
                          params.bead_cap, params.sub_step)
     if join is None:
-        return None, un
-    return _compose(chain, params, w0, join, un, contacts), un
+        return None, un, phases
+    return _compose(chain, params, w0, join, un, contacts), un, phases
+
+
+def _turns(w, w0, nt):
+    """Whole turns by which the φ of ``w`` are wound away from those of ``w0`` (θ: none)."""
+    turns = np.zeros_like(w0)
+    turns[nt:] = 2 * math.pi * np.round((w[nt:] - w0[nt:]) / (2 * math.pi))
+    return turns
+
+
+def unfold(chain, params, w0, radius, contacts, frame_stride):
+    """The APF flow from the native to ``w0`` in phases of at most ``params.unfold_phase_work``
+    work steps, each a kernel run from where the last one ended, alternating the fold's own
+    direction (``params.lever_power``) and the lever-scaled one (``params.unfold_lever_power``),
+    until one converges or ``params.unfolding_work(p)`` is spent.
+
+    Why two directions: out of a compact native the plain direction (every angle at the rate of
+    its distance to the goal) swings the long-lever angles, which grinds the chain's halves against
+    each other, while the lever-scaled one moves the short-lever angles first and loosens the
+    chain; once it is open, the lever-scaled direction crawls (the long levers of an open chain)
+    and the plain one finishes (measured in method §9). Every phase has the same step rule, bead
+    cap, swept guard and escape policy (phase i draws with seed + i), so the joined path keeps
+    the guarantee; a φ wound by 2π by a flip stays wound (the next phase's goal is wound with it).
+    """
+    p = chain.n_residues
+    nt = p - 2
+    powers = (params.lever_power, params.unfold_lever_power)
+    total = params.unfolding_work(p)
+    runs, phases, cur, used = [], [], chain.torsions, 0
+    while used < total:
+        i = len(runs)
+        budget = min(params.unfold_phase_work, total - used)
+        rule = replace(params.step_rule(), lever_power=powers[i % 2], max_steps=budget)
+        esc = replace(params.escape_policy(), max_work=budget, seed=params.seed + i)
+        r = run_chain(cur, w0 + _turns(cur, w0, nt), chain.lengths, np.full(p, radius),
+                      contacts=contacts, cutoff=params.cutoff,
+                      min_separation=params.beta_separation, wrap_phi=params.wrap_phi, rule=rule,
+                      escape=esc, frame_stride=frame_stride)
+        runs.append(r)
+        phases.append(dict(lever_power=powers[i % 2], status=r.status, steps=r.steps,
+                           work_steps=r.work_steps, n_escape_attempts=len(r.escapes)))
+        used += max(r.work_steps, 1)
+        if r.status == "converged":
+            break
+        cur = r.final_w
+    return join_runs(runs), phases
+
+
+def join_runs(runs):
+    """Consecutive kernel runs (each starting where the last ended) as one run: frames, per-step
+    series and escapes on one step axis; work, steps and the path length summed; the status and
+    final γ of the last."""
+    if len(runs) == 1:
+        return runs[0]
+    frames, fsteps, escapes = [runs[0].frames], [runs[0].frame_steps], list(runs[0].escapes)
+    series = {k: [v] for k, v in runs[0].series.items()}
+    off = runs[0].steps
+    for r in runs[1:]:
+        frames.append(r.frames[1:])  # its first frame is the last run's end, already stored
+        fsteps.append(r.frame_steps[1:] + off)
+        for k in series:
+            series[k].append(r.series[k][1:])
+        escapes += [dict(e, step=e["step"] + off) for e in r.escapes]
+        off += r.steps
+    frames = np.concatenate(frames)
+    return ChainRun(
+        status=runs[-1].status, steps=int(off), work_steps=int(sum(r.work_steps for r in runs)),
+        final_gamma=runs[-1].final_gamma, series={k: np.concatenate(v) for k, v in series.items()},
+        frames=frames, frame_steps=np.concatenate(fsteps), poses=np.zeros((len(frames), 6)),
+        first_step=runs[-1].first_step, escapes=escapes,
+        angle_path=sum(r.angle_path for r in runs),
+    )
 
 
 def _compose(chain, params, w0, join, un, contacts):
