@@ -303,7 +303,8 @@ def fold(
     )
     route = {"kind": "forward"}
     if run.status != "converged" and params.fallback == "unfold" and params.bead_cap > 0:
-        run, route = _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes)
+        run, route, stride = _unfold_instead(chain, params, w0, radius, contacts, stride, run,
+                                             notes)
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
@@ -335,14 +336,18 @@ def fold(
 
 def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
     """The forward flow jammed: try the reversed unfolding (reverse.py). Returns the run to
-    report (the reversed pathway if it was found, else the forward run) and the route record."""
+    report (the reversed pathway if it was found, else the forward run), the route record and
+    the stride of the run's stored frames."""
     nt = chain.n_residues - 2
     fwd_rmsd = G.rmsd(G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:]),
                       chain.coords)
     forward = dict(status=run.status, steps=run.steps, work_steps=run.work_steps,
                    final_rmsd=round(fwd_rmsd, 4), n_escape_attempts=len(run.escapes),
                    n_escapes=sum(e["accepted"] for e in run.escapes))
-    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, stride)
+    def path_stride(steps):  # the same rule as the forward run's, on the pathway's own length
+        return params.frame_stride or auto_stride(chain.n_residues, steps)
+
+    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride)
     unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
                      work_budget=params.unfolding_work(chain.n_residues),
                      n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
@@ -351,7 +356,7 @@ def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
                      f"from the native to the start ended {un.status} too ({len(phases)} phase"
                      f"{'s' if len(phases) != 1 else ''}, {un.work_steps} work steps), so no "
                      f"pathway reached the native")
-        return run, {"kind": "forward", "forward": forward, "unfolding": unfolding}
+        return run, {"kind": "forward", "forward": forward, "unfolding": unfolding}, stride
     join = path.steps - un.steps
     path = replace(path, work_steps=path.work_steps + run.work_steps)  # the fold's work in all
     notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å after "
@@ -361,4 +366,4 @@ def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
                  f"{'s' if join != 1 else ''} from the start: formation times are the reverse of "
                  f"the order in which the unfolding last broke each contact")
     return path, {"kind": "reversed-unfolding", "forward": forward, "unfolding": unfolding,
-                  "join_steps": join}
+                  "join_steps": join}, path_stride(path.steps)

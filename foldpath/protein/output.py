@@ -203,19 +203,23 @@ def write_chain_pdb(ch, path: str | Path) -> None:
 
 
 def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") -> None:
+    # one %-template per model: the residue columns are formatted once, the coordinates in one
+    # call per model (a 20-million-atom trajectory is written in seconds, not minutes)
+    atoms = []
+    for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
+        num = rid.rstrip("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
+        icode = rid[len(num):] or " "
+        head = (f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}"
+                f"{int(num) % 10000:4d}{icode[:1]}   ")
+        atoms.append(head.replace("%", "%%") + "%8.3f%8.3f%8.3f  1.00  0.00           C\n")
+    template = "".join(atoms)
     with open(path, "w") as fh:
         fh.write(f"REMARK   1 {remark}\n")
         fh.write(header)
         for m, (x, step) in enumerate(zip(models, steps), start=1):
             fh.write(f"MODEL     {m:4d}\n")
             fh.write(f"REMARK   2 STEP {int(step)}\n")
-            for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
-                num = rid.rstrip("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
-                icode = rid[len(num):] or " "
-                fh.write(
-                    f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}{int(num) % 10000:4d}{icode[:1]}   "
-                    f"{x[i, 0]:8.3f}{x[i, 1]:8.3f}{x[i, 2]:8.3f}  1.00  0.00           C\n"
-                )
+            fh.write(template % tuple(np.asarray(x, dtype=float).ravel().tolist()))
             fh.write("TER\nENDMDL\n")
         fh.write("END\n")
 

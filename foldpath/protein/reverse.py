@@ -38,7 +38,10 @@ def first_formation(frames_x, frame_steps, contacts, cutoff):
     """First recorded step at which each contact is within ``cutoff`` (Å), −1 if never; and Q
     (the fraction within it) at every frame. ``frames_x``: (F, p, 3)."""
     a, b = contacts[:, 0], contacts[:, 1]
-    within = np.linalg.norm(frames_x[:, a] - frames_x[:, b], axis=2) < cutoff  # (F, c)
+    chunk = max(1, 2_000_000 // max(1, len(a)))  # frames at a time: (chunk, c, 3) stays ~50 MB
+    within = np.concatenate([
+        np.linalg.norm(frames_x[lo:lo + chunk, a] - frames_x[lo:lo + chunk, b], axis=2) < cutoff
+        for lo in range(0, len(frames_x), chunk)])  # (F, c)
     first = np.where(within.any(0), frame_steps[np.argmax(within, axis=0)], -1)
     q = within.mean(1) if len(a) else np.zeros(len(frames_x))
     return first.astype(np.int64), q
@@ -48,11 +51,13 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
     """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding, phases).
 
     pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
-        the unfolding does not reach ``w0`` or the join cannot be certified.
+        the unfolding does not reach ``w0`` or the join cannot be certified. The unfolding keeps
+        every step; the pathway keeps every ``frame_stride(steps)``-th (a callable: the path's
+        length is known only now) and its last, while formation steps are measured on all.
     unfolding : the unfolding's phases joined into one run (:func:`unfold`); phases: one record
         per phase (direction, status, steps, work).
     """
-    un, phases = unfold(chain, params, w0, radius, contacts, frame_stride)
+    un, phases = unfold(chain, params, w0, radius, contacts, 1)
     if un.status != "converged":
         return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
@@ -62,7 +67,17 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
                          params.bead_cap, params.sub_step)
     if join is None:
         return None, un, phases
-    return _compose(chain, params, w0, join, un, contacts), un, phases
+    path = _compose(chain, params, w0, join, un, contacts)
+    return thin(path, frame_stride(path.steps)), un, phases
+
+
+def thin(run, stride):
+    """``run`` with only the frames at multiples of ``stride`` steps and its last one."""
+    if stride <= 1:
+        return run
+    keep = (run.frame_steps % stride == 0) | (run.frame_steps == run.frame_steps[-1])
+    return replace(run, frames=run.frames[keep], frame_steps=run.frame_steps[keep],
+                   poses=run.poses[keep])
 
 
 def _turns(w, w0, nt):
