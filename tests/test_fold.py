@@ -53,6 +53,7 @@ def test_start_that_cannot_move_is_stuck(chains):
     w[: ch.n_residues - 2] = math.radians(30)  # i, i+2 overlap everywhere
     res = fold(ch, FoldParams(), start=w)
     assert res.status == "stuck" and res.steps == 0 and any("overlaps" in n for n in res.notes)
+    assert res.route == {"kind": "forward"}  # no unfolding can reach a start that overlaps
 
 
 def test_non_finite_numbers_stop_with_a_status(chains):

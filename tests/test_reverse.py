@@ -156,3 +156,11 @@ def test_unfolding_in_phases_alternates_directions_and_stays_a_motion(chains, tm
     assert at == len(back) - 1
     c = check_path([res.frame_coords(f) for f in range(len(res.run.frames))])
     assert c["max_move"].max() <= 1.0 + 1e-6 and c["closest"].min() > 3.0
+
+
+def test_the_cli_reports_the_fallback_as_it_goes(data_dir, tmp_path, capsys):
+    code = main(["fold", str(data_dir / "1TEN.pdb"), "--escape", "none", "--out", str(tmp_path / "o")])
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "foldpath: forward flow ended stalled" in err
+    assert "foldpath: unfolding phase 1 (plain): converged" in err

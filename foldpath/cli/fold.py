@@ -36,7 +36,8 @@ def cmd_fold(args) -> int:
     params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        res = fold(chain, params, start=start)
+        res = fold(chain, params, start=start,
+                   progress=None if args.quiet or args.json else _progress)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
     phi = None
     if args.phi:  # checked before anything is written
@@ -67,6 +68,10 @@ def cmd_fold(args) -> int:
                   f"{phi['spearman']:+.2f}, Pearson {phi['pearson']:+.2f}")
         print(f"Wrote {out}/")
     return 0
+
+
+def _progress(line: str) -> None:
+    print(f"foldpath: {line}", file=sys.stderr, flush=True)
 
 
 def _figures(res, folder) -> None:

@@ -254,6 +254,7 @@ def fold(
     params: FoldParams = FoldParams(),
     start: np.ndarray | Chain | None = None,
     start_label: str | None = None,
+    progress=None,
 ) -> FoldResult:
     """Fold ``chain`` from ``start`` (extended by default) to its native torsions.
 
@@ -262,6 +263,8 @@ def fold(
     chain : the native chain (its SSEs define the formation table).
     params : :class:`FoldParams`.
     start : torsions (2p − 5,) radians, or a :class:`Chain` of the same residues.
+    progress : optional callable taking one line of text, called when the forward run ends short
+        and after every phase of the fallback's unfolding (the CLI prints them on stderr).
     """
     notes = list(chain.notes)
     p = chain.n_residues
@@ -302,9 +305,11 @@ def fold(
         frame_stride=stride,
     )
     route = {"kind": "forward"}
-    if run.status != "converged" and params.fallback == "unfold" and params.bead_cap > 0:
+    overlaps = run.status == "stuck" and run.steps == 0  # no unfolding can reach such a start
+    if (run.status != "converged" and params.fallback == "unfold" and params.bead_cap > 0
+            and not overlaps):
         run, route, stride = _unfold_instead(chain, params, w0, radius, contacts, stride, run,
-                                             notes)
+                                             notes, progress or (lambda line: None))
     seconds = time.perf_counter() - t0
     if run.status == "stuck" and run.steps == 0:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
@@ -334,7 +339,7 @@ def fold(
     )
 
 
-def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
+def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes, progress):
     """The forward flow jammed: try the reversed unfolding (reverse.py). Returns the run to
     report (the reversed pathway if it was found, else the forward run), the route record and
     the stride of the run's stored frames."""
@@ -347,7 +352,11 @@ def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes):
     def path_stride(steps):  # the same rule as the forward run's, on the pathway's own length
         return params.frame_stride or auto_stride(chain.n_residues, steps)
 
-    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride)
+    progress(f"forward flow ended {run.status} at {fwd_rmsd:.2f} Å after {run.work_steps} work "
+             f"steps; unfolding from the native (phases of {params.unfold_phase_work} work steps, "
+             f"{params.unfolding_work(chain.n_residues)} in all)")
+    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride,
+                                          progress)
     unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
                      work_budget=params.unfolding_work(chain.n_residues),
                      n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)

@@ -47,7 +47,7 @@ def first_formation(frames_x, frame_steps, contacts, cutoff):
     return first.astype(np.int64), q
 
 
-def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
+def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progress=None):
     """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding, phases).
 
     pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
@@ -57,7 +57,7 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride):
     unfolding : the unfolding's phases joined into one run (:func:`unfold`); phases: one record
         per phase (direction, status, steps, work).
     """
-    un, phases = unfold(chain, params, w0, radius, contacts, 1)
+    un, phases = unfold(chain, params, w0, radius, contacts, 1, progress)
     if un.status != "converged":
         return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
@@ -87,7 +87,7 @@ def _turns(w, w0, nt):
     return turns
 
 
-def unfold(chain, params, w0, radius, contacts, frame_stride):
+def unfold(chain, params, w0, radius, contacts, frame_stride, progress=None):
     """The APF flow from the native to ``w0`` in phases of at most ``params.unfold_phase_work``
     work steps, each a kernel run from where the last one ended, alternating the fold's own
     direction (``params.lever_power``) and the lever-scaled one (``params.unfold_lever_power``),
@@ -100,6 +100,7 @@ def unfold(chain, params, w0, radius, contacts, frame_stride):
     and the plain one finishes (measured in method §9). Every phase has the same step rule, bead
     cap, swept guard and escape policy (phase i draws with seed + i), so the joined path keeps
     the guarantee; a φ wound by 2π by a flip stays wound (the next phase's goal is wound with it).
+    ``progress``, if given, is called with one line of text after every phase.
     """
     p = chain.n_residues
     nt = p - 2
@@ -119,6 +120,10 @@ def unfold(chain, params, w0, radius, contacts, frame_stride):
         phases.append(dict(lever_power=powers[i % 2], status=r.status, steps=r.steps,
                            work_steps=r.work_steps, n_escape_attempts=len(r.escapes)))
         used += max(r.work_steps, 1)
+        if progress:
+            kind = "plain" if i % 2 == 0 else "lever-scaled"
+            progress(f"unfolding phase {i + 1} ({kind}): {r.status}, {r.steps} steps, "
+                     f"γ {r.final_gamma:.3g} deg² from the start; {used} of {total} work steps")
         if r.status == "converged":
             break
         cur = r.final_w
