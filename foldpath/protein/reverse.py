@@ -118,7 +118,8 @@ def unfold(chain, params, w0, radius, contacts, frame_stride, progress=None):
                       escape=esc, frame_stride=frame_stride)
         runs.append(r)
         phases.append(dict(lever_power=powers[i % 2], status=r.status, steps=r.steps,
-                           work_steps=r.work_steps, n_escape_attempts=len(r.escapes)))
+                           work_steps=r.work_steps, n_escape_attempts=len(r.escapes),
+                           final_gamma=float(r.final_gamma)))
         used += max(r.work_steps, 1)
         if progress:
             kind = "plain" if i % 2 == 0 else "lever-scaled"
