@@ -164,3 +164,18 @@ def test_the_cli_reports_the_fallback_as_it_goes(data_dir, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "foldpath: forward flow ended stalled" in err
     assert "foldpath: unfolding phase 1 (plain): converged" in err
+
+
+def test_a_reversed_pathway_is_thinned_after_its_formation_steps_are_measured(chains):
+    """``--frames 3``: the reversed pathway keeps every third step and its last, the same
+    conformations as the full path at those steps, and formation steps measured on every step."""
+    ch = chains("1TEN")
+    full = fold(ch, FoldParams(escape="none", frame_stride=1))
+    thin3 = fold(ch, FoldParams(escape="none", frame_stride=3))
+    assert full.route["kind"] == thin3.route["kind"] == "reversed-unfolding"
+    assert thin3.frame_stride == 3 and thin3.steps == full.steps
+    fs = thin3.run.frame_steps
+    assert fs[-1] == full.steps and np.all(fs[:-1] % 3 == 0)
+    assert len(fs) == full.steps // 3 + 1 + (full.steps % 3 > 0)
+    np.testing.assert_array_equal(thin3.run.frames, full.run.frames[fs])
+    np.testing.assert_array_equal(thin3.run.first_step, full.run.first_step)
