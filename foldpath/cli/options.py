@@ -124,8 +124,7 @@ def add_run(p: argparse.ArgumentParser) -> None:
                         "(default with --motion thesis)")
     g.add_argument("--unfold-work", type=positive_int, default=None,
                    help="work steps of the fallback's unfolding in all (its phases of 5000 "
-                        "together; default 4 x --max-steps, and at most 10^10 pair evaluations "
-                        "for long chains: 14 351 steps at 1181 residues)")
+                        "together; default 4 x --max-steps)")
     g.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
 
 

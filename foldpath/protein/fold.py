@@ -24,7 +24,6 @@ __all__ = ["FoldParams", "FoldResult", "fold", "extended_start", "warm_up"]
 LONG_CHAIN_ESCAPE = {"escape": "k", "stall_window": 20}
 WORK_FACTOR = 2  # default work budget: this many times max_steps (README, Real structures)
 UNFOLD_FACTOR = 4  # default work budget of the fallback's unfolding, times max_steps (reverse.py)
-UNFOLD_PAIR_WORK = 1e10  # … and at most this many pair evaluations (steps × pairs; README)
 FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
 MAX_FRAME_ATOMS = 10_000_000  # frames × residues kept by default (trajectory.pdb ≤ ~800 MB)
 
@@ -120,12 +119,10 @@ class FoldParams:
 
     def unfolding_work(self, p: int) -> int:
         """The fallback unfolding's work budget in all (its phases together) for p residues:
-        ``unfold_work``, or by default UNFOLD_FACTOR × max_steps but no more steps than
-        UNFOLD_PAIR_WORK pair evaluations allow (p(p − 1)/2 pairs per step), so that a long chain
-        that does not unfold fails in minutes, not in a quarter of an hour."""
-        if self.unfold_work:
-            return self.unfold_work
-        return int(min(UNFOLD_FACTOR * self.max_steps, UNFOLD_PAIR_WORK // (p * (p - 1) // 2)))
+        ``unfold_work``, or by default UNFOLD_FACTOR × max_steps for every length (a cap by pair
+        evaluations, tried, cut 6MSM's unfolding off at 14 351 work steps although it converges
+        in 60 466: README, Real structures)."""
+        return self.unfold_work or UNFOLD_FACTOR * self.max_steps
 
     def as_dict(self) -> dict:
         """Every parameter, JSON-ready (tuples as lists), so a run can be redone from it."""
