@@ -117,9 +117,9 @@ class FoldParams:
                             self.crawl_windows, tuple(self.auto_order),
                             self.max_work or WORK_FACTOR * self.max_steps)
 
-    def unfolding_work(self, p: int) -> int:
-        """The fallback unfolding's work budget in all (its phases together) for p residues:
-        ``unfold_work``, or by default UNFOLD_FACTOR × max_steps for every length (a cap by pair
+    def unfolding_work(self) -> int:
+        """The fallback unfolding's work budget in all (its phases together): ``unfold_work``,
+        or by default UNFOLD_FACTOR × max_steps for every length (a cap by pair
         evaluations, tried, cut 6MSM's unfolding off at 14 351 work steps although it converges
         in 60 466: README, Real structures)."""
         return self.unfold_work or UNFOLD_FACTOR * self.max_steps
@@ -308,7 +308,7 @@ def fold(
         run, route, stride = _unfold_instead(chain, params, w0, radius, contacts, stride, run,
                                              notes, progress or (lambda line: None))
     seconds = time.perf_counter() - t0
-    if run.status == "stuck" and run.steps == 0:
+    if overlaps:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
     table, count, _ = formation_table(contacts, run.first_step, chain.sses, p)
     seq = formation_sequence(table, chain.sses)
@@ -351,11 +351,11 @@ def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes, pro
 
     progress(f"forward flow ended {run.status} at {fwd_rmsd:.2f} Å after {run.work_steps} work "
              f"steps; unfolding from the native (phases of {params.unfold_phase_work} work steps, "
-             f"{params.unfolding_work(chain.n_residues)} in all)")
+             f"{params.unfolding_work()} in all)")
     path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride,
                                           progress)
     unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
-                     work_budget=params.unfolding_work(chain.n_residues),
+                     work_budget=params.unfolding_work(),
                      n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
     if path is None:
         notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å; the unfolding "

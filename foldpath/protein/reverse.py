@@ -57,7 +57,7 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progre
     unfolding : the unfolding's phases joined into one run (:func:`unfold`); phases: one record
         per phase (direction, status, steps, work).
     """
-    un, phases = unfold(chain, params, w0, radius, contacts, 1, progress)
+    un, phases = unfold(chain, params, w0, radius, contacts, progress)
     if un.status != "converged":
         return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
@@ -87,11 +87,11 @@ def _turns(w, w0, nt):
     return turns
 
 
-def unfold(chain, params, w0, radius, contacts, frame_stride, progress=None):
+def unfold(chain, params, w0, radius, contacts, progress=None):
     """The APF flow from the native to ``w0`` in phases of at most ``params.unfold_phase_work``
     work steps, each a kernel run from where the last one ended, alternating the fold's own
     direction (``params.lever_power``) and the lever-scaled one (``params.unfold_lever_power``),
-    until one converges or ``params.unfolding_work(p)`` is spent.
+    until one converges or ``params.unfolding_work()`` is spent.
 
     Why two directions: out of a compact native the plain direction (every angle at the rate of
     its distance to the goal) swings the long-lever angles, which grinds the chain's halves against
@@ -105,7 +105,7 @@ def unfold(chain, params, w0, radius, contacts, frame_stride, progress=None):
     p = chain.n_residues
     nt = p - 2
     powers = (params.lever_power, params.unfold_lever_power)
-    total = params.unfolding_work(p)
+    total = params.unfolding_work()
     runs, phases, cur, used = [], [], chain.torsions, 0
     while used < total:
         i = len(runs)
@@ -115,7 +115,7 @@ def unfold(chain, params, w0, radius, contacts, frame_stride, progress=None):
         r = run_chain(cur, w0 + _turns(cur, w0, nt), chain.lengths, np.full(p, radius),
                       contacts=contacts, cutoff=params.cutoff,
                       min_separation=params.beta_separation, wrap_phi=params.wrap_phi, rule=rule,
-                      escape=esc, frame_stride=frame_stride)
+                      escape=esc)  # every step kept: the pathway is thinned once it is known
         runs.append(r)
         phases.append(dict(lever_power=powers[i % 2], status=r.status, steps=r.steps,
                            work_steps=r.work_steps, n_escape_attempts=len(r.escapes),
