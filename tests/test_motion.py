@@ -211,7 +211,7 @@ def test_slide_step_stops_closing_the_contact_it_presses_on():
 
 
 def test_near_list_gives_the_pair_terms_verdict_on_every_capped_trial(chains):
-    """A halved trial is judged on the current state's near pairs only (driver _overlaps_near):
+    """A halved trial is judged on the current state's near pairs only (driver _near_verdict):
     for moves within the bead cap (checked with the checker's own Kabsch) its verdict and least
     excess equal the full pair loop's, here a plain numpy sum over every pair."""
     from foldpath.core._pairs import near_least, near_pairs
@@ -241,3 +241,46 @@ def test_near_list_gives_the_pair_terms_verdict_on_every_capped_trial(chains):
             assert least == full
         seen[bool(full <= 0.0)] += 1
     assert seen[True] > 10 and seen[False] > 10  # both verdicts exercised
+
+
+def test_listed_sweep_and_slide_equal_the_full_pair_loops():
+    """The driver reads the swept certificate and the sliding contacts from a near list built at
+    an earlier state (pairs within ρ_m + ρ_j + skin there). Moved on since by D (superposed), the
+    list is good for skin − 2D; given that, both kernels return exactly what their every-pair
+    loops return, also when the skin is too thin to use (they fall back to every pair)."""
+    from foldpath.core._motion import slide_step, slide_step_listed, swept_clearance_listed
+    from foldpath.core._pairs import near_pairs
+
+    rng = np.random.default_rng(21)
+    p, nt = 40, 38
+    radii = np.full(p, 1.75)
+    listed_used = slid = 0
+    for case in range(80):
+        lengths, w = _chain(p, rng)
+        xb = np.empty((p, 3))
+        nerf(lengths, w[:nt], w[nt:], xb)
+        skin = rng.choice([2.0, 4.0, 8.0])
+        pairs = np.empty((p * p, 2), dtype=np.int64)
+        n_pairs = near_pairs(xb, radii, 3, 0.5 * skin, pairs)
+        w = w + rng.normal(size=w.size) * 0.01  # the state the list is now used at
+        x0, x1 = np.empty((p, 3)), np.empty((p, 3))
+        nerf(lengths, w[:nt], w[nt:], x0)
+        eff = skin - 2 * kabsch_max_move(x0, xb) - 1e-6
+        dw = rng.normal(size=w.size) * rng.uniform(0.001, 0.01)
+        nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
+        total = superposed_max_move(x1, x0)
+        full = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
+                               _work(p, w.size))
+        listed = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
+                                        _work(p, w.size), pairs, n_pairs, eff)
+        assert listed == full
+        listed_used += full[0] <= eff - (2 * total + 0.25) + 0.5
+        if eff > 1.0:
+            step = rng.normal(size=w.size) * 1e-2
+            a, b = step.copy(), step.copy()
+            na = slide_step(x0, a, radii, 3, nt, 1.0, np.zeros((p, 3)), np.empty(w.size))
+            nb = slide_step_listed(x0, b, radii, 3, nt, 1.0, np.zeros((p, 3)), np.empty(w.size),
+                                   pairs, n_pairs)
+            assert na == nb and np.array_equal(a, b)
+            slid += na > 0
+    assert listed_used > 10 and slid > 5

@@ -20,20 +20,25 @@ from ._kinematics import angle_gradient, nerf
 from ._pairs import count_new_overlaps, near_least, near_pairs, pair_term
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
-from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step, superposed_max_move,
-                      superposed_rmsd, swept_clearance)
+from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_listed,
+                      superposed_max_move, superposed_rmsd, swept_clearance,
+                      swept_clearance_listed)
 from ._escapes import pick_flips
 from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
                        ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, MAX_WORK, NUMERICAL,
                        PAIRS_SERIAL, PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED,
-                       SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
+                       NEAR_SKIN, SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
 
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0 kept near native")
+                          "s_w s_goal s_first s_pose push step0 kept near native x_near")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
+
+NEAR_UNKNOWN = 0  # what the near list says of a trial (_near_verdict)
+NEAR_OVERLAP = 1
+NEAR_CLEAR = 2
 
 GO_ON = 0  # what the stall test tells the loop
 NEXT = 1
@@ -182,7 +187,7 @@ def _roll_back(st, rec, wk, geo):
                         wk.s_pose, geo.n_theta, geo.wrap_phi, wk.diff)
     st.s = st.snap_step
     st.n_frames = st.snap_frames
-    st.n_near = -1
+    st.near_eff = np.nan
 
 
 @jit
@@ -359,7 +364,12 @@ def _shape_step(st, wk, geo, stp, cap, pc, sig):
 def _guarded_step(st, wk, geo, stp, mot, cont, guard):
     """Halve the step until no pair overlaps at its end (and, under continuous motion, along the
     whole straight torsion-space motion); the trial state is left in wk.trial/t_local/t_forces.
-    Returns (accepted, log β of the trial)."""
+    Returns (accepted, log β of the trial).
+
+    Under continuous motion a trial is judged on the near list first (``_near_verdict``): an
+    overlap at its end, then the swept certificate, and the O(p²) pair term only for a trial that
+    passed both (the one taken). Without a usable list the pair term comes first, as it did
+    before the list; either way the same trials pass."""
     w, trial, step, dwt = wk.w, wk.trial, wk.step, wk.dwt  # locals: no tuple access in the loops
     n = w.shape[0]
     S_t = 0.0
@@ -368,20 +378,29 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
         for i in range(n):
             trial[i] = w[i] + step[i]
         clamp_theta(trial, geo.n_theta, 1e-4, math.pi - 1e-4)
-        # a halved trial that overlaps among the near pairs is rejected without the pair term,
-        # which would say the same (st.least ≤ 0 is left by _overlaps_near)
-        if not (cont and h > 0 and _overlaps_near(st, wk, geo, mot)):
-            S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
-        if cont and st.least > 0.0:
+        verdict = _near_verdict(st, wk, geo, mot, h) if cont else NEAR_UNKNOWN
+        if verdict == NEAR_CLEAR:
             for i in range(n):
                 dwt[i] = trial[i] - w[i]
-            if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
-                st.move = superposed_max_move(wk.t_local, wk.local)
-            st.clearance, _, _ = swept_clearance(w, dwt, geo.lengths, geo.n_theta, wk.local,
-                                                 wk.t_local, geo.radii, geo.min_sep, mot.sub_len,
-                                                 2.0 * mot.margin, st.move, wk.mwork)
-            if not st.clearance > 0.0:
-                st.least = -1.0
+            st.clearance, _, _ = swept_clearance_listed(
+                w, dwt, geo.lengths, geo.n_theta, wk.local, wk.t_local, geo.radii, geo.min_sep,
+                mot.sub_len, 2.0 * mot.margin, st.move, wk.mwork, wk.near, st.n_near, st.near_eff)
+            st.least = -1.0
+            if st.clearance > 0.0:  # no overlap at the end either (the near list said so)
+                S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
+        elif verdict == NEAR_UNKNOWN:
+            S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
+            if cont and st.least > 0.0:
+                for i in range(n):
+                    dwt[i] = trial[i] - w[i]
+                if h > 0:  # halved: the move shrank (the cap's measure holds for h = 0)
+                    st.move = superposed_max_move(wk.t_local, wk.local)
+                st.clearance, _, _ = swept_clearance(w, dwt, geo.lengths, geo.n_theta, wk.local,
+                                                     wk.t_local, geo.radii, geo.min_sep,
+                                                     mot.sub_len, 2.0 * mot.margin, st.move,
+                                                     wk.mwork)
+                if not st.clearance > 0.0:
+                    st.least = -1.0
         if st.least > 0.0 or not guard:
             return True, S_t
         st.halvings += 1
@@ -391,26 +410,49 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
 
 
 @jit
-def _overlaps_near(st, wk, geo, mot):
-    """True when the trial in wk.trial overlaps among the current state's near pairs (built once
-    per state, on the first halving): the same verdict as the full pair term at O(near) instead
-    of O(p²), since a pair off the list cannot close its gap by a move within the bead cap. The
-    trial's beads and superposed move are left in wk.t_local and st.move."""
-    if st.n_near == -2:
-        return False
+def _near_list(st, wk, geo, mot):
+    """Make the near list good for the current state and return how far (Å) beyond contact
+    every pair off it lies (−inf: no list). The list holds the pairs within ρ_m + ρ_j +
+    ``skin`` of the state it was built at; since then no bead moved more than D (superposed),
+    so no distance changed by more than 2D: it is good for skin − 2D. Rebuilt (O(p²)) when that
+    falls below what a step needs: the bead cap twice, a sub-step and the sliding gap."""
+    if not math.isnan(st.near_eff):
+        return st.near_eff
+    need = 2.0 * mot.bead_cap + mot.sub_len + SLIDE_GAP
+    skin = max(NEAR_SKIN, 2.0 * need + 1.0)
+    eff = -np.inf
+    if st.n_near >= 0:
+        eff = skin - 2.0 * superposed_max_move(wk.local, wk.x_near) - 1e-6
+    if eff < need:
+        st.n_near = near_pairs(wk.local, geo.radii, geo.min_sep, 0.5 * skin, wk.near)
+        wk.x_near[:, :] = wk.local
+        eff = skin if st.n_near >= 0 else -np.inf
+    st.near_eff = eff
+    return eff
+
+
+@jit
+def _near_verdict(st, wk, geo, mot, h):
+    """Judge the trial in wk.trial on the near list: NEAR_OVERLAP (a pair overlaps at its end;
+    st.least ≤ 0 says by how much), NEAR_CLEAR (none does: the same verdict as the full pair
+    term at O(near) instead of O(p²), since no pair off the list can close its gap by a move
+    within the list's reach) or NEAR_UNKNOWN (the move is too long for the list, or there is
+    none). The trial's beads are left in wk.t_local and, after a halving, its superposed move in
+    st.move (the first trial's is the bead cap's measure)."""
     nerf(geo.lengths, wk.trial[:geo.n_theta], wk.trial[geo.n_theta:], wk.t_local)
-    st.move = superposed_max_move(wk.t_local, wk.local)
-    if not st.move <= mot.bead_cap:
-        return False
-    if st.n_near == -1:
-        st.n_near = near_pairs(wk.local, geo.radii, geo.min_sep, mot.bead_cap, wk.near)
-        if st.n_near == -2:
-            return False
+    move = superposed_max_move(wk.t_local, wk.local)
+    if h > 0:
+        st.move = move
+    if not move <= mot.bead_cap:
+        return NEAR_UNKNOWN
+    eff = _near_list(st, wk, geo, mot)
+    if not eff > 2.0 * move:
+        return NEAR_UNKNOWN
     least = near_least(wk.t_local, geo.radii, wk.near, st.n_near)
     if least <= 0.0:
         st.least = least
-        return True
-    return False
+        return NEAR_OVERLAP
+    return NEAR_CLEAR
 
 
 @jit
@@ -420,8 +462,9 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
     step after all. Returns (accepted, log β of the trial)."""
     step = wk.step
     step[:] = wk.step0
-    if slide_step(wk.local, step, geo.radii, geo.min_sep, geo.n_theta, SLIDE_GAP, wk.push,
-                  wk.grad_S) == 0:
+    listed = st.n_near if _near_list(st, wk, geo, mot) > SLIDE_GAP else -1
+    if slide_step_listed(wk.local, step, geo.radii, geo.min_sep, geo.n_theta, SLIDE_GAP, wk.push,
+                         wk.grad_S, wk.near, listed) == 0:
         return accepted, S_t  # no contact to slide along: the trial state is the halved step's
     halved, move, clearance, least = st.halvings, st.move, st.clearance, st.least
     k_trial, k_local, k_forces = wk.kept
@@ -474,7 +517,7 @@ def _accept(st, rec, wk, rd, geo, esc, trk, S_t, cont, guard):
         st.move = superposed_max_move(wk.t_local, wk.local)
     w[:] = trial
     wk.local[:, :] = wk.t_local
-    st.n_near = -1
+    st.near_eff = np.nan
     if not guard:
         rec.counts[0] += count_new_overlaps(wk.local, geo.radii, geo.min_sep, rd.over)
     wk.forces[:, :] = wk.t_forces
@@ -512,7 +555,7 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
                 w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
                 np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))),
-                np.empty((n_close, 2), dtype=np.int64), native)
+                np.empty((n_close, 2), dtype=np.int64), native, np.empty((p, 3)))
 
 
 @jit
@@ -575,6 +618,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     st.pending = -1
     st.status = MAX_STEPS
     st.n_near = -1
+    st.near_eff = np.nan
     cutoff2 = trk.cutoff * trk.cutoff
     st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
     if not st.least > 0.0:  # the start itself overlaps: record it and stop

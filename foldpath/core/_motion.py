@@ -220,13 +220,40 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
     (MAX_SUBSTEPS,), close (cap, 2) int, dprev (cap,)). Returns (clearance, sub-steps, largest
     sub-step move).
     """
-    wt, subs, eps, close, dprev = work
-    p = x0.shape[0]
+    n_sub, reach, eps_max = _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work)
+    margin = 2.0 * reach + eps_max
+    every = np.empty((0, 2), dtype=np.int64)
+    return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, every, -1), n_sub, eps_max
+
+
+@jit
+def swept_clearance_listed(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink,
+                           total, work, pairs, n_pairs, skin):
+    """:func:`swept_clearance`, the same number, from a list of the pairs that can matter: every
+    pair (j − m ≥ min_sep) off the first ``n_pairs`` rows of ``pairs`` is known to lie at least
+    ρ_m + ρ_j + ``skin`` apart at x0. Pairs that far are certified without sub-steps when skin
+    exceeds the certificate's margin, and they cannot set the minimum when it lies below
+    skin − margin + shrink; otherwise (or with n_pairs < 0) every pair is read, as
+    swept_clearance reads them. Returns (clearance, sub-steps, largest sub-step move)."""
+    n_sub, reach, eps_max = _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work)
+    margin = 2.0 * reach + eps_max
+    if n_pairs >= 0 and skin > margin - shrink:
+        worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs)
+        if worst <= skin - margin + shrink:
+            return worst, n_sub, eps_max
+    return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, -1), n_sub, eps_max
+
+
+@jit
+def _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work):
+    """Pass 1 of the swept guard: the sub-points of the segment into work's ``subs``, how far a
+    bead moves within each sub-step (``eps``) and, chaining the sub-steps' superpositions (a
+    rigid alignment, if not the best one), how far from x0 (reach). Returns (sub-steps, reach,
+    largest sub-step move)."""
+    wt, subs, eps, _, _ = work
     n_sub = int(math.ceil(total / sub_len)) if total > sub_len else 1
     if n_sub > MAX_SUBSTEPS:
         n_sub = MAX_SUBSTEPS
-    # pass 1: how far a bead moves within one sub-step (eps) and, chaining the sub-steps'
-    # superpositions (a rigid alignment, if not the best one), how far from x0 (reach)
     reach = 0.0
     eps_max = 0.0
     subs[0, :, :] = x0
@@ -239,32 +266,33 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
         eps[k - 1] = e
         eps_max = max(eps_max, e)
         reach += e
-    # pass 2: pairs that 2·reach + eps cannot bring into contact are certified here
-    margin = 2.0 * reach + eps_max
+    return n_sub, reach, eps_max
+
+
+@jit
+def _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs):
+    """Passes 2 and 3 of the swept guard over every pair (n_pairs < 0) or the first n_pairs
+    rows of ``pairs``: pairs that 2·reach + eps (``margin``) cannot bring into contact are
+    certified at once, the near ones walked through the sub-points. −1 when the near pairs
+    overflow work's list (no certificate: the guard halves)."""
+    _, subs, eps, close, dprev = work
+    p = x0.shape[0]
     certified = np.inf
     n_close = 0
     overflow = False
-    for m in range(p):
-        for j in range(m + min_sep, p):
-            d0 = x0[m, 0] - x0[j, 0]
-            d1 = x0[m, 1] - x0[j, 1]
-            d2 = x0[m, 2] - x0[j, 2]
-            dd = d0 * d0 + d1 * d1 + d2 * d2
-            far = margin + radii[m] + radii[j] - shrink  # certified when δ > far
-            if far < 0.0 or dd > far * far:
-                # √ only where it can lower the certificate: δ − far < certified
-                lim = certified + far
-                if lim > 0.0 and dd < lim * lim:
-                    certified = min(certified, math.sqrt(dd) - far)
-            elif n_close < close.shape[0]:
-                close[n_close, 0] = m
-                close[n_close, 1] = j
-                dprev[n_close] = math.sqrt(dd)
-                n_close += 1
-            else:
-                overflow = True
+    if n_pairs < 0:
+        for m in range(p):
+            for j in range(m + min_sep, p):
+                certified, n_close, overflow = _sort_pair(x0, radii, m, j, margin, shrink,
+                                                          certified, close, dprev, n_close,
+                                                          overflow)
+    else:
+        for c in range(n_pairs):
+            certified, n_close, overflow = _sort_pair(x0, radii, pairs[c, 0], pairs[c, 1], margin,
+                                                      shrink, certified, close, dprev, n_close,
+                                                      overflow)
     if overflow:  # more near pairs than the list holds: no certificate, let the guard halve
-        return -1.0, n_sub, eps_max
+        return -1.0
     # pass 3: walk the near pairs through the sub-points
     worst = certified
     for k in range(1, n_sub + 1):
@@ -280,7 +308,48 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
             if bound < worst:
                 worst = bound
             dprev[c] = d
-    return worst, n_sub, eps_max
+    return worst
+
+
+@jit
+def _sort_pair(x0, radii, m, j, margin, shrink, certified, close, dprev, n_close, overflow):
+    """One pair of pass 2: certified at once (the bound lowers ``certified``) or put on the list
+    of near pairs. Returns (certified, n_close, overflow)."""
+    d0 = x0[m, 0] - x0[j, 0]
+    d1 = x0[m, 1] - x0[j, 1]
+    d2 = x0[m, 2] - x0[j, 2]
+    dd = d0 * d0 + d1 * d1 + d2 * d2
+    far = margin + radii[m] + radii[j] - shrink  # certified when δ > far
+    if far < 0.0 or dd > far * far:
+        # √ only where it can lower the certificate: δ − far < certified
+        lim = certified + far
+        if lim > 0.0 and dd < lim * lim:
+            certified = min(certified, math.sqrt(dd) - far)
+    elif n_close < close.shape[0]:
+        close[n_close, 0] = m
+        close[n_close, 1] = j
+        dprev[n_close] = math.sqrt(dd)
+        n_close += 1
+    else:
+        overflow = True
+    return certified, n_close, overflow
+
+
+@jit
+def _in_contact(x, radii, m, j, gap):
+    d0 = x[m, 0] - x[j, 0]
+    d1 = x[m, 1] - x[j, 1]
+    d2 = x[m, 2] - x[j, 2]
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[m] - radii[j] < gap
+
+
+@jit
+def _push_pair(active, n_act, m, j):
+    if n_act == active.shape[0]:
+        active = np.concatenate((active, np.empty_like(active)))
+    active[n_act, 0] = m
+    active[n_act, 1] = j
+    return active, n_act + 1
 
 
 @jit
@@ -359,6 +428,15 @@ def slide_step(x, step, radii, min_sep, n_theta, active_gap, push, grad):
     result is scaled back to the step's largest angle. Returns the number of pairs it slid along
     (0: the step is unchanged).
     """
+    return slide_step_listed(x, step, radii, min_sep, n_theta, active_gap, push, grad,
+                             np.empty((0, 2), dtype=np.int64), -1)
+
+
+@jit
+def slide_step_listed(x, step, radii, min_sep, n_theta, active_gap, push, grad, pairs, n_pairs):
+    """:func:`slide_step`, the contacts read from the first ``n_pairs`` rows of ``pairs`` (in
+    pair order; every pair off them lies more than ``active_gap`` beyond contact), or from every
+    pair when n_pairs < 0: the same contacts in the same order, so the same step."""
     p = x.shape[0]
     n = step.shape[0]
     big = 0.0
@@ -366,17 +444,15 @@ def slide_step(x, step, radii, min_sep, n_theta, active_gap, push, grad):
         big = max(big, abs(step[i]))
     active = np.empty((8 * p, 2), dtype=np.int64)  # the contacts, in pair order (grown if full)
     n_act = 0
-    for m in range(p):
-        for j in range(m + min_sep, p):
-            d0 = x[m, 0] - x[j, 0]
-            d1 = x[m, 1] - x[j, 1]
-            d2 = x[m, 2] - x[j, 2]
-            if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[m] - radii[j] < active_gap:
-                if n_act == active.shape[0]:
-                    active = np.concatenate((active, np.empty_like(active)))
-                active[n_act, 0] = m
-                active[n_act, 1] = j
-                n_act += 1
+    if n_pairs < 0:
+        for m in range(p):
+            for j in range(m + min_sep, p):
+                if _in_contact(x, radii, m, j, active_gap):
+                    active, n_act = _push_pair(active, n_act, m, j)
+    else:
+        for c in range(n_pairs):
+            if _in_contact(x, radii, pairs[c, 0], pairs[c, 1], active_gap):
+                active, n_act = _push_pair(active, n_act, pairs[c, 0], pairs[c, 1])
     slid = 0
     for _ in range(2):
         for a in range(n_act):

@@ -13,6 +13,7 @@ import numpy as np
 
 SLIDE_AFTER = 6  # continuous motion: a step the guard halves more often than this slides instead
 SLIDE_GAP = 1.0  # Å: pairs this close (surface gap) are the contacts a sliding step keeps
+NEAR_SKIN = 8.0  # Å: the near list holds the pairs within ρ_m + ρ_j + this of its build state
 
 # run status
 CONVERGED = 0
@@ -80,5 +81,6 @@ DRIVER_STATE = np.dtype([
     ("move", np.float64), ("clearance", np.float64), ("snap_k", np.float64),
     ("snap_gamma", np.float64),
     ("blocked", np.int64),  # 0 or 1; every field 8 bytes, so every field is aligned
-    ("n_near", np.int64),  # pairs in the current state's near list; −1 not built, −2 too many
+    ("n_near", np.int64),  # pairs on the near list (wk.near); −1 not built, −2 too many
+    ("near_eff", np.float64),  # Å the near list is good for at this state; NaN: not yet measured
 ], align=True)
