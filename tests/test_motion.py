@@ -249,7 +249,7 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
     list is good for skin − 2D; given that, both kernels return exactly what their every-pair
     loops return, also when the skin is too thin to use (they fall back to every pair)."""
     from foldpath.core._motion import slide_step, slide_step_listed, swept_clearance_listed
-    from foldpath.core._pairs import near_pairs
+    from foldpath.core._pairs import near_pairs, near_sublist
 
     rng = np.random.default_rng(21)
     p, nt = 40, 38
@@ -272,8 +272,14 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
         full = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
                                _work(p, w.size))
         listed = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
-                                        _work(p, w.size), pairs, n_pairs, eff)
+                                        _work(p, w.size), ((pairs, n_pairs, eff),))
         assert listed == full
+        # a tight list of this state's pairs within 3.25 Å, then the near list: the same again
+        tight = np.empty_like(pairs)
+        n_tight = near_sublist(x0, radii, pairs, n_pairs, 3.25, tight) if eff >= 3.25 else -1
+        two = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
+                                     _work(p, w.size), ((tight, n_tight, 3.25), (pairs, n_pairs, eff)))
+        assert two == full
         listed_used += full[0] <= eff - (2 * total + 0.25) + 0.5
         if eff > 1.0:
             step = rng.normal(size=w.size) * 1e-2

@@ -17,7 +17,7 @@ from ._jit import jit, piece
 from ._apf import (K_MAX, adapted_k, gamma_deg2, goal_offsets, log_phi_hat,
                    log_potential_gradient, phi_check)
 from ._kinematics import angle_gradient, nerf
-from ._pairs import count_new_overlaps, near_least, near_pairs, pair_term
+from ._pairs import count_new_overlaps, near_least, near_pairs, near_sublist, pair_term
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, clipped_step, lever_caps, scaled_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_listed,
@@ -32,7 +32,7 @@ from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
                           "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0 kept near native x_near")
+                          "s_w s_goal s_first s_pose push step0 kept near native x_near tight")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -384,7 +384,8 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
                 dwt[i] = trial[i] - w[i]
             st.clearance, _, _ = swept_clearance_listed(
                 w, dwt, geo.lengths, geo.n_theta, wk.local, wk.t_local, geo.radii, geo.min_sep,
-                mot.sub_len, 2.0 * mot.margin, st.move, wk.mwork, wk.near, st.n_near, st.near_eff)
+                mot.sub_len, 2.0 * mot.margin, st.move, wk.mwork,
+                ((wk.tight, st.n_tight, _near_need(mot)), (wk.near, st.n_near, st.near_eff)))
             st.least = -1.0
             if st.clearance > 0.0:  # no overlap at the end either (the near list said so)
                 S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
@@ -410,15 +411,25 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
 
 
 @jit
+def _near_need(mot):
+    """Å beyond contact a step's pair lists must reach: the bead cap twice (a pair's two beads),
+    a sub-step (the swept certificate's margin) and the sliding gap."""
+    return 2.0 * mot.bead_cap + mot.sub_len + SLIDE_GAP
+
+
+@jit
 def _near_list(st, wk, geo, mot):
-    """Make the near list good for the current state and return how far (Å) beyond contact
-    every pair off it lies (−inf: no list). The list holds the pairs within ρ_m + ρ_j +
-    ``skin`` of the state it was built at; since then no bead moved more than D (superposed),
-    so no distance changed by more than 2D: it is good for skin − 2D. Rebuilt (O(p²)) when that
-    falls below what a step needs: the bead cap twice, a sub-step and the sliding gap."""
+    """Make the pair lists good for the current state and return how far (Å) beyond contact
+    every pair off the near list lies (−inf: no list).
+
+    The near list (a Verlet list, wk.near) holds the pairs within ρ_m + ρ_j + ``skin`` of the
+    state it was built at; since then no bead moved more than D (superposed), so no distance
+    changed by more than 2D: it is good for skin − 2D, and rebuilt (O(p²)) when that falls below
+    ``_near_need``. From it, once per state, the tight list (wk.tight): its pairs within
+    ρ_m + ρ_j + ``_near_need`` now, in pair order (n_tight −1: none)."""
     if not math.isnan(st.near_eff):
         return st.near_eff
-    need = 2.0 * mot.bead_cap + mot.sub_len + SLIDE_GAP
+    need = _near_need(mot)
     skin = max(NEAR_SKIN, 2.0 * need + 1.0)
     eff = -np.inf
     if st.n_near >= 0:
@@ -428,6 +439,9 @@ def _near_list(st, wk, geo, mot):
         wk.x_near[:, :] = wk.local
         eff = skin if st.n_near >= 0 else -np.inf
     st.near_eff = eff
+    st.n_tight = -1
+    if eff >= need:
+        st.n_tight = near_sublist(wk.local, geo.radii, wk.near, st.n_near, need, wk.tight)
     return eff
 
 
@@ -445,10 +459,10 @@ def _near_verdict(st, wk, geo, mot, h):
         st.move = move
     if not move <= mot.bead_cap:
         return NEAR_UNKNOWN
-    eff = _near_list(st, wk, geo, mot)
-    if not eff > 2.0 * move:
+    _near_list(st, wk, geo, mot)
+    if st.n_tight < 0 or not _near_need(mot) > 2.0 * move:
         return NEAR_UNKNOWN
-    least = near_least(wk.t_local, geo.radii, wk.near, st.n_near)
+    least = near_least(wk.t_local, geo.radii, wk.tight, st.n_tight)
     if least <= 0.0:
         st.least = least
         return NEAR_OVERLAP
@@ -462,9 +476,9 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
     step after all. Returns (accepted, log β of the trial)."""
     step = wk.step
     step[:] = wk.step0
-    listed = st.n_near if _near_list(st, wk, geo, mot) > SLIDE_GAP else -1
+    _near_list(st, wk, geo, mot)  # the tight list reaches _near_need > SLIDE_GAP
     if slide_step_listed(wk.local, step, geo.radii, geo.min_sep, geo.n_theta, SLIDE_GAP, wk.push,
-                         wk.grad_S, wk.near, listed) == 0:
+                         wk.grad_S, wk.tight, st.n_tight) == 0:
         return accepted, S_t  # no contact to slide along: the trial state is the halved step's
     halved, move, clearance, least = st.halvings, st.move, st.clearance, st.least
     k_trial, k_local, k_forces = wk.kept
@@ -555,7 +569,8 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
                 np.zeros(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n_series), pw, mwork,
                 w0.copy(), w_goal.copy(), rec.first_step.copy(), pose.copy(),
                 np.zeros((p, 3)), np.empty(n), (np.empty(n), np.empty((p, 3)), np.empty((p, 3))),
-                np.empty((n_close, 2), dtype=np.int64), native, np.empty((p, 3)))
+                np.empty((n_close, 2), dtype=np.int64), native, np.empty((p, 3)),
+                np.empty((n_close, 2), dtype=np.int64))
 
 
 @jit
@@ -618,6 +633,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     st.pending = -1
     st.status = MAX_STEPS
     st.n_near = -1
+    st.n_tight = -1
     st.near_eff = np.nan
     cutoff2 = trk.cutoff * trk.cutoff
     st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)

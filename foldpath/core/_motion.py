@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from ._jit import jit
-from ._kinematics import angle_gradient, nerf
+from ._kinematics import _cross, nerf
 
 MAX_SUBSTEPS = 64
 
@@ -228,20 +228,23 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
 
 @jit
 def swept_clearance_listed(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink,
-                           total, work, pairs, n_pairs, skin):
-    """:func:`swept_clearance`, the same number, from a list of the pairs that can matter: every
-    pair (j − m ≥ min_sep) off the first ``n_pairs`` rows of ``pairs`` is known to lie at least
-    ρ_m + ρ_j + ``skin`` apart at x0. Pairs that far are certified without sub-steps when skin
-    exceeds the certificate's margin, and they cannot set the minimum when it lies below
-    skin − margin + shrink; otherwise (or with n_pairs < 0) every pair is read, as
-    swept_clearance reads them. Returns (clearance, sub-steps, largest sub-step move)."""
+                           total, work, lists):
+    """:func:`swept_clearance`, the same number, from lists of the pairs that can matter.
+    ``lists``: ((pairs, n_pairs, skin), …), tried in turn: every pair (j − m ≥ min_sep) off the
+    first ``n_pairs`` rows of ``pairs`` is known to lie at least ρ_m + ρ_j + ``skin`` apart at x0
+    (n_pairs < 0: no list). Pairs that far are certified without sub-steps when skin exceeds the
+    certificate's margin, and they cannot set the minimum when it lies below skin − margin +
+    shrink; when no list settles it, every pair is read, as swept_clearance reads them. Returns
+    (clearance, sub-steps, largest sub-step move)."""
     n_sub, reach, eps_max = _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work)
     margin = 2.0 * reach + eps_max
-    if n_pairs >= 0 and skin > margin - shrink:
-        worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs)
-        if worst <= skin - margin + shrink:
-            return worst, n_sub, eps_max
-    return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, -1), n_sub, eps_max
+    for pairs, n_pairs, skin in lists:
+        if n_pairs >= 0 and skin > margin - shrink:
+            worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs)
+            if worst <= skin - margin + shrink:
+                return worst, n_sub, eps_max
+    every = np.empty((0, 2), dtype=np.int64)
+    return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, every, -1), n_sub, eps_max
 
 
 @jit
@@ -353,6 +356,77 @@ def _push_pair(active, n_act, m, j):
 
 
 @jit
+def _joint_axes(x, n_theta):
+    """Every angle's axis (unnormalised) and its norm, as ``angle_gradient`` computes them: θ_t
+    ⟂ plane (t, t+1, t+2), φ_t along bond t+1 → t+2. Returns (θ axes, θ norms, φ axes, φ norms)."""
+    p = x.shape[0]
+    th_a = np.empty((n_theta, 3))
+    th_n = np.empty(n_theta)
+    ph_a = np.empty((max(p - 3, 0), 3))
+    ph_n = np.empty(max(p - 3, 0))
+    for t in range(n_theta):
+        px = x[t + 1, 0]
+        py = x[t + 1, 1]
+        pz = x[t + 1, 2]
+        ax, ay, az = _cross(x[t, 0] - px, x[t, 1] - py, x[t, 2] - pz,
+                            x[t + 2, 0] - px, x[t + 2, 1] - py, x[t + 2, 2] - pz)
+        th_a[t, 0] = ax
+        th_a[t, 1] = ay
+        th_a[t, 2] = az
+        th_n[t] = math.sqrt(ax * ax + ay * ay + az * az)
+    for t in range(p - 3):
+        ax = x[t + 2, 0] - x[t + 1, 0]
+        ay = x[t + 2, 1] - x[t + 1, 1]
+        az = x[t + 2, 2] - x[t + 1, 2]
+        ph_a[t, 0] = ax
+        ph_a[t, 1] = ay
+        ph_a[t, 2] = az
+        ph_n[t] = math.sqrt(ax * ax + ay * ay + az * az)
+    return th_a, th_n, ph_a, ph_n
+
+
+@jit
+def _pair_gradient(x, m, j, u0, u1, u2, n_theta, axes, out):
+    """``angle_gradient`` of the unit forces +u on bead m and −u on bead j (m < j), in the same
+    floating-point operations, for the angles it can make nonzero: θ_t for t ≤ j − 2 and φ_t for
+    t ≤ j − 3 (an angle that moves neither bead gets an exact zero there). Returns how many θ
+    and φ it wrote (out[:hi_t], out[n_theta : n_theta + hi_p])."""
+    th_a, th_n, ph_a, ph_n = axes
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    h0 = 0.0
+    h1 = 0.0
+    h2 = 0.0
+    top = min(j, x.shape[0] - 1)
+    for s in range(top, 1, -1):
+        if s == j or s == m:
+            f0 = -u0 if s == j else u0
+            f1 = -u1 if s == j else u1
+            f2 = -u2 if s == j else u2
+            g0 += f0
+            g1 += f1
+            g2 += f2
+            c0, c1, c2 = _cross(x[s, 0], x[s, 1], x[s, 2], f0, f1, f2)
+            h0 += c0
+            h1 += c1
+            h2 += c2
+        t = s - 2
+        na = th_n[t]
+        k0, k1, k2 = _cross(x[t + 1, 0], x[t + 1, 1], x[t + 1, 2], g0, g1, g2)
+        if na > 1e-300:
+            out[t] = (th_a[t, 0] * (h0 - k0) + th_a[t, 1] * (h1 - k1) + th_a[t, 2] * (h2 - k2)) / na
+        else:
+            out[t] = 0.0
+        if s >= 3:
+            t = s - 3
+            k0, k1, k2 = _cross(x[t + 1, 0], x[t + 1, 1], x[t + 1, 2], g0, g1, g2)
+            out[n_theta + t] = (ph_a[t, 0] * (h0 - k0) + ph_a[t, 1] * (h1 - k1)
+                                + ph_a[t, 2] * (h2 - k2)) / ph_n[t]
+    return max(top - 1, 0), max(top - 2, 0)
+
+
+@jit
 def lever_norms(x, n_theta, out):
     """√(Σ dist(b, axis)²) over the beads each angle swings, on the lighter side of its joint.
 
@@ -453,6 +527,7 @@ def slide_step_listed(x, step, radii, min_sep, n_theta, active_gap, push, grad, 
         for c in range(n_pairs):
             if _in_contact(x, radii, pairs[c, 0], pairs[c, 1], active_gap):
                 active, n_act = _push_pair(active, n_act, pairs[c, 0], pairs[c, 1])
+    axes = _joint_axes(x, n_theta)
     slid = 0
     for _ in range(2):
         for a in range(n_act):
@@ -462,24 +537,20 @@ def slide_step_listed(x, step, radii, min_sep, n_theta, active_gap, push, grad, 
             d1 = x[m, 1] - x[j, 1]
             d2 = x[m, 2] - x[j, 2]
             d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            push[m, 0] = d0 / d
-            push[m, 1] = d1 / d
-            push[m, 2] = d2 / d
-            push[j, 0] = -d0 / d
-            push[j, 1] = -d1 / d
-            push[j, 2] = -d2 / d
-            angle_gradient(x, push, n_theta, grad)
-            for r in range(3):
-                push[m, r] = 0.0
-                push[j, r] = 0.0
+            hi_t, hi_p = _pair_gradient(x, m, j, d0 / d, d1 / d, d2 / d, n_theta, axes, grad)
             c = 0.0
             nn = 0.0
-            for i in range(n):
+            for i in range(hi_t):
+                c += grad[i] * step[i]
+                nn += grad[i] * grad[i]
+            for i in range(n_theta, n_theta + hi_p):
                 c += grad[i] * step[i]
                 nn += grad[i] * grad[i]
             if c < 0.0 and nn > 0.0:
                 f = c / nn
-                for i in range(n):
+                for i in range(hi_t):
+                    step[i] -= f * grad[i]
+                for i in range(n_theta, n_theta + hi_p):
                     step[i] -= f * grad[i]
                 slid += 1
     now = 0.0

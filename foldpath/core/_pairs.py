@@ -157,6 +157,25 @@ def near_pairs(x, radii, min_sep, reach, near):
 
 
 @jit
+def near_sublist(x, radii, pairs, n_pairs, gap, out):
+    """The rows of ``pairs[:n_pairs]`` closer than ρ_m + ρ_j + gap + 1e-6 Å at x, in their
+    order, into ``out``; returns their count."""
+    n = 0
+    for c in range(n_pairs):
+        m = pairs[c, 0]
+        j = pairs[c, 1]
+        lim = radii[m] + radii[j] + gap + 1e-6
+        d0 = x[m, 0] - x[j, 0]
+        d1 = x[m, 1] - x[j, 1]
+        d2 = x[m, 2] - x[j, 2]
+        if d0 * d0 + d1 * d1 + d2 * d2 < lim * lim:
+            out[n, 0] = m
+            out[n, 1] = j
+            n += 1
+    return n
+
+
+@jit
 def near_least(x, radii, near, n_near):
     """Smallest δ² − ρ² over the first ``n_near`` pairs of ``near``, computed as the pair term
     computes it: when it is ≤ 0 it is the pair term's least excess too."""

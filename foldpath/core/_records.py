@@ -83,4 +83,5 @@ DRIVER_STATE = np.dtype([
     ("blocked", np.int64),  # 0 or 1; every field 8 bytes, so every field is aligned
     ("n_near", np.int64),  # pairs on the near list (wk.near); −1 not built, −2 too many
     ("near_eff", np.float64),  # Å the near list is good for at this state; NaN: not yet measured
+    ("n_tight", np.int64),  # pairs on this state's tight list (wk.tight); −1 none
 ], align=True)
