@@ -368,12 +368,14 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
 
     Under continuous motion a trial is judged on the near list first (``_near_verdict``): an
     overlap at its end, then the swept certificate, and the O(p²) pair term only for a trial that
-    passed both (the one taken). Without a usable list the pair term comes first, as it did
-    before the list; either way the same trials pass."""
+    passed both, and not even there: that trial's pair term is left pending (st.pair_pending) for
+    ``_pair_term_of_trial``, once the sliding step has chosen between trials. Without a usable
+    list the pair term comes first; either way the same trials pass."""
     w, trial, step, dwt = wk.w, wk.trial, wk.step, wk.dwt  # locals: no tuple access in the loops
     n = w.shape[0]
     S_t = 0.0
     st.halvings = 0
+    st.pair_pending = 0
     for h in range(stp.max_halvings + 1):
         for i in range(n):
             trial[i] = w[i] + step[i]
@@ -388,7 +390,8 @@ def _guarded_step(st, wk, geo, stp, mot, cont, guard):
                 ((wk.tight, st.n_tight, _near_need(mot)), (wk.near, st.n_near, st.near_eff)))
             st.least = -1.0
             if st.clearance > 0.0:  # no overlap at the end either (the near list said so)
-                S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
+                st.least = 1.0  # > 0; the pair term's own value comes with it
+                st.pair_pending = 1
         elif verdict == NEAR_UNKNOWN:
             S_t, st.least = _chain_state(trial, geo, wk.t_local, wk.t_forces, wk.pw)
             if cont and st.least > 0.0:
@@ -481,6 +484,7 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
                          wk.grad_S, wk.tight, st.n_tight) == 0:
         return accepted, S_t  # no contact to slide along: the trial state is the halved step's
     halved, move, clearance, least = st.halvings, st.move, st.clearance, st.least
+    pending = st.pair_pending
     k_trial, k_local, k_forces = wk.kept
     if accepted:  # keep the halved plain step's trial state, should it be the better one
         k_trial[:] = wk.trial
@@ -498,7 +502,17 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
     wk.t_local[:, :] = k_local
     wk.t_forces[:, :] = k_forces
     st.halvings, st.move, st.clearance, st.least = halved, move, clearance, least
+    st.pair_pending = pending
     return True, S_t
+
+
+@jit
+def _pair_term_of_trial(st, wk, geo):
+    """The pair term (log β, least excess, forces) of the trial taken, if the guard left it
+    pending; returns log β."""
+    S_t, st.least = _chain_state(wk.trial, geo, wk.t_local, wk.t_forces, wk.pw)
+    st.pair_pending = 0
+    return S_t
 
 
 @piece
@@ -684,6 +698,8 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
         accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
         if cont and st.walk_left == 0 and (not accepted or st.halvings > SLIDE_AFTER):
             accepted, S_t = _slide(st, wk, geo, stp, mot, accepted, S_t)
+        if accepted and st.pair_pending:
+            S_t = _pair_term_of_trial(st, wk, geo)
         if not accepted:
             if st.walk_left > 0:  # blocked: turn to a new random direction
                 walk_dir = wk.walk_dir

@@ -84,4 +84,5 @@ DRIVER_STATE = np.dtype([
     ("n_near", np.int64),  # pairs on the near list (wk.near); −1 not built, −2 too many
     ("near_eff", np.float64),  # Å the near list is good for at this state; NaN: not yet measured
     ("n_tight", np.int64),  # pairs on this state's tight list (wk.tight); −1 none
+    ("pair_pending", np.int64),  # 1: the trial passed the guard, its pair term not yet computed
 ], align=True)
