@@ -150,33 +150,3 @@ def test_pair_term_equals_a_plain_sum_of_logs(p, spread):
     np.add.at(ref, i, 2 * d / e[:, None])
     np.add.at(ref, j, -2 * d / e[:, None])
     np.testing.assert_allclose(f, ref, rtol=1e-10, atol=1e-12)
-
-
-@pytest.mark.parametrize("p, spread, radius", [(40, 3.0, 0.01), (600, 400.0, 0.01),
-                                               (300, 25.0, 1.6), (250, 20.0, 2.5)])
-def test_row_kernel_equals_a_plain_sum_of_logs(p, spread, radius):
-    """The row kernel (from 200 beads) against plain numpy: Σ log(δ² − ρ²) over the pairs with no
-    overlap and the forces to 1e-10; its least ≤ 0 exactly when a pair overlaps, then the smallest
-    excess; the blocks over threads give bitwise what they give on one thread."""
-    rng = np.random.default_rng(p)
-    x = rng.uniform(-spread, spread, size=(p, 3))
-    radii = np.full(p, radius)
-    bounds = K.row_bounds(p)
-    args = (bounds, np.zeros((3, p)), np.zeros(len(bounds) - 1), np.zeros(len(bounds) - 1))
-    f, g = np.empty_like(x), np.empty_like(x)
-    s, least = K.pair_barrier_rows(x, radii, 3, f, *args)
-    s2, least2 = K.pair_barrier_rows_parallel(x, radii, 3, g, *args)
-    assert (s, least) == (s2, least2) and np.array_equal(f, g)
-    i, j = np.triu_indices(p, 3)
-    d = x[i] - x[j]
-    e = (d * d).sum(1) - (2 * radius) ** 2
-    ok = e > 0
-    assert s == pytest.approx(np.log(e[ok]).sum(), rel=1e-12)
-    assert (least <= 0) == (e.min() <= 0)
-    if e.min() <= 0:
-        assert least == e.min()
-    ref = np.zeros_like(x)
-    c = np.where(ok, 2 / np.where(ok, e, 1.0), 0.0)[:, None]
-    np.add.at(ref, i, c * d)
-    np.add.at(ref, j, -c * d)
-    np.testing.assert_allclose(f, ref, rtol=1e-10, atol=1e-12)

@@ -51,8 +51,8 @@ def _chain_state(w, geo, local, forces, pw):
     n_theta = geo.n_theta
     n_phi = w.shape[0] - n_theta
     nerf(geo.lengths, w[:n_theta], w[n_theta : n_theta + n_phi], local)
-    mode, bounds, xs, totals, leasts = pw
-    return pair_term(mode, local, geo.radii, geo.min_sep, forces, bounds, xs, totals, leasts)
+    mode, bounds, bufs, totals, leasts = pw
+    return pair_term(mode, local, geo.radii, geo.min_sep, forces, bounds, bufs, totals, leasts)
 
 
 @jit
@@ -568,7 +568,7 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series):
     n = w0.shape[0]
     p = geo.lengths.shape[0] + 1
     nb = sen.bounds.shape[0] - 1
-    pw = (sen.pair_mode, sen.bounds, np.zeros((3, p if sen.pair_mode != PAIRS_SERIAL else 0)),
+    pw = (sen.pair_mode, sen.bounds, np.zeros((nb if sen.pair_mode != PAIRS_SERIAL else 0, p, 3)),
           np.zeros(nb), np.zeros(nb))
     n_close = min(p * (p - 1) // 2, 48 * p) if cont else 1
     n_sub_max = MAX_SUBSTEPS + 1 if cont else 1

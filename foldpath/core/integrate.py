@@ -342,8 +342,7 @@ def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sen
         mode = R.PAIRS_PARALLEL if p >= PARALLEL_FROM else R.PAIRS_SERIAL
     else:
         mode = R.PAIRS_PARALLEL if parallel else R.PAIRS_BLOCKED
-    bounds = _pairs.row_bounds(p) if mode else np.zeros(1, dtype=np.int64)
-    _pairs.start_threads()  # the cached driver links against the threading layer in every mode
+    bounds = _pairs.block_bounds(p, min_sep) if mode else np.zeros(1, dtype=np.int64)
     mu = np.full(p, np.inf) if sensing is None else np.broadcast_to(np.asarray(sensing, float), (p,)).copy()
     return R.Sensing(mode, bounds, sensing is not None, mu, float(noise_std), np.ones(p))
 
