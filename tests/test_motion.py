@@ -246,15 +246,17 @@ def test_near_list_gives_the_pair_terms_verdict_on_every_capped_trial(chains):
 def test_listed_sweep_and_slide_equal_the_full_pair_loops():
     """The driver reads the swept certificate and the sliding contacts from a near list built at
     an earlier state (pairs within ρ_m + ρ_j + skin there). Moved on since by D (superposed), the
-    list is good for skin − 2D; given that, both kernels return exactly what their every-pair
-    loops return, also when the skin is too thin to use (they fall back to every pair)."""
+    list is good for skin − 2D; given that, the sliding step is exactly the every-pair one, and
+    the certificate is the every-pair one wherever it lies below the list's reach, else a
+    positive lower bound of it near that reach (also when the skin is too thin to use: then
+    every pair is read)."""
     from foldpath.core._motion import slide_step, slide_step_listed, swept_clearance_listed
     from foldpath.core._pairs import near_pairs, near_sublist
 
     rng = np.random.default_rng(21)
     p, nt = 40, 38
     radii = np.full(p, 1.75)
-    listed_used = slid = 0
+    listed_used = slid = capped = 0
     for case in range(80):
         lengths, w = _chain(p, rng)
         xb = np.empty((p, 3))
@@ -273,13 +275,17 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
                                _work(p, w.size))
         listed = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
                                         _work(p, w.size), ((pairs, n_pairs, eff),))
-        assert listed == full
+        assert listed[1:] == full[1:]
+        assert listed[0] == full[0] or 0 < listed[0] < full[0]
+        if listed[0] != full[0]:  # capped at the list's reach: skin − margin + shrink
+            assert listed[0] >= eff - 3 * total - 0.25 + 0.5
+            capped += 1
         # a tight list of this state's pairs within 3.25 Å, then the near list: the same again
         tight = np.empty_like(pairs)
         n_tight = near_sublist(x0, radii, pairs, n_pairs, 3.25, tight) if eff >= 3.25 else -1
         two = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
                                      _work(p, w.size), ((tight, n_tight, 3.25), (pairs, n_pairs, eff)))
-        assert two == full
+        assert two == listed
         listed_used += full[0] <= eff - (2 * total + 0.25) + 0.5
         if eff > 1.0:
             step = rng.normal(size=w.size) * 1e-2
@@ -289,4 +295,4 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
                                    pairs, n_pairs)
             assert na == nb and np.array_equal(a, b)
             slid += na > 0
-    assert listed_used > 10 and slid > 5
+    assert listed_used > 10 and slid > 5 and capped > 3

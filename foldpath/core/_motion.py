@@ -229,20 +229,29 @@ def swept_clearance(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, sh
 @jit
 def swept_clearance_listed(w, dw, lengths, n_theta, x0, x1, radii, min_sep, sub_len, shrink,
                            total, work, lists):
-    """:func:`swept_clearance`, the same number, from lists of the pairs that can matter.
-    ``lists``: ((pairs, n_pairs, skin), …), tried in turn: every pair (j − m ≥ min_sep) off the
+    """:func:`swept_clearance` from lists of the pairs that can matter: the same number wherever
+    it lies below the lists' reach, a certified lower bound of it beyond.
+
+    ``lists``: ((pairs, n_pairs, skin), …), shortest first: every pair (j − m ≥ min_sep) off the
     first ``n_pairs`` rows of ``pairs`` is known to lie at least ρ_m + ρ_j + ``skin`` apart at x0
     (n_pairs < 0: no list). Pairs that far are certified without sub-steps when skin exceeds the
-    certificate's margin, and they cannot set the minimum when it lies below skin − margin +
-    shrink; when no list settles it, every pair is read, as swept_clearance reads them. Returns
-    (clearance, sub-steps, largest sub-step move)."""
+    certificate's margin, with a bound of at least skin − margin + shrink; so a list's minimum is
+    the exact one when it lies below that, and a list that does not settle it hands over to the
+    next. The last usable list returns min(its minimum, skin − margin + shrink): a valid
+    certificate (≤ the exact one, > 0 whenever the exact one is). With no usable list every pair
+    is read, as swept_clearance reads them. Returns (clearance, sub-steps, largest sub-step
+    move)."""
     n_sub, reach, eps_max = _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work)
     margin = 2.0 * reach + eps_max
+    capped = np.nan
     for pairs, n_pairs, skin in lists:
         if n_pairs >= 0 and skin > margin - shrink:
             worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs)
             if worst <= skin - margin + shrink:
                 return worst, n_sub, eps_max
+            capped = min(worst, skin - margin + shrink)
+    if not math.isnan(capped):
+        return capped, n_sub, eps_max
     every = np.empty((0, 2), dtype=np.int64)
     return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, every, -1), n_sub, eps_max
 
