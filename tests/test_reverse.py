@@ -179,3 +179,29 @@ def test_a_reversed_pathway_is_thinned_after_its_formation_steps_are_measured(ch
     assert len(fs) == full.steps // 3 + 1 + (full.steps % 3 > 0)
     np.testing.assert_array_equal(thin3.run.frames, full.run.frames[fs])
     np.testing.assert_array_equal(thin3.run.first_step, full.run.first_step)
+
+
+def test_frame_contacts_reads_the_frames_as_numpy_does(chains):
+    """The compiled scan that times the reversed pathway's contacts (no (F, p, 3) array held)
+    against first_formation on the same frames' coordinates (numpy norms): the same first steps
+    and Q, along a path that forms and breaks contacts."""
+    from foldpath.core._kinematics import frame_contacts
+    from foldpath.protein import extended_start, native_contacts
+    from foldpath.protein.reverse import first_formation
+
+    ch = chains("1BDD")
+    p, nt = ch.n_residues, ch.n_residues - 2
+    contacts = native_contacts(ch.coords, 7.0, 3)
+    rng = np.random.default_rng(4)
+    start = extended_start(ch)
+    t = np.linspace(0.0, 1.0, 120)[:, None]
+    frames = np.ascontiguousarray(start + t * (ch.torsions - start)
+                                  + rng.normal(0.0, 0.05, (120, start.size)))
+    steps = np.arange(120, dtype=np.int64) * 3
+    xs = np.stack([G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in frames])
+    want_first, want_q = first_formation(xs, steps, contacts, 7.0)
+    first, q = np.full(len(contacts), -1, dtype=np.int64), np.empty(120)
+    frame_contacts(ch.lengths, frames, nt, contacts[:, 0].copy(), contacts[:, 1].copy(), 7.0,
+                   steps, first, q)
+    assert np.array_equal(first, want_first) and np.array_equal(q, want_q)
+    assert (first >= 0).sum() > len(contacts) // 2 and q.max() > 0.5 > q[0]

@@ -5,6 +5,8 @@ Lengths Å, angles radians.
 
 import math
 
+import numpy as np
+
 from ._jit import jit
 
 
@@ -118,3 +120,29 @@ def angle_gradient(x, forces, n_theta, out):
             na = math.sqrt(ax * ax + ay * ay + az * az)
             k0, k1, k2 = _cross(px, py, pz, g0, g1, g2)
             out[n_theta + t] = (ax * (h0 - k0) + ay * (h1 - k1) + az * (h2 - k2)) / na
+
+
+@jit
+def frame_contacts(lengths, frames, n_theta, ci, cj, cutoff, frame_steps, first, q):
+    """Along a pathway's torsion frames (F, n): the first frame step at which each contact
+    (ci[c], cj[c]) is within ``cutoff`` Å (``first``, −1 kept where never; entries already ≥ 0
+    are kept) and Q, the fraction within it, at every frame (``q``, (F,)). Beads are rebuilt per
+    frame by :func:`nerf` into one buffer, so no (F, p, 3) array is ever held; the distance is
+    √(d0² + d1² + d2²), summed in numpy's order, so the verdict is numpy's ``norm < cutoff``."""
+    p = lengths.shape[0] + 1
+    x = np.empty((p, 3))
+    n_c = ci.shape[0]
+    for f in range(frames.shape[0]):
+        nerf(lengths, frames[f, :n_theta], frames[f, n_theta:], x)
+        formed = 0
+        for c in range(n_c):
+            a = ci[c]
+            b = cj[c]
+            d0 = x[a, 0] - x[b, 0]
+            d1 = x[a, 1] - x[b, 1]
+            d2 = x[a, 2] - x[b, 2]
+            if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < cutoff:
+                formed += 1
+                if first[c] < 0:
+                    first[c] = frame_steps[f]
+        q[f] = formed / n_c if n_c > 0 else 0.0

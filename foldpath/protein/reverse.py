@@ -25,6 +25,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..core import geometry as G
+from ..core._kinematics import frame_contacts
 from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain, straight_join
 
 __all__ = ["reversed_unfolding", "unfold", "join_runs", "first_formation"]
@@ -181,8 +182,10 @@ def _compose(chain, params, w0, join, un, contacts):
     series["max_move"][1:J + 1] = j_rows[:, 0]
     series["swept_clearance"][1:J + 1] = j_rows[:, 1]
     series["halvings"][: J + 1] = 0
-    xs = np.stack([_coords(chain.lengths, w, nt) for w in frames])
-    first, q = first_formation(xs, frame_steps, contacts, params.cutoff)
+    first, q = np.full(len(contacts), -1, dtype=np.int64), np.empty(len(frames))
+    frame_contacts(np.ascontiguousarray(chain.lengths, dtype=float), frames, nt,
+                   np.ascontiguousarray(contacts[:, 0]), np.ascontiguousarray(contacts[:, 1]),
+                   float(params.cutoff), frame_steps, first, q)
     series["Q"][: J + 1] = q[: J + 1]  # the join's; the rest is the kernel's, reversed above
     series["k"][: J + 1] = un.series["k"][T]
     diff = frames - chain.torsions
