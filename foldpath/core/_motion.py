@@ -450,11 +450,11 @@ def lever_norms(x, n_theta, out):
         _moments_add(pre[i], x[i], pre[i + 1])
     for i in range(p - 1, -1, -1):
         _moments_add(suf[i + 1], x[i], suf[i])
+    a = np.empty(3)  # the axis, filled in place (no array allocated per angle)
     for t in range(n_theta):  # pivot t+1, moves t+2… or …t
         c = x[t + 1]
-        u = x[t] - c
-        v = x[t + 2] - c
-        a = np.cross(u, v)
+        a[0], a[1], a[2] = _cross(x[t, 0] - c[0], x[t, 1] - c[1], x[t, 2] - c[2],
+                                  x[t + 2, 0] - c[0], x[t + 2, 1] - c[1], x[t + 2, 2] - c[2])
         na = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
         if na > 1e-12:
             a /= na
@@ -463,7 +463,8 @@ def lever_norms(x, n_theta, out):
         out[t] = math.sqrt(max(0.0, min(_axis_moment(suf[t + 2], c, a), _axis_moment(pre[t + 1], c, a))))
     for t in range(out.shape[0] - n_theta):  # axis bond t+1 → t+2, moves t+3… or …t
         c = x[t + 1]
-        a = x[t + 2] - c
+        for r in range(3):
+            a[r] = x[t + 2, r] - c[r]
         a /= math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
         out[n_theta + t] = math.sqrt(max(0.0, min(_axis_moment(suf[t + 3], c, a),
                                                   _axis_moment(pre[t + 1], c, a))))

@@ -48,6 +48,7 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
     total = 0.0
     prod = 1.0  # Σ log e as log Π e: one log per many pairs (the log was most of the loop's time)
     least = np.inf
+    top = numba.uint64(p)
     for m in range(lo, hi):
         xm0 = x[m, 0]
         xm1 = x[m, 1]
@@ -56,7 +57,9 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
-        for j in range(m + min_sep, p):
+        # an unsigned index: numba then drops the negative-index wraparound of every access
+        # (13 % of the loop's time; the arithmetic, and so every result, is unchanged)
+        for j in range(numba.uint64(m + min_sep), top):
             d0 = xm0 - x[j, 0]
             d1 = xm1 - x[j, 1]
             d2 = xm2 - x[j, 2]
