@@ -279,7 +279,13 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
         assert listed[0] == full[0] or 0 < listed[0] < full[0]
         if listed[0] != full[0]:  # capped at the list's reach: skin − margin + shrink
             assert listed[0] >= eff - 3 * total - 0.25 + 0.5
-            capped += 1
+        # an empty list that claims only what holds (every pair lies ≥ gap beyond contact)
+        i, j = np.triu_indices(p, 3)
+        gap = (np.linalg.norm(x0[i] - x0[j], axis=1) - 3.5).min() - 1e-9
+        empty = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
+                                       _work(p, w.size), ((pairs[:0], 0, gap),))
+        assert empty[0] <= full[0] and (empty[0] > 0) == (full[0] > 0)
+        capped += empty[0] < full[0]
         # a tight list of this state's pairs within 3.25 Å, then the near list: the same again
         tight = np.empty_like(pairs)
         n_tight = near_sublist(x0, radii, pairs, n_pairs, 3.25, tight) if eff >= 3.25 else -1
@@ -295,4 +301,16 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
                                    pairs, n_pairs)
             assert na == nb and np.array_equal(a, b)
             slid += na > 0
-    assert listed_used > 10 and slid > 5 and capped > 3
+    # an extended chain, every pair far beyond contact: the empty list's bound is the answer
+    lengths = np.full(p - 1, 3.8)
+    w = np.concatenate([np.full(nt, np.radians(170.0)), np.full(p - 3, np.pi)])
+    dw = rng.normal(size=w.size) * 1e-3
+    x0, x1 = np.empty((p, 3)), np.empty((p, 3))
+    nerf(lengths, w[:nt], w[nt:], x0)
+    nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
+    total = superposed_max_move(x1, x0)
+    full = swept_clearance(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total, _work(p, w.size))
+    empty = swept_clearance_listed(w, dw, lengths, nt, x0, x1, radii, 3, 0.25, 0.5, total,
+                                   _work(p, w.size), ((np.empty((0, 2), dtype=np.int64), 0, 4.0),))
+    assert 4.0 - 3 * total - 0.25 + 0.5 <= empty[0] < full[0]  # skin − margin + shrink
+    assert listed_used > 10 and slid > 5 and capped >= 1
