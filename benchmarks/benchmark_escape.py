@@ -9,6 +9,7 @@ table per strategy; asserts nothing.
     python benchmarks/benchmark_escape.py --dirs MORE_PDB_DIR   # and every structure there
     python benchmarks/benchmark_escape.py --strategies default flip random-walk k none
     python benchmarks/benchmark_escape.py --motion thesis       # the thesis's step rule
+    python benchmarks/benchmark_escape.py --seeds 0 1 2         # a table per seed, and a tally
 """
 
 from __future__ import annotations
@@ -40,12 +41,41 @@ def structures(dirs: list[Path]) -> list[Path]:
     return out
 
 
+def fold_row(path, ch, params, check: bool) -> tuple[str, bool]:
+    """One table row for ``ch`` folded with ``params``, and whether it converged."""
+    t0 = time.perf_counter()
+    r = fold(ch, params)
+    wall = time.perf_counter() - t0
+    kept, tried = sum(e["accepted"] for e in r.run.escapes), len(r.run.escapes)
+    route = "forward"
+    if "forward" in r.route:  # the forward flow jammed: its escapes, and what came next
+        fw = r.route["forward"]
+        kept, tried = fw["n_escapes"], fw["n_escape_attempts"]
+        n_ph = len(r.route["unfolding"].get("phases", [])) or 1
+        route = (f"reversed unfolding, {n_ph} phase{'s' if n_ph > 1 else ''} (forward "
+                 f"{fw['status']} {fw['final_rmsd']:.2f} Å)"
+                 if r.route["kind"] == "reversed-unfolding"
+                 else f"forward; unfolding {r.route['unfolding']['status']} ({n_ph} phases)")
+    moves, clear = r.run.series["max_move"][1:], r.run.series["swept_clearance"][1:]
+    clr = f"{np.nanmin(clear):.3f}" if np.isfinite(clear).any() else "–"
+    row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {route} | {r.final_rmsd:.2f} | "
+           f"{r.steps} | {r.run.work_steps} | {kept}/{tried} | {r.run_seconds:.2f} | {wall:.1f} | "
+           f"{np.nanmax(moves):.2f} | {clr} |")
+    if check:
+        from pathcheck import check_path
+
+        c = check_path(list(r.trajectory()))
+        row += f" {c['max_move'].max():.2f} | {c['closest'].min():.2f} |"
+    return row, r.status == "converged"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--strategies", nargs="*", default=["default"])
     ap.add_argument("--dirs", nargs="*", type=Path)
     ap.add_argument("--motion", choices=["continuous", "thesis"], default="continuous")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0],
+                    help="a table per seed, then how many seeds converged per structure")
     ap.add_argument("--check", action="store_true", help="run the independent path checker too")
     ap.add_argument("--max-residues", type=int, default=100000)
     ap.add_argument("--fallback", choices=FALLBACKS, default=FoldParams.fallback,
@@ -54,51 +84,35 @@ def main() -> None:
     dirs = [ROOT / "data"] + list(args.dirs or [])
     warm_up()
     for strategy in args.strategies:
-        print(f"\n### {strategy} ({args.motion} motion, seed {args.seed})\n")
-        head = ("| structure | residues | status | route | RMSD Å | steps | work | escapes kept/tried | "
-                "run s | wall s | max move Å | min swept clearance Å |")
-        print(head + (" checker: max move Å | checker: closest swept Å |" if args.check else ""))
-        print("|" + "---|" * (head.count("|") - 1 + (2 if args.check else 0)))
-        for path in structures(dirs):
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                try:
-                    ch = load_chain(path)
-                except FoldpathError as e:  # a file that cannot be folded is listed, not fatal
-                    print(f"| {path.stem} | – | refused: {e} |" + " |" * 9, flush=True)
-                    continue
-                if ch.n_residues > args.max_residues:
-                    continue
-                params = FoldParams(seed=args.seed, fallback=args.fallback)
-                if strategy != "default":
-                    params = replace(params, escape=strategy)
-                if args.motion == "thesis":
-                    params = replace(params, bead_cap=0.0)
-                t0 = time.perf_counter()
-                r = fold(ch, params)
-                wall = time.perf_counter() - t0
-            kept, tried = sum(e["accepted"] for e in r.run.escapes), len(r.run.escapes)
-            route = "forward"
-            if "forward" in r.route:  # the forward flow jammed: its escapes, and what came next
-                fw = r.route["forward"]
-                kept, tried = fw["n_escapes"], fw["n_escape_attempts"]
-                n_ph = len(r.route["unfolding"].get("phases", [])) or 1
-                route = (f"reversed unfolding, {n_ph} phase{'s' if n_ph > 1 else ''} (forward "
-                         f"{fw['status']} {fw['final_rmsd']:.2f} Å)"
-                         if r.route["kind"] == "reversed-unfolding"
-                         else f"forward; unfolding {r.route['unfolding']['status']} "
-                              f"({n_ph} phases)")
-            moves, clear = r.run.series["max_move"][1:], r.run.series["swept_clearance"][1:]
-            clr = f"{np.nanmin(clear):.3f}" if np.isfinite(clear).any() else "–"
-            row = (f"| {path.stem} | {ch.n_residues} | {r.status} | {route} | {r.final_rmsd:.2f} | "
-                   f"{r.steps} | {r.run.work_steps} | {kept}/{tried} | {r.run_seconds:.2f} | {wall:.1f} | "
-                   f"{np.nanmax(moves):.2f} | {clr} |")
-            if args.check:
-                from pathcheck import check_path
-
-                c = check_path(list(r.trajectory()))
-                row += f" {c['max_move'].max():.2f} | {c['closest'].min():.2f} |"
-            print(row, flush=True)
+        converged: dict[str, int] = {}
+        for seed in args.seeds:
+            print(f"\n### {strategy} ({args.motion} motion, seed {seed})\n")
+            head = ("| structure | residues | status | route | RMSD Å | steps | work | "
+                    "escapes kept/tried | run s | wall s | max move Å | min swept clearance Å |")
+            print(head + (" checker: max move Å | checker: closest swept Å |" if args.check else ""))
+            print("|" + "---|" * (head.count("|") - 1 + (2 if args.check else 0)))
+            for path in structures(dirs):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    try:
+                        ch = load_chain(path)
+                    except FoldpathError as e:  # a file that cannot be folded is listed, not fatal
+                        print(f"| {path.stem} | – | refused: {e} |" + " |" * 9, flush=True)
+                        continue
+                    if ch.n_residues > args.max_residues:
+                        continue
+                    params = FoldParams(seed=seed, fallback=args.fallback)
+                    if strategy != "default":
+                        params = replace(params, escape=strategy)
+                    if args.motion == "thesis":
+                        params = replace(params, bead_cap=0.0)
+                    row, ok = fold_row(path, ch, params, args.check)
+                converged[path.stem] = converged.get(path.stem, 0) + ok
+                print(row, flush=True)
+        if len(args.seeds) > 1:
+            print(f"\nconverged over seeds {' '.join(map(str, args.seeds))} ({strategy}):")
+            for name, k in converged.items():
+                print(f"  {name}: {k} of {len(args.seeds)}")
 
 
 if __name__ == "__main__":
