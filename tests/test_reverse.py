@@ -181,16 +181,23 @@ def test_a_reversed_pathway_is_thinned_after_its_formation_steps_are_measured(ch
     np.testing.assert_array_equal(thin3.run.first_step, full.run.first_step)
 
 
+def _first_formation(frames_x, frame_steps, contacts, cutoff):
+    """numpy reference: first frame step of each contact within ``cutoff`` (−1: never), and Q."""
+    a, b = contacts[:, 0], contacts[:, 1]
+    within = np.linalg.norm(frames_x[:, a] - frames_x[:, b], axis=2) < cutoff  # (F, c)
+    first = np.where(within.any(0), frame_steps[np.argmax(within, axis=0)], -1)
+    return first.astype(np.int64), within.mean(1)
+
+
 def test_frame_contacts_reads_the_frames_as_numpy_does(chains):
     """The compiled scan that times the reversed pathway's contacts (no (F, p, 3) array held)
-    against first_formation on the same frames' coordinates (numpy norms): the same first steps
+    against a numpy reference on the same frames' coordinates (numpy norms): the same first steps
     and Q, along a path that forms and breaks contacts."""
     from foldpath.core._kinematics import frame_contacts
     from foldpath.protein import extended_start, native_contacts
-    from foldpath.protein.reverse import first_formation
 
     ch = chains("1BDD")
-    p, nt = ch.n_residues, ch.n_residues - 2
+    nt = ch.n_residues - 2
     contacts = native_contacts(ch.coords, 7.0, 3)
     rng = np.random.default_rng(4)
     start = extended_start(ch)
@@ -199,7 +206,7 @@ def test_frame_contacts_reads_the_frames_as_numpy_does(chains):
                                   + rng.normal(0.0, 0.05, (120, start.size)))
     steps = np.arange(120, dtype=np.int64) * 3
     xs = np.stack([G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in frames])
-    want_first, want_q = first_formation(xs, steps, contacts, 7.0)
+    want_first, want_q = _first_formation(xs, steps, contacts, 7.0)
     first, q = np.full(len(contacts), -1, dtype=np.int64), np.empty(120)
     frame_contacts(ch.lengths, frames, nt, contacts[:, 0].copy(), contacts[:, 1].copy(), 7.0,
                    steps, first, q)

@@ -422,8 +422,8 @@ def _near_need(mot):
 
 @jit
 def _near_list(st, wk, geo, mot):
-    """Make the pair lists good for the current state and return how far (Å) beyond contact
-    every pair off the near list lies (−inf: no list).
+    """Make the pair lists good for the current state: st.near_eff, how far (Å) beyond contact
+    every pair off the near list lies (−inf: no list), and the tight list.
 
     The near list (a Verlet list, wk.near) holds the pairs within ρ_m + ρ_j + ``skin`` of the
     state it was built at; since then no bead moved more than D (superposed), so no distance
@@ -431,7 +431,7 @@ def _near_list(st, wk, geo, mot):
     ``_near_need``. From it, once per state, the tight list (wk.tight): its pairs within
     ρ_m + ρ_j + ``_near_need`` now, in pair order (n_tight −1: none)."""
     if not math.isnan(st.near_eff):
-        return st.near_eff
+        return
     need = _near_need(mot)
     skin = max(NEAR_SKIN, 2.0 * need + 1.0)
     eff = -np.inf
@@ -445,7 +445,6 @@ def _near_list(st, wk, geo, mot):
     st.n_tight = -1
     if eff >= need:
         st.n_tight = near_sublist(wk.local, geo.radii, wk.near, st.n_near, need, wk.tight)
-    return eff
 
 
 @jit

@@ -24,28 +24,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..core import geometry as G
 from ..core._kinematics import frame_contacts
 from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain, straight_join
 
-__all__ = ["reversed_unfolding", "unfold", "join_runs", "first_formation"]
-
-
-def _coords(lengths, w, nt):
-    return G.local_coords(lengths, w[:nt], w[nt:])
-
-
-def first_formation(frames_x, frame_steps, contacts, cutoff):
-    """First recorded step at which each contact is within ``cutoff`` (Å), −1 if never; and Q
-    (the fraction within it) at every frame. ``frames_x``: (F, p, 3)."""
-    a, b = contacts[:, 0], contacts[:, 1]
-    chunk = max(1, 2_000_000 // max(1, len(a)))  # frames at a time: (chunk, c, 3) stays ~50 MB
-    within = np.concatenate([
-        np.linalg.norm(frames_x[lo:lo + chunk, a] - frames_x[lo:lo + chunk, b], axis=2) < cutoff
-        for lo in range(0, len(frames_x), chunk)])  # (F, c)
-    first = np.where(within.any(0), frame_steps[np.argmax(within, axis=0)], -1)
-    q = within.mean(1) if len(a) else np.zeros(len(frames_x))
-    return first.astype(np.int64), q
+__all__ = ["reversed_unfolding", "unfold", "join_runs"]
 
 
 def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progress=None):
