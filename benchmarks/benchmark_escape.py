@@ -10,11 +10,13 @@ table per strategy; asserts nothing.
     python benchmarks/benchmark_escape.py --strategies default flip random-walk k none
     python benchmarks/benchmark_escape.py --motion thesis       # the thesis's step rule
     python benchmarks/benchmark_escape.py --seeds 0 1 2         # a table per seed, and a tally
+    python benchmarks/benchmark_escape.py --set slide_after=0   # any FoldParams field changed
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 import warnings
@@ -69,6 +71,17 @@ def fold_row(path, ch, params, check: bool) -> tuple[str, bool]:
     return row, r.status == "converged"
 
 
+def _field(text: str) -> tuple[str, object]:
+    """FIELD=VALUE of --set: the value as JSON (numbers, true/false, lists), else as text."""
+    key, sep, value = text.partition("=")
+    if not sep or key not in FoldParams.__dataclass_fields__:
+        raise SystemExit(f"--set {text}: expected FIELD=VALUE with a FoldParams field")
+    try:
+        return key, json.loads(value)
+    except json.JSONDecodeError:
+        return key, value
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--strategies", nargs="*", default=["default"])
@@ -80,7 +93,10 @@ def main() -> None:
     ap.add_argument("--max-residues", type=int, default=100000)
     ap.add_argument("--fallback", choices=FALLBACKS, default=FoldParams.fallback,
                     help="what a jammed forward flow does next (default: the library's)")
+    ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="FoldParams fields to change for every run (values read as JSON)")
     args = ap.parse_args()
+    overrides = dict(_field(a) for a in args.set)
     dirs = [ROOT / "data"] + list(args.dirs or [])
     warm_up()
     for strategy in args.strategies:
@@ -101,7 +117,7 @@ def main() -> None:
                         continue
                     if ch.n_residues > args.max_residues:
                         continue
-                    params = FoldParams(seed=seed, fallback=args.fallback)
+                    params = FoldParams(seed=seed, fallback=args.fallback, **overrides)
                     if strategy != "default":
                         params = replace(params, escape=strategy)
                     if args.motion == "thesis":

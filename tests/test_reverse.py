@@ -61,7 +61,8 @@ def test_reversed_pathway_is_the_unfolding_backwards(chains):
     p = FoldParams(**JAMMED)
     un = run_chain(ch.torsions, w0, ch.lengths, np.full(ch.n_residues, res.radius),
                    contacts=res.contacts, cutoff=p.cutoff, min_separation=p.beta_separation,
-                   rule=p.step_rule(), escape=p.escape_policy())
+                   rule=replace(p.step_rule(), slide_after=p.unfold_slide_after),
+                   escape=p.escape_policy())
     J = res.route["join_steps"]
     nt = ch.n_residues - 2
     x = lambda w: G.local_coords(ch.lengths, w[:nt], w[nt:])  # noqa: E731
@@ -142,7 +143,8 @@ def test_unfolding_in_phases_alternates_directions_and_stays_a_motion(chains, tm
     back = res.run.frames[res.route["join_steps"]:][::-1]
     cur, at = ch.torsions, 0
     for i, ph in enumerate(phases):
-        rule = replace(params.step_rule(), lever_power=ph["lever_power"], max_steps=150)
+        rule = replace(params.step_rule(), lever_power=ph["lever_power"], max_steps=150,
+                       slide_after=params.unfold_slide_after)
         r = run_chain(cur, w0, ch.lengths, np.full(ch.n_residues, res.radius),
                       contacts=res.contacts, cutoff=params.cutoff,
                       min_separation=params.beta_separation, rule=rule,
@@ -212,3 +214,34 @@ def test_frame_contacts_reads_the_frames_as_numpy_does(chains):
                    steps, first, q)
     assert np.array_equal(first, want_first) and np.array_equal(q, want_q)
     assert (first >= 0).sum() > len(contacts) // 2 and q.max() > 0.5 > q[0]
+
+
+def test_the_unfolding_slides_at_once_and_stays_a_motion(chains):
+    """From a compact native the guard halves almost every step of the unfolding (pairs pressed
+    against the barrier); sliding along the contacts at the first halving (unfold_slide_after 0,
+    the default) instead of after six (the forward flow's rule) unfolds 1BF4 in fewer steps, and
+    the path is still a motion by the independent checker."""
+    from foldpath.protein.reverse import unfold
+
+    ch = chains("1BF4")
+    w0 = extended_start(ch)
+    runs = {}
+    for after in (0, 6):
+        params = FoldParams(unfold_slide_after=after)
+        un, phases = unfold(ch, params, w0, params.radius, np.array([[0, 4]]))
+        assert un.status == "converged" and len(phases) == 1
+        runs[after] = un
+    assert FoldParams().unfold_slide_after == 0
+    assert runs[0].work_steps < runs[6].work_steps
+    nt = ch.n_residues - 2
+    c = check_path([G.local_coords(ch.lengths, w[:nt], w[nt:]) for w in runs[0].frames])
+    assert c["max_move"].max() <= 1.0 + 1e-6 and c["closest"].min() > 3.0
+
+
+def test_slide_after_must_be_a_count():
+    from foldpath.errors import ParameterError
+
+    with pytest.raises(ParameterError):
+        FoldParams(unfold_slide_after=-1)
+    with pytest.raises(ParameterError):
+        FoldParams(slide_after=-1)

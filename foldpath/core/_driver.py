@@ -27,7 +27,7 @@ from ._escapes import pick_flips
 from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_K, ESCAPE_NONE,
                        ESCAPE_RANDOM_WALK, K_RELAX_AFTER, MAX_STEPS, MAX_WORK, NUMERICAL,
                        PAIRS_SERIAL, PROGRESS, RULE_CLIPPED, RULE_LEVER, RULE_NORMALIZED,
-                       NEAR_SKIN, SLIDE_AFTER, SLIDE_GAP, STALL, STALLED, STUCK)
+                       NEAR_SKIN, SLIDE_GAP, STALL, STALLED, STUCK)
 
 # the arrays one run works in (allocated once per run, inside the kernel)
 Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
@@ -473,7 +473,7 @@ def _near_verdict(st, wk, geo, mot, h):
 
 @jit
 def _slide(st, wk, geo, stp, mot, accepted, S_t):
-    """The guard halved the step more than SLIDE_AFTER times (or could not take it): slide along
+    """The guard halved the step more than mot.slide_after times (or could not take it): slide along
     the contacts instead (``slide_step``), if that is taken with fewer halvings; else the halved
     step after all. Returns (accepted, log β of the trial)."""
     step = wk.step
@@ -695,7 +695,7 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
             st.move = cap_bead_move(wk.w, wk.step, geo.lengths, geo.n_theta, wk.local,
                                     mot.bead_cap, wk.dwt, wk.t_local)
         accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
-        if cont and st.walk_left == 0 and (not accepted or st.halvings > SLIDE_AFTER):
+        if cont and st.walk_left == 0 and (not accepted or st.halvings > mot.slide_after):
             accepted, S_t = _slide(st, wk, geo, stp, mot, accepted, S_t)
         if accepted and st.pair_pending:
             S_t = _pair_term_of_trial(st, wk, geo)

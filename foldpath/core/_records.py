@@ -11,7 +11,6 @@ from collections import namedtuple
 
 import numpy as np
 
-SLIDE_AFTER = 6  # continuous motion: a step the guard halves more often than this slides instead
 SLIDE_GAP = 1.0  # Å: pairs this close (surface gap) are the contacts a sliding step keeps
 NEAR_SKIN = 8.0  # Å: the near list holds the pairs within ρ_m + ρ_j + this of its build state
 
@@ -54,8 +53,9 @@ Geometry = namedtuple("Geometry", "lengths radii n_theta min_sep wrap_phi")
 # superposed C-alpha RMSD to the goal conformation below it
 Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_steps max_halvings reach "
                                   "rmsd_tol")
-# continuous motion: bead cap (Å, ≤ 0 off), sub-step (Å), lever power, barrier margin (Å)
-Motion = namedtuple("Motion", "bead_cap sub_len lever_power margin")
+# continuous motion: bead cap (Å, ≤ 0 off), sub-step (Å), lever power, barrier margin (Å), and
+# slide_after: a step the guard halves more often than this slides instead
+Motion = namedtuple("Motion", "bead_cap sub_len lever_power margin slide_after")
 # stall test and escapes; auto_order: the strategies auto tries at one stall, in turn
 # max_work: steps of the path and of rolled-back attempts together (≤ 0: no bound)
 Escapes = namedtuple("Escapes", "stall_window stall_fraction strategy max_escapes walk_steps "

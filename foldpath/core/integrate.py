@@ -68,6 +68,8 @@ class StepRule:
         sub-step beyond the 2ρ that the motion guarantees and can slide past each other.
     lever_power : the descent direction's angle i is divided by (its lever norm)^lever_power, so
         angles that swing many beads far move less (0: the plain gradient).
+    slide_after : under a bead cap, a step the guard halves more often than this is replaced by
+        the sliding step along the contacts it presses on, if that is taken with fewer halvings.
     """
 
     rule: str = "normalized"
@@ -82,14 +84,15 @@ class StepRule:
     sub_step: float = 0.25
     lever_power: float = 0.0
     rmsd_tol: float = 0.0
+    slide_after: int = 6
 
     def __post_init__(self):
         if self.rule not in RULES:
             raise ValueError(f"unknown step rule {self.rule!r} ({', '.join(RULES)})")
         if not (self.step_deg > 0 and self.near_goal > 0 and self.dt > 0 and self.gamma_tol > 0):
             raise ValueError("step sizes and tolerances must be positive")
-        if self.max_steps < 0 or self.max_halvings < 0:
-            raise ValueError("max_steps and max_halvings must be ≥ 0")
+        if self.max_steps < 0 or self.max_halvings < 0 or self.slide_after < 0:
+            raise ValueError("max_steps, max_halvings and slide_after must be ≥ 0")
         if not (self.bead_cap >= 0 and self.sub_step > 0 and self.lever_power >= 0):
             raise ValueError("bead_cap and lever_power must be ≥ 0 and sub_step > 0")
         if not self.rmsd_tol >= 0:
@@ -282,7 +285,8 @@ def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, min_separatio
     stp = R.Stepping(RULES[rule.rule], math.radians(rule.step_deg), float(rule.near_goal),
                      float(rule.dt), float(rule.gamma_tol), max_steps, int(rule.max_halvings),
                      float(rule.reach), float(rule.rmsd_tol))
-    mot = R.Motion(float(rule.bead_cap), float(rule.sub_step), float(rule.lever_power), margin)
+    mot = R.Motion(float(rule.bead_cap), float(rule.sub_step), float(rule.lever_power), margin,
+                   int(rule.slide_after))
     esc = R.Escapes(int(escape.stall_window), float(escape.stall_fraction), ESCAPES[escape.strategy],
                     int(escape.max_escapes), int(escape.walk_steps), math.radians(escape.walk_step_deg),
                     int(escape.n_flip), int(escape.seed) % (2**32), int(escape.crawl_windows),

@@ -62,6 +62,7 @@ class FoldParams:
     max_halvings: int = StepRule.max_halvings
     bead_cap: float = 1.0  # Å: continuous motion (README, Pathways are motions); 0 = thesis rule
     sub_step: float = StepRule.sub_step
+    slide_after: int = StepRule.slide_after
     lever_power: float = 0.0
     start_theta_deg: float = 170.0
     start_phi_deg: float = 180.0
@@ -81,6 +82,7 @@ class FoldParams:
     unfold_lever_power: float = 1.0  # the unfolding's second direction (reverse.unfold)
     unfold_phase_work: int = 5000  # work steps of one unfolding phase (reverse.unfold)
     unfold_work: int = 0  # the unfolding's work in all; 0: automatic (unfolding_work)
+    unfold_slide_after: int = 0  # the unfolding's StepRule.slide_after (reverse.unfold)
 
     def __post_init__(self):
         checks = [
@@ -95,6 +97,7 @@ class FoldParams:
             (self.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
             (self.unfold_phase_work >= 1, "unfold_phase_work must be ≥ 1"),
             (self.unfold_work >= 0, "unfold_work must be ≥ 0 (0: automatic)"),
+            (self.unfold_slide_after >= 0, "unfold_slide_after must be ≥ 0"),
         ]
         for ok, msg in checks:
             if not ok:
@@ -109,7 +112,7 @@ class FoldParams:
         return StepRule(self.rule, self.step_deg, self.near_goal, self.dt, self.gamma_tol,
                         self.max_steps, self.max_halvings, bead_cap=self.bead_cap,
                         sub_step=self.sub_step, lever_power=self.lever_power,
-                        rmsd_tol=self.rmsd_tol)
+                        rmsd_tol=self.rmsd_tol, slide_after=self.slide_after)
 
     def escape_policy(self) -> EscapePolicy:
         return EscapePolicy(self.escape, self.stall_window, self.stall_fraction, self.max_escapes,

@@ -93,7 +93,8 @@ def unfold(chain, params, w0, radius, contacts, progress=None):
     while used < total:
         i = len(runs)
         budget = min(params.unfold_phase_work, total - used)
-        rule = replace(params.step_rule(), lever_power=powers[i % 2], max_steps=budget)
+        rule = replace(params.step_rule(), lever_power=powers[i % 2], max_steps=budget,
+                       slide_after=params.unfold_slide_after)
         esc = replace(params.escape_policy(), max_work=budget, seed=params.seed + i)
         r = run_chain(cur, w0 + _turns(cur, w0, nt), chain.lengths, np.full(p, radius),
                       contacts=contacts, cutoff=params.cutoff,
