@@ -171,6 +171,27 @@ def test_unk_residues_are_residues_of_unknown_type(data_dir, tmp_path):
     assert ch.sequence[:9] == ref.sequence[:9] and any("UNK" in n for n in ch.notes)
 
 
+def test_a_simulation_package_pdb_loads_like_the_deposited_file(data_dir, tmp_path):
+    """CHARMM/NAMD write atom names flush left with no element columns (Biopython then reads
+    "CA  " as calcium), a blank chain ID with a segment ID, and force-field residue names (HSD
+    for histidine). Such a copy of 1UBQ gives the deposited file's C-alphas and sequence."""
+    from foldpath.protein import load_chain
+
+    def charmm(line):
+        name = line[12:16].strip()
+        res = "HSD" if line[17:20] == "HIS" else line[17:20]
+        return (line[:12] + f"{name:<4}" + line[16] + res + " " + " " + line[22:66]
+                + "      UBQ ".ljust(12) + "\n")
+
+    f = _rewrite(data_dir / "1UBQ.pdb", tmp_path / "charmm.pdb", charmm)
+    assert "CA   MET" in f.read_text() and "HSD" in f.read_text()
+    ch = load_chain(f)
+    ref = load_chain(data_dir / "1UBQ.pdb")
+    assert ch.n_residues == ref.n_residues == 76 and not ch.breaks
+    assert ch.sequence == ref.sequence and "H" in ch.sequence
+    np.testing.assert_array_equal(ch.coords, ref.coords)
+
+
 def test_gap_positions_count_missing_residues(data_dir, tmp_path):
     from foldpath.protein import load_chain
 

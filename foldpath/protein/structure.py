@@ -211,10 +211,17 @@ def _parse(text: str, where: str):
 # --------------------------------------------------------------------------- residues
 
 
+# residue names of simulation force fields (CHARMM's histidines, AMBER's protonation states),
+# which the PDB's chemical component dictionary lacks or gives another meaning (HSE there is
+# homoserine): files written by MD packages use them for ordinary amino acids
+FORCE_FIELD_NAMES = {"HSD": "H", "HSE": "H", "HSP": "H", "HID": "H", "HIE": "H", "HIP": "H",
+                     "HIS": "H", "CYX": "C", "CYM": "C", "ASH": "D", "GLH": "E", "LYN": "K"}
+
+
 def _amino_acid_table() -> dict:
     from Bio.Data.PDBData import protein_letters_3to1_extended
 
-    return protein_letters_3to1_extended
+    return {**protein_letters_3to1_extended, **FORCE_FIELD_NAMES}
 
 
 def _rid(residue) -> str:
@@ -240,8 +247,11 @@ def _amino_residues(chain, table) -> list:
         if "CA" not in res:
             continue
         atom = res["CA"]
-        if atom.element not in ("C", "", "X") and atom.element is not None:
-            continue  # a calcium ion named CA
+        if atom.element not in ("C", "", "X") and atom.element is not None and not (
+                "N" in res or "C" in res):
+            # a lone calcium named CA; with backbone atoms beside it, it is the C-alpha that a
+            # file without element columns names flush left (CHARMM, NAMD: Biopython reads Ca)
+            continue
         out.append(res)
     return out
 
