@@ -204,3 +204,68 @@ def test_gap_positions_count_missing_residues(data_dir, tmp_path):
     with pytest.raises(Exception, match="chain break"):
         load_chain(f, gaps="refuse")
     assert load_chain(f, gaps="longest").n_residues == 29
+
+
+def _strip_records(src, dst):
+    dst.write_text("".join(l for l in src.read_text().splitlines(keepends=True)
+                           if not l.startswith(("HELIX", "SHEET"))))
+    return dst
+
+
+def _states(sses, p):
+    s = np.array(["C"] * p)
+    for e in sses:
+        s[e.start:e.end + 1] = "H" if e.name.startswith("a") else "E"
+    return s
+
+
+@pytest.mark.parametrize("name", ["1UBQ", "1GB1", "1TEN", "2PTL", "1LMB"])
+def test_elements_from_the_trace_agree_with_the_records(data_dir, tmp_path, name):
+    """A file without HELIX/SHEET records gets its elements from the C-alpha trace (P-SEA's
+    criteria, protein/sse.py); on the shipped files they agree with the records on ≥ 70 % of the
+    residues, and every recorded helix of six or more residues is found."""
+    from foldpath.protein import load_chain
+
+    ref = load_chain(data_dir / f"{name}.pdb")
+    ch = load_chain(_strip_records(data_dir / f"{name}.pdb", tmp_path / "bare.pdb"))
+    assert ref.sse_source == "file records" and ch.sse_source == "the C-alpha trace"
+    assert any("C-alpha trace" in n for n in ch.notes)
+    p = ch.n_residues
+    a, b = _states(ref.sses, p), _states(ch.sses, p)
+    assert (a == b).mean() >= 0.70
+    for e in ref.sses:
+        if e.name.startswith("a") and e.end - e.start >= 5:
+            assert (b[e.start:e.end + 1] == "H").mean() >= 0.6
+
+
+def test_trace_elements_of_an_ideal_helix_and_a_lone_strand():
+    """An ideal C-alpha helix (θ 91°, φ 50°, built by the checker's own NeRF) is one helix; an
+    extended chain with no partner has no strand (a strand must pair)."""
+    from pathcheck import build
+
+    from foldpath.protein.sse import assign_from_trace
+
+    p = 24
+    helix = build(np.full(p - 1, 3.8), np.full(p - 2, np.radians(91.0)), np.full(p - 3, np.radians(50.0)))
+    got = assign_from_trace(helix)
+    assert [g[0] for g in got] == ["a"] and got[0][2] - got[0][1] >= p - 4
+    flat = build(np.full(p - 1, 3.8), np.full(p - 2, np.radians(120.0)), np.full(p - 3, np.radians(-170.0)))
+    assert assign_from_trace(flat) == []
+
+
+def test_trace_angles_are_biopythons(data_dir):
+    """The virtual bond angles and dihedrals the assignment reads are Biopython's calc_angle and
+    calc_dihedral of the C-alphas (IUPAC sign: 1UBQ's helix near +50°)."""
+    from Bio.PDB.vectors import Vector, calc_angle, calc_dihedral
+
+    from foldpath.protein import load_chain
+    from foldpath.protein.sse import _trace_measures
+
+    x = np.asarray(load_chain(data_dir / "1UBQ.pdb").coords)
+    r, a, d2, d3, d4 = _trace_measures(x)
+    v = [Vector(*c) for c in x]
+    for i in range(1, len(x) - 2):
+        assert abs(r[i] - np.degrees(calc_angle(v[i - 1], v[i], v[i + 1]))) < 1e-9
+        assert abs(a[i] - np.degrees(calc_dihedral(v[i - 1], v[i], v[i + 1], v[i + 2]))) < 1e-9
+        assert abs(d3[i - 1] - np.linalg.norm(x[i + 2] - x[i - 1])) < 1e-12
+    assert 40 < np.median(a[23:32]) < 60

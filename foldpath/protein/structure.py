@@ -573,6 +573,14 @@ def load_chain(
                  for kind, lo, hi, *tag in _ranges_to_indices(recs, keys)]
         offset += n_c
     sses = sses_from_ranges(sses, len(ids))
+    source = "file records"
+    if not sses:
+        from .sse import assign_from_trace
+
+        sses = sses_from_ranges(assign_from_trace(coords), len(ids))
+        source = "the C-alpha trace"
+        notes.append("no HELIX/SHEET records: secondary-structure elements assigned from the "
+                     f"C-alpha trace ({len(sses)} found; give --regions to set them)")
     return Chain(
         pdb_id=_pdb_id(text, path, fmt),
         source=where,
@@ -586,7 +594,7 @@ def load_chain(
         theta=_frozen(theta),
         phi=_frozen(phi),
         sses=tuple(sses),
-        sse_source="file records" if sses else "none",
+        sse_source=source if sses else "none",
         notes=tuple(notes),
         breaks=tuple(breaks),
     )

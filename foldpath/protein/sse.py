@@ -1,0 +1,123 @@
+"""Secondary-structure elements from the C-alpha trace alone, for files without HELIX/SHEET records.
+
+Files written by simulation packages, models and many mmCIF exports carry no secondary-structure
+records, and without elements the formation table (the tool's main output) is empty. The
+C-alpha trace holds enough to find helices and strands: P-SEA's geometric criteria (Labesse et
+al., CABIOS 13:291, 1997), read per residue i from the virtual bond angle r_i at bead i, the
+virtual dihedral a_i of beads i−1…i+2 and the distances d_k from bead i to bead i+k:
+
+* helix: r = 89 ± 12° and a = 50 ± 20°, or d3 = 5.3 ± 0.5 Å and d4 = 6.4 ± 0.6 Å;
+* strand: r = 124 ± 14° and a in [145°, 180°] ∪ [−180°, −125°], or d2 = 6.7 ± 0.6 Å,
+  d3 = 9.9 ± 0.9 Å and d4 = 12.4 ± 1.1 Å.
+
+A helix is a run of at least ``HELIX_MIN_RUN`` helical residues and the two beads after it (the
+last residue's virtual dihedral reaches bead i+2). A strand is a run of at least
+``STRAND_MIN_RUN`` extended residues and the bead after it that pairs with another such run
+(some C-alpha pair ≤ ``PAIR_DISTANCE`` Å apart, ≥ 3 apart in the chain): as for the records, a
+strand of the formation table is a strand of a sheet. Agreement with deposited records and with
+DSSP over every file we have: docs/method.md §4.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["assign_from_trace"]
+
+# chosen by agreement with the 23 files with records and 50 DSSP assignments (method §4)
+HELIX_MIN_RUN = 4  # helical residues in a row
+HELIX_WIDEN = (0, 2)  # beads added before and after a helical run
+STRAND_MIN_RUN = 2  # extended residues in a row
+STRAND_WIDEN = (0, 1)
+PAIR_DISTANCE = 5.5  # Å: C-alphas of two paired strands
+_HELIX = dict(r=(77.0, 101.0), a=(30.0, 70.0), d3=(4.8, 5.8), d4=(5.8, 7.0))
+_STRAND = dict(r=(110.0, 138.0), d2=(6.1, 7.3), d3=(9.0, 10.8), d4=(11.3, 13.5))
+
+
+def _trace_measures(x: np.ndarray):
+    """Per residue (NaN where undefined): virtual bond angle r_i (deg, beads i−1, i, i+1),
+    virtual dihedral a_i (deg, beads i−1 … i+2), and distances d2, d3, d4 from bead i (Å)."""
+    p = len(x)
+    r = np.full(p, np.nan)
+    a = np.full(p, np.nan)
+    u = x[:-2] - x[1:-1]
+    v = x[2:] - x[1:-1]
+    cos = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+    r[1:-1] = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    if p >= 4:
+        b0 = x[1:-2] - x[:-3]
+        b1 = x[2:-1] - x[1:-2]
+        b2 = x[3:] - x[2:-1]
+        n0 = np.cross(b0, b1)
+        n1 = np.cross(b1, b2)
+        m = np.cross(n0, b1 / np.linalg.norm(b1, axis=1)[:, None])
+        # IUPAC sign: a right-handed α-helix has +50°
+        a[1:-2] = -np.degrees(np.arctan2(np.einsum("ij,ij->i", m, n1),
+                                         np.einsum("ij,ij->i", n0, n1)))
+    d = {}
+    for k in (2, 3, 4):
+        dk = np.full(p, np.nan)
+        if p > k:
+            dk[:-k] = np.linalg.norm(x[k:] - x[:-k], axis=1)
+        d[k] = dk
+    return r, a, d[2], d[3], d[4]
+
+
+def _within(v, lo_hi):
+    lo, hi = lo_hi
+    with np.errstate(invalid="ignore"):
+        return (v >= lo) & (v <= hi)
+
+
+def _runs(flags: np.ndarray, min_run: int) -> list[tuple[int, int]]:
+    """(start, end) inclusive of every run of True at least ``min_run`` long."""
+    out, start = [], None
+    for i, f in enumerate(list(flags) + [False]):
+        if f and start is None:
+            start = i
+        elif not f and start is not None:
+            if i - start >= min_run:
+                out.append((start, i - 1))
+            start = None
+    return out
+
+
+def assign_from_trace(coords: np.ndarray) -> list[tuple]:
+    """Helix and strand ranges of the C-alpha trace ``coords`` (p, 3), Å, as the loader's
+    records are: ("a", start, end) and ("b", start, end, (sheet, strand number)), 0-based
+    inclusive bead indices, for :func:`structure.sses_from_ranges`."""
+    x = np.asarray(coords, dtype=float)
+    p = len(x)
+    if p < 5:
+        return []
+    r, a, d2, d3, d4 = _trace_measures(x)
+    helical = ((_within(r, _HELIX["r"]) & _within(a, _HELIX["a"]))
+               | (_within(d3, _HELIX["d3"]) & _within(d4, _HELIX["d4"])))
+    with np.errstate(invalid="ignore"):
+        a_ext = (a >= 145.0) | (a <= -125.0)
+    extended = ((_within(r, _STRAND["r"]) & a_ext)
+                | (_within(d2, _STRAND["d2"]) & _within(d3, _STRAND["d3"])
+                   & _within(d4, _STRAND["d4"])))
+    extended &= ~helical
+    out = [("a", max(0, s - HELIX_WIDEN[0]), min(p - 1, e + HELIX_WIDEN[1]))
+           for s, e in _runs(helical, HELIX_MIN_RUN)]
+    in_helix = np.zeros(p, dtype=bool)
+    for _, s, e in out:
+        in_helix[s:e + 1] = True
+    runs = [(max(0, s - STRAND_WIDEN[0]), min(p - 1, e + STRAND_WIDEN[1]))
+            for s, e in _runs(extended & ~in_helix, STRAND_MIN_RUN)]
+    dist = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
+    paired = []
+    for k, (s, e) in enumerate(runs):
+        for m, (s2, e2) in enumerate(runs):
+            if m == k:
+                continue
+            block = dist[s:e + 1, s2:e2 + 1]
+            far = np.abs(np.arange(s, e + 1)[:, None] - np.arange(s2, e2 + 1)[None, :]) >= 3
+            if np.any((block <= PAIR_DISTANCE) & far):
+                paired.append((s, e))
+                break
+    # every strand its own number in one sheet: sequence-adjacent strands count as partners, so
+    # two strands of a tight hairpin stay two elements (sses_from_ranges merges only non-partners)
+    out += [("b", s, e, ("trace", str(k + 1))) for k, (s, e) in enumerate(paired)]
+    return out
