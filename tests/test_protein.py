@@ -269,3 +269,23 @@ def test_trace_angles_are_biopythons(data_dir):
         assert abs(a[i] - np.degrees(calc_dihedral(v[i - 1], v[i], v[i + 1], v[i + 2]))) < 1e-9
         assert abs(d3[i - 1] - np.linalg.norm(x[i + 2] - x[i - 1])) < 1e-12
     assert 40 < np.median(a[23:32]) < 60
+
+
+def test_trace_elements_stop_at_a_bridged_break(data_dir, tmp_path):
+    """1UBQ without records, residue 28 cut out of its helix (23-34): the gap is bridged, and the
+    helix read from the trace is two elements, one on each side of the virtual link, not one
+    across it (angles and distances across a link say nothing of the fold); the elements away
+    from the cut are the uncut chain's."""
+    from foldpath.protein import load_chain
+
+    bare = _strip_records(data_dir / "1UBQ.pdb", tmp_path / "bare.pdb")
+    cut = _rewrite(bare, tmp_path / "cut.pdb", lambda l: "" if int(l[22:26]) == 28 else l)
+    ch, whole = load_chain(cut), load_chain(bare)
+    assert ch.sse_source == "the C-alpha trace" and len(ch.breaks) == 1
+    b = ch.breaks[0].index
+    assert not any(e.start <= b < e.end for e in ch.sses)
+    helices = [(e.start, e.end) for e in ch.sses if e.name.startswith("a")]
+    assert len(helices) == 2 and helices[0][1] == b and helices[1][0] == b + 1
+    assert len([e for e in whole.sses if e.name.startswith("a")]) == 1
+    first = [(e.start, e.end) for e in ch.sses if e.end < 17]
+    assert first == [(e.start, e.end) for e in whole.sses if e.end < 17] and first

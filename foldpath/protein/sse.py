@@ -82,15 +82,31 @@ def _runs(flags: np.ndarray, min_run: int) -> list[tuple[int, int]]:
     return out
 
 
-def assign_from_trace(coords: np.ndarray) -> list[tuple]:
-    """Helix and strand ranges of the C-alpha trace ``coords`` (p, 3), Å, as the loader's
-    records are: ("a", start, end) and ("b", start, end, (sheet, strand number)), 0-based
-    inclusive bead indices, for :func:`structure.sses_from_ranges`."""
+def _across_links(p: int, links) -> tuple:
+    """Masks of the residues whose r, a, d2, d3, d4 span a virtual link (a bridged break or a
+    chain join after bead i, for i in ``links``): those measures say nothing of the fold."""
+    seg = np.zeros(p + 4, dtype=int)
+    for i in links:
+        seg[i + 1:] += 1
+    i = np.arange(p)
+    return (seg[np.maximum(i - 1, 0)] != seg[i + 1], seg[np.maximum(i - 1, 0)] != seg[i + 2],
+            seg[i] != seg[i + 2], seg[i] != seg[i + 3], seg[i] != seg[i + 4])
+
+
+def assign_from_trace(coords: np.ndarray, links=()) -> list[tuple]:
+    """Helix and strand ranges of the C-alpha trace ``coords`` (p, 3), Å: ("a" or "b", start,
+    end), 0-based inclusive bead indices, in sequence order within each kind, none overlapping
+    another and none shorter than two beads (the elements as they are, nothing left to merge).
+    ``links``: beads after which the next link is virtual (chain breaks, joins); no element is
+    read across one."""
     x = np.asarray(coords, dtype=float)
     p = len(x)
     if p < 5:
         return []
-    r, a, d2, d3, d4 = _trace_measures(x)
+    measures = list(_trace_measures(x))
+    for m, across in zip(measures, _across_links(p, links)):
+        m[across] = np.nan
+    r, a, d2, d3, d4 = measures
     helical = ((_within(r, _HELIX["r"]) & _within(a, _HELIX["a"]))
                | (_within(d3, _HELIX["d3"]) & _within(d4, _HELIX["d4"])))
     with np.errstate(invalid="ignore"):
@@ -99,25 +115,56 @@ def assign_from_trace(coords: np.ndarray) -> list[tuple]:
                 | (_within(d2, _STRAND["d2"]) & _within(d3, _STRAND["d3"])
                    & _within(d4, _STRAND["d4"])))
     extended &= ~helical
-    out = [("a", max(0, s - HELIX_WIDEN[0]), min(p - 1, e + HELIX_WIDEN[1]))
-           for s, e in _runs(helical, HELIX_MIN_RUN)]
+    helices = _merged(_widened(_runs(helical, HELIX_MIN_RUN), HELIX_WIDEN, p, links), links)
     in_helix = np.zeros(p, dtype=bool)
-    for _, s, e in out:
+    for s, e in helices:
         in_helix[s:e + 1] = True
-    runs = [(max(0, s - STRAND_WIDEN[0]), min(p - 1, e + STRAND_WIDEN[1]))
-            for s, e in _runs(extended & ~in_helix, STRAND_MIN_RUN)]
+    runs = []
+    for s, e in _widened(_runs(extended & ~in_helix, STRAND_MIN_RUN), STRAND_WIDEN, p, links):
+        while in_helix[e]:  # a strand's widening stops short of a helix
+            e -= 1
+        while in_helix[s]:
+            s += 1
+        runs.append((s, e))
     dist = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
-    paired = []
-    for k, (s, e) in enumerate(runs):
-        for m, (s2, e2) in enumerate(runs):
-            if m == k:
-                continue
-            block = dist[s:e + 1, s2:e2 + 1]
-            far = np.abs(np.arange(s, e + 1)[:, None] - np.arange(s2, e2 + 1)[None, :]) >= 3
-            if np.any((block <= PAIR_DISTANCE) & far):
-                paired.append((s, e))
-                break
-    # every strand its own number in one sheet: sequence-adjacent strands count as partners, so
-    # two strands of a tight hairpin stay two elements (sses_from_ranges merges only non-partners)
-    out += [("b", s, e, ("trace", str(k + 1))) for k, (s, e) in enumerate(paired)]
+    strands = [run for run in runs if _pairs_with_another(run, runs, dist)]
+    return [(kind, s, e) for kind, spans in (("a", helices), ("b", strands))
+            for s, e in spans if e > s]
+
+
+def _widened(runs, widen, p: int, links) -> list[tuple[int, int]]:
+    """Each run widened by ``widen`` (before, after) beads, never across a virtual link (a link
+    after bead b puts beads b and b + 1 on two sides)."""
+    out = []
+    for s, e in runs:
+        lo, hi = max(0, s - widen[0]), min(p - 1, e + widen[1])
+        for b in links:
+            if e <= b < hi:
+                hi = b
+            if lo <= b < s:
+                lo = b + 1
+        out.append((lo, hi))
     return out
+
+
+def _merged(spans, links) -> list[tuple[int, int]]:
+    """Overlapping or touching spans joined, unless a virtual link lies where they touch."""
+    out: list[list[int]] = []
+    for s, e in sorted(spans):
+        if out and s <= out[-1][1] + 1 and not (s == out[-1][1] + 1 and out[-1][1] in links):
+            out[-1][1] = max(out[-1][1], e)
+        else:
+            out.append([s, e])
+    return [(s, e) for s, e in out]
+
+
+def _pairs_with_another(run, runs, dist) -> bool:
+    """Some C-alpha of ``run`` lies within PAIR_DISTANCE of one of another run, ≥ 3 apart."""
+    s, e = run
+    for s2, e2 in runs:
+        if (s2, e2) == run:
+            continue
+        far = np.abs(np.arange(s, e + 1)[:, None] - np.arange(s2, e2 + 1)[None, :]) >= 3
+        if np.any((dist[s:e + 1, s2:e2 + 1] <= PAIR_DISTANCE) & far):
+            return True
+    return False

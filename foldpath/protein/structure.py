@@ -577,7 +577,9 @@ def load_chain(
     if not sses:
         from .sse import assign_from_trace
 
-        sses = sses_from_ranges(assign_from_trace(coords), len(ids))
+        spans = assign_from_trace(coords, [b.index for b in breaks])
+        sses = [SSE(f"{kind}{i + 1}", s, e) for kind in ("a", "b")
+                for i, (_, s, e) in enumerate(x for x in spans if x[0] == kind)]
         source = "the C-alpha trace"
         notes.append("no HELIX/SHEET records: secondary-structure elements assigned from the "
                      f"C-alpha trace ({len(sses)} found; give --regions to set them)")
