@@ -30,6 +30,7 @@ import numpy as np
 
 from ..core.geometry import bond_lengths, torsions_from_coords
 from ..errors import SelectionError, StructureError
+from .sse import assign_from_trace
 
 __all__ = ["Chain", "SSE", "Break", "load_chain", "read_structure_text", "BREAK_DISTANCE",
            "MIN_RESIDUES", "GAP_MODES"]
@@ -479,6 +480,29 @@ def _links(coords, labels, chain_of, ids, gaps: str, where: str):
     return breaks
 
 
+def _elements(text, fmt, picked, chain_of, ids, coords, breaks) -> tuple[list, str]:
+    """The chain's SSEs and where they came from: the file's records, mapped chain by chain
+    onto the beads, or else the C-alpha trace's (protein/sse.py), or none."""
+    ranges = []
+    offset = 0
+    for c in picked:
+        n_c = chain_of.count(c.id)
+        if not n_c:
+            continue
+        keys = [_rkey(i) for i, o in zip(ids, chain_of) if o == c.id]
+        recs = _sse_records_cif(text, c.id) if fmt == "mmcif" else _sse_records_pdb(text, c.id)
+        ranges += [(kind, lo + offset, hi + offset, *tag)
+                   for kind, lo, hi, *tag in _ranges_to_indices(recs, keys)]
+        offset += n_c
+    sses = sses_from_ranges(ranges, len(ids))
+    if sses:
+        return sses, "file records"
+    spans = assign_from_trace(coords, [b.index for b in breaks])
+    sses = [SSE(f"{kind}{i + 1}", s, e) for kind in ("a", "b")
+            for i, (_, s, e) in enumerate(x for x in spans if x[0] == kind)]
+    return sses, "the C-alpha trace" if sses else "none"
+
+
 def load_chain(
     path: str | Path,
     chain: str | None = None,
@@ -561,26 +585,8 @@ def load_chain(
     theta, phi = torsions_from_coords(coords)
     if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(phi))):
         raise StructureError("degenerate geometry (collinear C-alpha atoms)", where)
-    sses = []
-    offset = 0
-    for c in picked:  # SSE records per chain, mapped onto that chain's beads
-        n_c = chain_of.count(c.id)
-        if not n_c:
-            continue
-        keys = [_rkey(i) for i, o in zip(ids, chain_of) if o == c.id]
-        recs = _sse_records_cif(text, c.id) if fmt == "mmcif" else _sse_records_pdb(text, c.id)
-        sses += [(kind, lo + offset, hi + offset, *tag)
-                 for kind, lo, hi, *tag in _ranges_to_indices(recs, keys)]
-        offset += n_c
-    sses = sses_from_ranges(sses, len(ids))
-    source = "file records"
-    if not sses:
-        from .sse import assign_from_trace
-
-        spans = assign_from_trace(coords, [b.index for b in breaks])
-        sses = [SSE(f"{kind}{i + 1}", s, e) for kind in ("a", "b")
-                for i, (_, s, e) in enumerate(x for x in spans if x[0] == kind)]
-        source = "the C-alpha trace"
+    sses, source = _elements(text, fmt, picked, chain_of, ids, coords, breaks)
+    if source == "the C-alpha trace":
         notes.append("no HELIX/SHEET records: secondary-structure elements assigned from the "
                      f"C-alpha trace ({len(sses)} found; give --regions to set them)")
     return Chain(
@@ -596,7 +602,7 @@ def load_chain(
         theta=_frozen(theta),
         phi=_frozen(phi),
         sses=tuple(sses),
-        sse_source=source if sses else "none",
+        sse_source=source,
         notes=tuple(notes),
         breaks=tuple(breaks),
     )
