@@ -63,7 +63,7 @@ class FoldRecord:
             native=np.asarray(ch.coords), frames=res.trajectory(),
             frame_steps=np.asarray(res.run.frame_steps), sses=[(s.name, s.start, s.end) for s in ch.sses],
             series=res.run.series, contacts=res.contacts, first_step=res.run.first_step,
-            cutoff=res.params.cutoff, title=f"{ch.pdb_id} chain {ch.chain_id}",
+            cutoff=res.params.cutoff, title=f"{ch.pdb_id} chain {ch.chain_label}",
         )
 
     @classmethod

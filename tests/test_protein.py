@@ -289,3 +289,12 @@ def test_trace_elements_stop_at_a_bridged_break(data_dir, tmp_path):
     assert len([e for e in whole.sses if e.name.startswith("a")]) == 1
     first = [(e.start, e.end) for e in ch.sses if e.end < 17]
     assert first == [(e.start, e.end) for e in whole.sses if e.end < 17] and first
+
+
+def test_a_blank_chain_id_is_named_in_messages(data_dir, tmp_path):
+    from foldpath.protein import load_chain
+
+    f = _rewrite(data_dir / "1UBQ.pdb", tmp_path / "blank.pdb", lambda l: l[:21] + " " + l[22:])
+    ch = load_chain(f)
+    assert ch.chain_id.strip() == "" and ch.chain_label == "(blank)"
+    assert load_chain(data_dir / "1UBQ.pdb").chain_label == "A"

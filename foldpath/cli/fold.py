@@ -53,7 +53,7 @@ def cmd_fold(args) -> int:
     if not args.quiet:
         for note in res.notes:
             print(f"note: {note}", file=sys.stderr)
-        print(f"{chain.pdb_id} chain {chain.chain_id}, residues {chain.residue_ids[0]}-"
+        print(f"{chain.pdb_id} chain {chain.chain_label}, residues {chain.residue_ids[0]}-"
               f"{chain.residue_ids[-1]} (p = {chain.n_residues}, {chain.n_dof} DOF), "
               f"elements from {chain.sse_source}, contacts |i-j| >= {params.min_separation} "
               f"under {params.cutoff:g} Å: {len(res.contacts)}")

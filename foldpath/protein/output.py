@@ -133,7 +133,7 @@ def fold_line(res: FoldResult) -> str:
     esc = sum(e["accepted"] for e in res.run.escapes)
     extra = f", {esc} escape{'s' if esc != 1 else ''}" if res.run.escapes else ""
     return (
-        f"{res.chain.pdb_id} chain {res.chain.chain_id}: {res.run.steps} steps, {res.run.status}"
+        f"{res.chain.pdb_id} chain {res.chain.chain_label}: {res.run.steps} steps, {res.run.status}"
         f"{extra}, final RMSD {res.final_rmsd:.2f} Å, γ {res.run.final_gamma:.3g} deg², "
         f"run {res.run_seconds * 1000:.1f} ms"
     )

@@ -123,6 +123,12 @@ class Chain:
         """w = [θ…, φ…], shape (2p − 5,), radians."""
         return np.concatenate([self.theta, self.phi])
 
+    @property
+    def chain_label(self) -> str:
+        """The chain ID(s) for messages and titles: "(blank)" for a file's blank ID (files
+        written by simulation packages), which would otherwise print as nothing."""
+        return ",".join(c.strip() or "(blank)" for c in self.chain_id.split(","))
+
     def with_sses(self, sses, source: str, note: str | None = None) -> "Chain":
         notes = self.notes + ((note,) if note else ())
         return replace(self, sses=tuple(sses), sse_source=source, notes=notes)
