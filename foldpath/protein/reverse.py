@@ -1,8 +1,9 @@
 """The pathway of a jammed fold as the time-reverse of the APF flow from the native to the start.
 
 When the forward flow (start → native) ends short of the native, the same kernel is run the
-other way: from the native to the start, under the same step rule, collision guard and escape
-policy. Unfolding meets far fewer jams than folding (an expanding chain moves away from its own
+other way: from the native to the start, under the same step rule (except that a step the guard
+halves at all may slide along its contacts: ``FoldParams.unfold_slide_after``, method §9),
+collision guard and escape policy. Unfolding meets far fewer jams than folding (an expanding chain moves away from its own
 segments instead of collapsing onto them; measured in README, "Real structures"). If it reaches
 the start, its recorded motion, read backwards, is a motion from the start to the native: every
 step is the same straight torsion-space segment, walked the other way, so the bead cap and the
@@ -80,8 +81,9 @@ def unfold(chain, params, w0, radius, contacts, progress=None):
     its distance to the goal) swings the long-lever angles, which grinds the chain's halves against
     each other, while the lever-scaled one moves the short-lever angles first and loosens the
     chain; once it is open, the lever-scaled direction crawls (the long levers of an open chain)
-    and the plain one finishes (measured in method §9). Every phase has the same step rule, bead
-    cap, swept guard and escape policy (phase i draws with seed + i), so the joined path keeps
+    and the plain one finishes (measured in method §9). Every phase has the same step rule
+    (sliding after ``params.unfold_slide_after`` halvings), bead cap, swept guard and escape
+    policy (phase i draws with seed + i), so the joined path keeps
     the guarantee; a φ wound by 2π by a flip stays wound (the next phase's goal is wound with it).
     ``progress``, if given, is called with one line of text after every phase.
     """
