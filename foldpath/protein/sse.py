@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.geometry import torsions_from_coords
+
 __all__ = ["assign_from_trace"]
 
 # chosen by agreement with the 23 files with records and 50 DSSP assignments (method §4)
@@ -36,29 +38,19 @@ _STRAND = dict(r=(110.0, 138.0), d2=(6.1, 7.3), d3=(9.0, 10.8), d4=(11.3, 13.5))
 
 def _trace_measures(x: np.ndarray):
     """Per residue (NaN where undefined): virtual bond angle r_i (deg, beads i−1, i, i+1),
-    virtual dihedral a_i (deg, beads i−1 … i+2), and distances d2, d3, d4 from bead i (Å)."""
+    virtual dihedral a_i (deg in (−180, 180], beads i−1 … i+2; IUPAC sign, so a right-handed
+    α-helix has +50°), and distances d2, d3, d4 from bead i (Å). The angles are the chain's own
+    θ and φ (eqs. 4.3–4.4, ``geometry.torsions_from_coords``), read per residue."""
     p = len(x)
+    theta, phi = torsions_from_coords(x)
     r = np.full(p, np.nan)
     a = np.full(p, np.nan)
-    u = x[:-2] - x[1:-1]
-    v = x[2:] - x[1:-1]
-    cos = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
-    r[1:-1] = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    if p >= 4:
-        b0 = x[1:-2] - x[:-3]
-        b1 = x[2:-1] - x[1:-2]
-        b2 = x[3:] - x[2:-1]
-        n0 = np.cross(b0, b1)
-        n1 = np.cross(b1, b2)
-        m = np.cross(n0, b1 / np.linalg.norm(b1, axis=1)[:, None])
-        # IUPAC sign: a right-handed α-helix has +50°
-        a[1:-2] = -np.degrees(np.arctan2(np.einsum("ij,ij->i", m, n1),
-                                         np.einsum("ij,ij->i", n0, n1)))
+    r[1:-1] = np.degrees(theta)
+    a[1:-2] = np.degrees(np.where(phi > np.pi, phi - 2.0 * np.pi, phi))
     d = {}
     for k in (2, 3, 4):
         dk = np.full(p, np.nan)
-        if p > k:
-            dk[:-k] = np.linalg.norm(x[k:] - x[:-k], axis=1)
+        dk[:-k] = np.linalg.norm(x[k:] - x[:-k], axis=1)
         d[k] = dk
     return r, a, d[2], d[3], d[4]
 
@@ -126,8 +118,7 @@ def assign_from_trace(coords: np.ndarray, links=()) -> list[tuple]:
         while in_helix[s]:
             s += 1
         runs.append((s, e))
-    dist = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
-    strands = [run for run in runs if _pairs_with_another(run, runs, dist)]
+    strands = [run for run in runs if _pairs_with_another(run, runs, x)]
     return [(kind, s, e) for kind, spans in (("a", helices), ("b", strands))
             for s, e in spans if e > s]
 
@@ -158,13 +149,14 @@ def _merged(spans, links) -> list[tuple[int, int]]:
     return [(s, e) for s, e in out]
 
 
-def _pairs_with_another(run, runs, dist) -> bool:
+def _pairs_with_another(run, runs, x) -> bool:
     """Some C-alpha of ``run`` lies within PAIR_DISTANCE of one of another run, ≥ 3 apart."""
     s, e = run
     for s2, e2 in runs:
         if (s2, e2) == run:
             continue
+        dist = np.linalg.norm(x[s:e + 1, None, :] - x[None, s2:e2 + 1, :], axis=2)
         far = np.abs(np.arange(s, e + 1)[:, None] - np.arange(s2, e2 + 1)[None, :]) >= 3
-        if np.any((dist[s:e + 1, s2:e2 + 1] <= PAIR_DISTANCE) & far):
+        if np.any((dist <= PAIR_DISTANCE) & far):
             return True
     return False

@@ -222,7 +222,7 @@ def _parse(text: str, where: str):
 # which the PDB's chemical component dictionary lacks or gives another meaning (HSE there is
 # homoserine): files written by MD packages use them for ordinary amino acids
 FORCE_FIELD_NAMES = {"HSD": "H", "HSE": "H", "HSP": "H", "HID": "H", "HIE": "H", "HIP": "H",
-                     "HIS": "H", "CYX": "C", "CYM": "C", "ASH": "D", "GLH": "E", "LYN": "K"}
+                     "CYX": "C", "CYM": "C", "ASH": "D", "GLH": "E", "LYN": "K"}
 
 
 def _amino_acid_table() -> dict:
