@@ -13,7 +13,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ._jit import copy1, copy2, given, inner, jit, piece
+from ._jit import copy1, copy2, given, inner, jit, piece, set_threads
 from ._apf import (adapted_k, blended_gradient, contact_term, gamma_deg2, goal_offsets,
                    log_phi_hat, log_potential_gradient, phi_check, weighted_gamma_deg2)
 from ._kinematics import angle_gradient, nerf
@@ -24,9 +24,9 @@ from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_liste
                       superposed_max_move, superposed_rmsd, swept_clearance,
                       swept_clearance_listed)
 from ._escapes import begin_strategy, escape_accepted, walk_blocked, walk_leg
-from ._records import (CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_NONE, MAX_STEPS, MAX_WORK,
-                       NUMERICAL, PAIRS_SERIAL, PROGRESS, NEAR_SKIN, SLIDE_GAP, STALL, STALLED,
-                       STUCK)
+from ._records import (CANCELLED, CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_NONE, MAX_STEPS,
+                       MAX_WORK, NUMERICAL, PAIRS_SERIAL, PROGRESS, NEAR_SKIN, SLIDE_GAP, STALL,
+                       STALLED, STUCK)
 from ._records import (CRAWL_FRACTION, CRAWL_LIMITED, ER_ACCEPTED, ER_GAMMA_AFTER,
                        ER_GAMMA_BEFORE, ER_STEP, ER_STRATEGY, ER_WORK, FULL_CAP_SHARE,
                        PAIRS_PER_BEAD, SER_CLEARANCE, SER_GAMMA, SER_HALVINGS, SER_K,
@@ -668,7 +668,11 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
         rec.series[0, SER_HALVINGS] = 0.0
         _store_frame(st, rec, wk.w, wk.pose)
         return STUCK, 0, 1, 0, 0, rec.series[0, SER_GAMMA]
+    threads = 0  # the pair loop's thread count last set from st.threads
     while True:
+        if st.threads > 0 and st.threads != threads:  # the caller shares the cores out anew
+            threads = st.threads
+            set_threads(np.int32(threads))
         st.gamma = _attraction(wk, geo)
         if not (math.isfinite(st.gamma) and math.isfinite(st.S)):
             st.status = NUMERICAL
@@ -687,6 +691,9 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
             break
         if esc.max_work > 0 and st.work >= esc.max_work:
             st.status = MAX_WORK
+            break
+        if st.stop != 0:  # the caller (another thread) no longer needs this run
+            st.status = CANCELLED
             break
         if _window_ends(st, esc):  # the rare path is a call of its own, off the hot loop
             act = _stall_test(st, rec, wk, geo, esc, cont, mot.bead_cap)

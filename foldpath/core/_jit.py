@@ -56,6 +56,13 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
 
 jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 
+# set_threads(n): the calling thread's thread count for the parallel loops it launches from now
+# on. It is the threading layer's own setter, called by its symbol name (numba registers the
+# symbol when it starts its threads, which get_num_threads does), so a kernel that calls it is
+# still cached; numba.set_num_threads inside a kernel would be a ctypes pointer, which is not
+numba.get_num_threads()
+set_threads = numba.types.ExternalFunction("set_num_threads", numba.types.void(numba.types.intc))
+
 # the driver loop's pieces: inlined into the loop at numba-IR level, so cutting the loop into
 # named functions costs no call overhead (no copies or reference counts of their arrays per step)
 piece = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")

@@ -61,6 +61,7 @@ STALLED = 3
 NUMERICAL = 4
 
 MAX_WORK = 5  # the work budget (path steps and rolled-back attempts) ran out
+CANCELLED = 6  # the caller set the state's ``stop`` field while the run went on (another thread)
 
 # escape strategies
 ESCAPE_NONE = 0
@@ -128,4 +129,10 @@ DRIVER_STATE = np.dtype([
     ("near_eff", np.float64),  # Å the near list is good for at this state; NaN: not yet measured
     ("n_tight", np.int64),  # pairs on this state's tight list (wk.tight); −1 none
     ("pair_pending", np.int64),  # 1: the trial passed the guard, its pair term not yet computed
+    # written by the caller only, from another thread while the run goes on: nonzero ends the
+    # run (status CANCELLED) at its next step; ``work`` above is what that caller reads meanwhile
+    ("stop", np.int64),
+    # written by the caller only: when > 0, the threads the parallel pair loop uses from the next
+    # step on (the result is bitwise the same for any count, _pairs); 0 leaves them as they are
+    ("threads", np.int64),
 ], align=True)

@@ -16,8 +16,8 @@ from . import _records as R
 from ._kinematics import nerf
 from ._motion import MAX_SUBSTEPS, superposed_max_move, swept_clearance
 
-__all__ = ["StepRule", "EscapePolicy", "ContactTier", "ChainRun", "run_chain", "straight_join",
-           "STATUS", "ESCAPES"]
+__all__ = ["StepRule", "EscapePolicy", "ContactTier", "ChainRun", "RunControl", "run_chain",
+           "straight_join", "STATUS", "ESCAPES"]
 
 STATUS = {
     R.CONVERGED: "converged",
@@ -26,6 +26,7 @@ STATUS = {
     R.STUCK: "stuck",
     R.STALLED: "stalled",
     R.NUMERICAL: "numerical_error",
+    R.CANCELLED: "cancelled",
 }
 ESCAPES = {
     "none": R.ESCAPE_NONE,
@@ -237,6 +238,7 @@ def run_chain(
     noise_std: float = 0.0,
     contact_tier: ContactTier | None = None,
     angle_weights: np.ndarray | None = None,
+    control: RunControl | None = None,
 ) -> ChainRun:
     """Drive a chain from ``start`` to ``goal`` torsions on the APF, all steps in one numba call.
 
@@ -265,21 +267,63 @@ def run_chain(
         alone (the recorded ``gamma`` series is then that sum). Complete information only.
     angle_weights : ndarray (2p − 5,), positive, optional: γ = Σ c_i (w − w_g)_i² with these
         c_i (deg²), so angles with larger weights are pulled harder towards their goal.
+    control : :class:`RunControl`, optional: lets another thread read the run's work so far and
+        end it early (status "cancelled").
     """
     args = chain_inputs(start, goal, lengths, radii, contacts=contacts, cutoff=cutoff,
                         beta_separation=beta_separation, wrap_phi=wrap_phi, rule=rule, escape=escape,
                         frame_stride=frame_stride, start_pose=start_pose, goal_pose=goal_pose,
                         pose_rate=pose_rate, parallel=parallel, sensing=sensing,
                         noise_std=noise_std, contact_tier=contact_tier,
-                        angle_weights=angle_weights)
+                        angle_weights=angle_weights, control=control)
     status, steps, nf, n_esc, work, final_gamma = _driver.drive_chain(*args)
     sen, rec = args[-2], args[-1]
     return _chain_run(rec, sen, status, steps, nf, n_esc, work, final_gamma)
 
 
+class RunControl:
+    """A handle on kernel runs going on in another thread: how much work they have done, and a
+    way to end them early.
+
+    Pass one to :func:`run_chain` (``control=``); every run it is given starts from a fresh
+    driver state, which the kernel updates in place, so :attr:`work` can be read while the run
+    goes on. :meth:`stop` ends the current run at its next step (status ``"cancelled"``) and
+    every later one at its first. A run's path up to its end does not depend on either.
+    """
+
+    def __init__(self):
+        self.stopped = False
+        self.threads = 0
+        self._state = np.zeros(1, dtype=R.DRIVER_STATE)
+
+    def fresh_state(self) -> np.ndarray:
+        """A zeroed driver state for the next run (already stopped if :meth:`stop` was called)."""
+        state = np.zeros(1, dtype=R.DRIVER_STATE)
+        state[0]["stop"] = int(self.stopped)
+        state[0]["threads"] = self.threads
+        self._state = state
+        return state
+
+    def set_threads(self, n: int) -> None:
+        """Threads of the parallel pair loop from the next step on (this run and later ones);
+        the path is bitwise the same for any count. The count stays set in the thread that ran
+        the kernel (numba's thread count is per thread)."""
+        self.threads = int(n)
+        self._state[0]["threads"] = self.threads
+
+    @property
+    def work(self) -> int:
+        """Work steps of the current (or last) run so far."""
+        return int(self._state[0]["work"])
+
+    def stop(self) -> None:
+        self.stopped = True
+        self._state[0]["stop"] = 1
+
+
 def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, beta_separation, wrap_phi,
                  rule, escape, frame_stride, start_pose, goal_pose, pose_rate, parallel, sensing,
-                 noise_std, contact_tier=None, angle_weights=None) -> tuple:
+                 noise_std, contact_tier=None, angle_weights=None, control=None) -> tuple:
     """:func:`run_chain`'s arguments checked and packed as ``_driver.drive_chain`` takes them:
     (start, goal, Geometry, Stepping, Motion, Escapes, Tracking, Sensing, Records)."""
     # fresh writeable copies: numba compiles read-only arrays as another type
@@ -308,7 +352,7 @@ def chain_inputs(start, goal, lengths, radii, *, contacts, cutoff, beta_separati
         first_step=np.full(contacts.shape[0], -1, dtype=np.int64),
         esc_rec=np.full((max(1, int(escape.max_escapes)), R.N_ESCAPE_COLUMNS), np.nan),
         angle_path=np.zeros(n), counts=np.zeros(1, dtype=np.int64),
-        state=np.zeros(1, dtype=R.DRIVER_STATE))
+        state=np.zeros(1, dtype=R.DRIVER_STATE) if control is None else control.fresh_state())
     pose0 = np.zeros(6) if start_pose is None else np.asarray(start_pose, float)
     poseg = pose0.copy() if goal_pose is None else np.asarray(goal_pose, float)
     trk = R.Tracking(contacts[:, 0].copy(), contacts[:, 1].copy(), float(cutoff), frame_stride,

@@ -15,6 +15,7 @@ from ..errors import ParameterError, SelectionError
 from .contacts import formation_sequence, formation_table, native_contacts
 from .jams import describe, threading
 from .params import FALLBACKS, UNFOLD_FACTOR, WORK_FACTOR, FoldParams  # noqa: F401 (re-exported)
+from .alongside import side_by_side
 from .reverse import reversed_unfolding
 from .structure import Chain, closest_nonbonded
 
@@ -205,19 +206,36 @@ def fold(
     warm_up()
     stride = params.frame_stride or auto_stride(p, params.max_steps)
     t0 = time.perf_counter()
-    run = run_chain(
-        w0, chain.torsions, chain.lengths, radii,
-        contacts=contacts, cutoff=params.cutoff, beta_separation=params.beta_separation,
-        wrap_phi=params.wrap_phi, rule=params.step_rule(), escape=params.escape_policy(),
-        frame_stride=stride, contact_tier=params.contact_tier(contacts, nd, p),
-        angle_weights=params.gamma_weights(contacts, chain.coords, chain.residue_names),
-    )
+
+    def forward(control):
+        return run_chain(
+            w0, chain.torsions, chain.lengths, radii,
+            contacts=contacts, cutoff=params.cutoff, beta_separation=params.beta_separation,
+            wrap_phi=params.wrap_phi, rule=params.step_rule(), escape=params.escape_policy(),
+            frame_stride=stride, contact_tier=params.contact_tier(contacts, nd, p),
+            angle_weights=params.gamma_weights(contacts, chain.coords, chain.residue_names),
+            control=control,
+        )
+
+    def path_stride(steps):  # the forward run's rule, on the reversed pathway's own length
+        return params.frame_stride or auto_stride(p, steps)
+
+    def unfolding(control, said):
+        return reversed_unfolding(chain, params, w0, radius, contacts, path_stride, said, control)
+
+    say = progress or (lambda line: None)
+    if params.fallback == "unfold" and params.bead_cap > 0:
+        run, unfolded = side_by_side(
+            forward, unfolding, params.unfold_alongside, say,
+            ended=lambda run: say(_forward_line(chain, params, run)),
+            converged=lambda run: run.status == "converged" or _overlaps(run))
+    else:
+        run, unfolded = forward(None), None
     route = {"kind": "forward"}
-    overlaps = run.status == "stuck" and run.steps == 0  # no unfolding can reach such a start
-    if (run.status != "converged" and params.fallback == "unfold" and params.bead_cap > 0
-            and not overlaps):
-        run, route, stride = _unfold_instead(chain, params, w0, radius, contacts, stride, run,
-                                             notes, progress or (lambda line: None))
+    overlaps = _overlaps(run)
+    if unfolded is not None:
+        run, route, stride = _unfold_instead(chain, run, unfolded, stride, path_stride, notes,
+                                             params.unfolding_work())
     seconds = time.perf_counter() - t0
     if overlaps:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
@@ -247,26 +265,34 @@ def fold(
     )
 
 
-def _unfold_instead(chain, params, w0, radius, contacts, stride, run, notes, progress):
-    """The forward flow jammed: try the reversed unfolding (reverse.py). Returns the run to
+def _overlaps(run):
+    """The start overlaps itself: no step was possible, and no unfolding can reach it."""
+    return run.status == "stuck" and run.steps == 0
+
+
+def _forward_rmsd(chain, run):
+    nt = chain.n_residues - 2
+    return G.rmsd(G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:]), chain.coords)
+
+
+def _forward_line(chain, params, run):
+    """What a fold says when its forward flow ends short and the unfolding takes over."""
+    return (f"forward flow ended {run.status} at {_forward_rmsd(chain, run):.2f} Å after "
+            f"{run.work_steps} work steps; unfolding from the native (phases of "
+            f"{params.unfold_phase_work} work steps, {params.unfolding_work()} in all)")
+
+
+def _unfold_instead(chain, run, unfolded, stride, path_stride, notes, budget):
+    """The forward flow jammed and the reversed unfolding (reverse.py) ran: returns the run to
     report (the reversed pathway if it was found, else the forward run), the route record and
     the stride of the run's stored frames."""
-    nt = chain.n_residues - 2
-    fwd_rmsd = G.rmsd(G.local_coords(chain.lengths, run.final_w[:nt], run.final_w[nt:]),
-                      chain.coords)
+    fwd_rmsd = _forward_rmsd(chain, run)
     forward = dict(status=run.status, steps=run.steps, work_steps=run.work_steps,
                    final_rmsd=round(fwd_rmsd, 4), n_escape_attempts=len(run.escapes),
                    n_escapes=sum(e["accepted"] for e in run.escapes))
-    def path_stride(steps):  # the same rule as the forward run's, on the pathway's own length
-        return params.frame_stride or auto_stride(chain.n_residues, steps)
-
-    progress(f"forward flow ended {run.status} at {fwd_rmsd:.2f} Å after {run.work_steps} work "
-             f"steps; unfolding from the native (phases of {params.unfold_phase_work} work steps, "
-             f"{params.unfolding_work()} in all)")
-    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride,
-                                          progress)
+    path, un, phases = unfolded
     unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
-                     work_budget=params.unfolding_work(),
+                     work_budget=budget,
                      n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
     if path is None:
         notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å; the unfolding "

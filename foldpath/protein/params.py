@@ -29,6 +29,9 @@ __all__ = ["FoldParams", "PROTEIN_DEFAULTS", "RECORDS", "WORK_FACTOR", "UNFOLD_F
 
 WORK_FACTOR = 2  # default work budget: this many times max_steps (docs/validation.md, Real structures)
 UNFOLD_FACTOR = 4  # default work budget of the fallback's unfolding, times max_steps (reverse.py)
+# work steps of the forward flow after which the fallback's unfolding starts alongside it
+# (alongside.py); measured in docs/performance.md (long chains)
+UNFOLD_ALONGSIDE = -1
 FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
 RECORDS = {"step": StepRule, "escape": EscapePolicy}  # the core records a fold builds
 
@@ -127,6 +130,7 @@ def _checks(p: "FoldParams") -> list:
         (p.unfold_phase_work >= 1, "unfold_phase_work must be ≥ 1"),
         (p.unfold_work >= 0, "unfold_work must be ≥ 0 (0: automatic)"),
         (p.unfold_slide_after >= 0, "unfold_slide_after must be ≥ 0"),
+        (p.unfold_alongside >= -1, "unfold_alongside must be ≥ -1 (-1: one after the other)"),
         (p.contact_scale >= 0, "contact_scale must be ≥ 0 deg²/Å² (0: off)"),
         (p.burial_weights in BURIAL_WEIGHTS,
          f"burial_weights must be one of {', '.join(BURIAL_WEIGHTS)}"),
@@ -233,6 +237,12 @@ class FoldParams:
     unfold_work: int = param(0, f"work steps of the fallback's unfolding in all (0: "
                                 f"{UNFOLD_FACTOR} × --max-steps)")
     unfold_slide_after: int = param(0, "the unfolding's --slide-after", group="unfolding")
+    unfold_alongside: int = param(UNFOLD_ALONGSIDE, (
+        "start the fallback's unfolding on a second thread once the forward flow has spent this "
+        "many work steps, so that a jammed forward flow's fallback is under way when it ends "
+        "(0: at once; -1: only after the forward flow ends). The pathway is the same whatever "
+        "the value: the forward flow's when it converges, else the unfolding's"),
+        group="unfolding", type=int)
     contact_scale: float = param(ATTRACTION["contact_scale"], (
         "weight of the contact tier Σ ε (d - d⁰)² over the native contacts in the attraction "
         "(0: off)"), group="attraction", metavar="DEG2/Å2")

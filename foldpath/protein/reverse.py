@@ -34,7 +34,8 @@ __all__ = ["reversed_unfolding", "unfold", "join_runs"]
 CHUNK = 512  # pathway frames read at a time while the pathway is composed (_compose): ~10 MB at 1000 beads
 
 
-def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progress=None):
+def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progress=None,
+                       control=None):
     """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding, phases).
 
     pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
@@ -43,8 +44,10 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progre
         length is known only now) and its last, while formation steps are measured on all.
     unfolding : the unfolding's phases joined into one run (:func:`unfold`); phases: one record
         per phase (direction, status, steps, work).
+    control : a :class:`~foldpath.core.integrate.RunControl` that another thread may stop (the
+        unfolding then ends "cancelled" and no pathway is returned).
     """
-    un, phases = unfold(chain, params, w0, radius, contacts, progress)
+    un, phases = unfold(chain, params, w0, radius, contacts, progress, control)
     if un.status != "converged":
         return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
@@ -84,7 +87,7 @@ def _turns(w, w0, nt):
     return turns
 
 
-def unfold(chain, params, w0, radius, contacts, progress=None):
+def unfold(chain, params, w0, radius, contacts, progress=None, control=None):
     """The APF flow from the native to ``w0`` in phases of at most ``params.unfold_phase_work``
     work steps, each a kernel run from where the last one ended, alternating the fold's own
     direction (``params.lever_power``) and the lever-scaled one (``params.unfold_lever_power``),
@@ -98,7 +101,8 @@ def unfold(chain, params, w0, radius, contacts, progress=None):
     (sliding after ``params.unfold_slide_after`` halvings), bead cap, swept guard and escape
     policy (phase i draws with seed + i), so the joined path keeps
     the guarantee; a φ wound by 2π by a flip stays wound (the next phase's goal is wound with it).
-    ``progress``, if given, is called with one line of text after every phase.
+    ``progress``, if given, is called with one line of text after every phase; ``control`` (a
+    ``RunControl``) is handed to every phase's kernel run, and no phase starts once it is stopped.
     """
     p = chain.n_residues
     nt = p - 2
@@ -117,7 +121,7 @@ def unfold(chain, params, w0, radius, contacts, progress=None):
         r = run_chain(cur, w0 + _turns(cur, w0, nt), chain.lengths, np.full(p, radius),
                       contacts=contacts, cutoff=params.cutoff,
                       beta_separation=params.beta_separation, wrap_phi=params.wrap_phi, rule=rule,
-                      escape=esc)  # every step kept: the pathway is thinned once it is known
+                      escape=esc, control=control)  # every step kept: thinned once it is known
         rows = r.frames if not runs else r.frames[1:]  # a phase starts at the last one's end
         store[n_rows:n_rows + len(rows)] = rows
         n_rows += len(rows)
@@ -130,7 +134,7 @@ def unfold(chain, params, w0, radius, contacts, progress=None):
             kind = "plain" if i % 2 == 0 else "lever-scaled"
             progress(f"unfolding phase {i + 1} ({kind}): {r.status}, {r.steps} steps, "
                      f"γ {r.final_gamma:.3g} deg² from the start; {used} of {total} work steps")
-        if r.status == "converged":
+        if r.status in ("converged", "cancelled"):
             break
         cur = r.final_w
     return join_runs(runs, store[:n_rows]), phases
