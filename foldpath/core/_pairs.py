@@ -1,5 +1,7 @@
 """The pair term of the repulsive tier: S = Σ log(δ² − ρ²) over the chain's pairs, its forces,
-and the overlap count (serial, in fixed blocks, or blocks over threads: bitwise the same)."""
+and the overlap count: serial (the plain loop), or in fixed blocks by a vectorised block kernel,
+on one thread or over threads (those two bitwise the same; the same terms as the plain loop,
+summed in another order)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,12 @@ from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
 
 N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
 PROD_LO, PROD_HI = 1e-200, 1e200  # the running product of excesses is logged before it leaves these
+# the blocked kernel's column products take one factor per row and are checked every CHECK_ROWS
+# rows: from [1e-200, 1e200] they stay normal while every factor lies in [FAST_LO, FAST_HI]
+# (1e±(200 + 8·12) = 1e±296). A block with a smaller excess (an overlap, or a near-touching pair)
+# or a chain too wide for FAST_HI is summed by the plain loop instead
+CHECK_ROWS = 8
+FAST_LO, FAST_HI = 1e-12, 1e12
 
 
 @jit
@@ -21,7 +29,9 @@ def pair_barrier(x, radii, min_sep, forces):
 
     Fills forces[m] = ∂S/∂x_m and returns (S, smallest δ² − ρ²). S is meaningful only when the
     smallest excess is > 0 (no overlap). O(p²); one pass serves the value, the gradient and the
-    collision guard. It is the block loop of the parallel kernel run over every row at once.
+    collision guard. The plain loop over every row at once (the thesis rule's chains, p <
+    integrate.PARALLEL_FROM, run it: its sums are the golden outputs'); the blocked kernels use it
+    only for blocks outside :func:`_pair_block_fast`'s bounds.
     """
     return _pair_block(x, radii, min_sep, np.int64(0), x.shape[0], forces)  # not a literal: one signature
 
@@ -86,20 +96,203 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
 
 
 @inner
+def _fast_setup(x, radii):
+    """The fast block kernel's shared input: (x and radii as four contiguous rows (4, p); its
+    bounds hold, i.e. no excess above FAST_HI, since δ² − ρ² ≤ δ² ≤ the squared diagonal of
+    the chain's bounding box; all radii equal)."""
+    p = x.shape[0]
+    xs = np.empty((4, p))
+    if p == 0:
+        return xs, True, True
+    lo0 = hi0 = x[0, 0]
+    lo1 = hi1 = x[0, 1]
+    lo2 = hi2 = x[0, 2]
+    uniform = True
+    for j in range(p):
+        xs[0, j] = x[j, 0]
+        xs[1, j] = x[j, 1]
+        xs[2, j] = x[j, 2]
+        xs[3, j] = radii[j]
+        lo0 = min(lo0, x[j, 0])
+        hi0 = max(hi0, x[j, 0])
+        lo1 = min(lo1, x[j, 1])
+        hi1 = max(hi1, x[j, 1])
+        lo2 = min(lo2, x[j, 2])
+        hi2 = max(hi2, x[j, 2])
+        if radii[j] != radii[0]:
+            uniform = False
+    w0 = hi0 - lo0
+    w1 = hi1 - lo1
+    w2 = hi2 - lo2
+    return xs, (w0 * w0 + w1 * w1 + w2 * w2) * (1 + 1e-9) < FAST_HI, uniform
+
+
+@inner
+def _pair_block_fast(x, radii, min_sep, lo, hi, buf, xs, fast, uniform):
+    """The pairs of :func:`_pair_block` (lo ≤ m < hi, j ≥ m + min_sep) into ``buf``, in loops
+    LLVM vectorises without reassociating anything (numba runs no SLP vectoriser, and a plain FP
+    sum or min over j is never vectorised without fastmath): the inner loop over j is element-
+    wise. Per row m it folds each pair into per-column accumulators (the force on j, the least
+    excess at j, the product of j's excesses) and stores the pair's force on m in a row
+    scratch, summed after the row in four fixed lanes. Column products are logged when they
+    leave [PROD_LO, PROD_HI], checked every CHECK_ROWS rows, and folded in column order at the
+    end. Every sum has a fixed order, so the result depends on the input and the block only.
+
+    Excesses of a pair are as :func:`_pair_block` computes them (with all radii equal, (ρ_m +
+    ρ_j)² is one hoisted constant: the same number), so the least excess is bitwise the same;
+    S and the forces are the same terms summed in another order. When ``fast`` is false or any
+    excess is below FAST_LO (an overlap, or a near-touching pair) the block is redone by the
+    plain loop, whose running product has no such bound."""
+    if not fast:
+        return _pair_block(x, radii, min_sep, lo, hi, buf)
+    p = x.shape[0]
+    x0 = xs[0]
+    x1 = xs[1]
+    x2 = xs[2]
+    rad = xs[3]
+    a = np.empty((8, p))  # only columns lo … p − 1 are touched
+    g0 = a[0]
+    g1 = a[1]
+    g2 = a[2]
+    low = a[3]
+    prd = a[4]
+    h0 = a[5]
+    h1 = a[6]
+    h2 = a[7]
+    first = min(max(lo + min_sep, 0), p)  # the block's first column
+    for j in range(lo, p):
+        g0[j] = 0.0
+        g1[j] = 0.0
+        g2[j] = 0.0
+    for j in range(first, p):
+        low[j] = np.inf
+        prd[j] = 1.0
+    total = 0.0
+    top = numba.uint64(p)
+    for m in range(lo, hi):
+        s = m + min_sep
+        if s < p:
+            xm0 = x0[m]
+            xm1 = x1[m]
+            xm2 = x2[m]
+            rm = rad[m]
+            if uniform:
+                rr = (rm + rm) * (rm + rm)
+                for j in range(numba.uint64(s), top):
+                    d0 = xm0 - x0[j]
+                    d1 = xm1 - x1[j]
+                    d2 = xm2 - x2[j]
+                    e = d0 * d0 + d1 * d1 + d2 * d2 - rr
+                    pos = e > 0.0
+                    low[j] = e if e < low[j] else low[j]
+                    prd[j] *= e if pos else 1.0
+                    c = 2.0 / e if pos else 0.0
+                    c0 = c * d0
+                    c1 = c * d1
+                    c2 = c * d2
+                    g0[j] -= c0
+                    g1[j] -= c1
+                    g2[j] -= c2
+                    h0[j] = c0
+                    h1[j] = c1
+                    h2[j] = c2
+            else:
+                for j in range(numba.uint64(s), top):
+                    d0 = xm0 - x0[j]
+                    d1 = xm1 - x1[j]
+                    d2 = xm2 - x2[j]
+                    r = rm + rad[j]
+                    e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+                    pos = e > 0.0
+                    low[j] = e if e < low[j] else low[j]
+                    prd[j] *= e if pos else 1.0
+                    c = 2.0 / e if pos else 0.0
+                    c0 = c * d0
+                    c1 = c * d1
+                    c2 = c * d2
+                    g0[j] -= c0
+                    g1[j] -= c1
+                    g2[j] -= c2
+                    h0[j] = c0
+                    h1[j] = c1
+                    h2[j] = c2
+            g0[m] += _lane_sum(h0, s, p)
+            g1[m] += _lane_sum(h1, s, p)
+            g2[m] += _lane_sum(h2, s, p)
+        if (m - lo) % CHECK_ROWS == CHECK_ROWS - 1 or m == hi - 1:
+            inside = True  # an elementwise test (vectorised), then the rare scalar pass
+            for j in range(first, p):
+                inside &= (prd[j] > PROD_LO) & (prd[j] < PROD_HI)
+            if not inside:
+                for j in range(first, p):
+                    if not PROD_LO < prd[j] < PROD_HI:
+                        total += math.log(prd[j])
+                        prd[j] = 1.0
+    least = np.inf
+    for j in range(first, p):
+        if low[j] < least:
+            least = low[j]
+    if not least >= FAST_LO:  # an excess the column products cannot take (or a NaN)
+        return _pair_block(x, radii, min_sep, lo, hi, buf)
+    prod = 1.0
+    for j in range(first, p):
+        v = prd[j]  # in [PROD_LO, PROD_HI]; folded into prod only from within 1e±100
+        if 1e-100 < v < 1e100:
+            prod *= v
+            if not PROD_LO < prod < PROD_HI:
+                total += math.log(prod)
+                prod = 1.0
+        else:
+            total += math.log(v)
+    for j in range(lo):
+        buf[j, 0] = 0.0
+        buf[j, 1] = 0.0
+        buf[j, 2] = 0.0
+    for j in range(lo, p):
+        buf[j, 0] = g0[j]
+        buf[j, 1] = g1[j]
+        buf[j, 2] = g2[j]
+    return total + math.log(prod), least
+
+
+@inner
+def _lane_sum(h, s, p):
+    """h[s:p] summed in four fixed lanes (j − s mod 4), then (l0 + l1) + (l2 + l3)."""
+    l0 = 0.0
+    l1 = 0.0
+    l2 = 0.0
+    l3 = 0.0
+    j = s
+    while j + 4 <= p:
+        l0 += h[j]
+        l1 += h[j + 1]
+        l2 += h[j + 2]
+        l3 += h[j + 3]
+        j += 4
+    if j < p:
+        l0 += h[j]
+    if j + 1 < p:
+        l1 += h[j + 1]
+    if j + 2 < p:
+        l2 += h[j + 2]
+    return (l0 + l1) + (l2 + l3)
+
+
+@inner
 def _reduce_blocks(bufs, totals, leasts, forces):
     nb = bufs.shape[0]
     p = forces.shape[0]
+    # forces[m] = ((0.0 + bufs[0, m]) + bufs[1, m]) + …, block after block: each sum in the same
+    # order as a loop over the blocks per bead, in a loop LLVM vectorises over the beads
     for m in range(p):
-        a0 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        for b in range(nb):
-            a0 += bufs[b, m, 0]
-            a1 += bufs[b, m, 1]
-            a2 += bufs[b, m, 2]
-        forces[m, 0] = a0
-        forces[m, 1] = a1
-        forces[m, 2] = a2
+        forces[m, 0] = 0.0
+        forces[m, 1] = 0.0
+        forces[m, 2] = 0.0
+    for b in range(nb):
+        for m in range(p):
+            forces[m, 0] += bufs[b, m, 0]
+            forces[m, 1] += bufs[b, m, 1]
+            forces[m, 2] += bufs[b, m, 2]
     total = 0.0
     least = np.inf
     for b in range(nb):
@@ -111,9 +304,13 @@ def _reduce_blocks(bufs, totals, leasts, forces):
 
 @inner
 def pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
-    """Same sums as :func:`pair_barrier` in the fixed block order, one block after another."""
+    """The sums of :func:`pair_barrier` in the fixed block order, one block after another, by the
+    vectorised block kernel (:func:`_pair_block_fast`: the same terms, summed in another order, so
+    S and the forces may differ from the serial loop's in their last bits)."""
+    xs, fast, uniform = _fast_setup(x, radii)
     for b in range(bounds.shape[0] - 1):
-        totals[b], leasts[b] = _pair_block(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b])
+        totals[b], leasts[b] = _pair_block_fast(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b],
+                                                xs, fast, uniform)
     return _reduce_blocks(bufs, totals, leasts, forces)
 
 
@@ -121,8 +318,10 @@ def pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts
 def pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
     """:func:`pair_barrier_blocked` with the blocks spread over threads: bitwise the same result
     for any thread count (each block sums serially, blocks are reduced in a fixed order)."""
+    xs, fast, uniform = _fast_setup(x, radii)
     for b in numba.prange(bounds.shape[0] - 1):
-        totals[b], leasts[b] = _pair_block(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b])
+        totals[b], leasts[b] = _pair_block_fast(x, radii, min_sep, bounds[b], bounds[b + 1], bufs[b],
+                                                xs, fast, uniform)
     return _reduce_blocks(bufs, totals, leasts, forces)
 
 

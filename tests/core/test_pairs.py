@@ -1,0 +1,164 @@
+"""The blocked pair kernel (PAIRS_BLOCKED / PAIRS_PARALLEL, _pairs._pair_block_fast) against an
+independent plain loop, finite differences of S, and blocked == parallel bitwise."""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from foldpath.core import _pairs as P
+
+
+@numba.njit(cache=True)
+def _blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
+    return P.pair_barrier_blocked(x, radii, min_sep, forces, bounds, bufs, totals, leasts)
+
+
+def _run(kernel, x, radii, min_sep=2, n_blocks=P.N_BLOCKS):
+    p = len(x)
+    bounds = P.block_bounds(p, min_sep, n_blocks)
+    nb = len(bounds) - 1
+    f = np.full((p, 3), np.nan)
+    s, least = kernel(np.ascontiguousarray(x), radii, min_sep, f, bounds, np.full((nb, p, 3), np.nan),
+                      np.empty(nb), np.empty(nb))
+    return s, least, f
+
+
+def blocked(x, radii, min_sep=2, n_blocks=P.N_BLOCKS):
+    return _run(_blocked, x, radii, min_sep, n_blocks)
+
+
+def parallel(x, radii, min_sep=2, n_blocks=P.N_BLOCKS):
+    return _run(P.pair_barrier_parallel, x, radii, min_sep, n_blocks)
+
+
+def reference(x, radii, min_sep=2):
+    """Plain Python over the pairs (math.fsum for S), overlapping pairs left out of S and F."""
+    p = len(x)
+    logs, least = [], math.inf
+    f = np.zeros((p, 3))
+    for m in range(p):
+        for j in range(m + min_sep, p):
+            d = [x[m, k] - x[j, k] for k in range(3)]
+            r = radii[m] + radii[j]
+            e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - r * r
+            least = min(least, e)
+            if e > 0:
+                logs.append(math.log(e))
+                for k in range(3):
+                    f[m, k] += 2 * d[k] / e
+                    f[j, k] -= 2 * d[k] / e
+    return math.fsum(logs), least, f
+
+
+def coil(p, seed, bond=3.8, clear=4.0):
+    rng = np.random.default_rng(seed)
+    x = np.zeros((p, 3))
+    for i in range(1, p):
+        while True:
+            v = rng.normal(size=3)
+            y = x[i - 1] + bond * v / np.linalg.norm(v)
+            if i < 2 or np.min(np.sum((x[: i - 1] - y) ** 2, axis=1)) > clear**2:
+                break
+        x[i] = y
+    return x
+
+
+def _agree(got, ref):
+    s, least, f = got
+    rs, rl, rf = ref
+    assert s == pytest.approx(rs, rel=1e-12, abs=1e-9)
+    assert least == pytest.approx(rl, rel=1e-12, abs=1e-12)
+    np.testing.assert_allclose(f, rf, rtol=1e-10, atol=1e-12 * np.abs(rf).max())
+
+
+@pytest.mark.parametrize("p, seed, uniform", [(230, 0, True), (230, 1, False), (61, 2, True),
+                                              (5, 3, True), (2, 4, True)])
+def test_blocked_kernel_equals_a_plain_loop(p, seed, uniform):
+    x = coil(p, seed)
+    radii = np.full(p, 1.5) if uniform else np.random.default_rng(seed).uniform(1.0, 1.9, p)
+    ref = reference(x, radii)
+    for n_blocks in (P.N_BLOCKS, 1, 7):
+        _agree(blocked(x, radii, n_blocks=n_blocks), ref)
+        _agree(parallel(x, radii, n_blocks=n_blocks), ref)
+
+
+@pytest.mark.parametrize("min_sep", [1, 3])
+def test_blocked_kernel_other_separations(min_sep):
+    x = coil(150, 5)
+    radii = np.full(150, 1.2)
+    _agree(blocked(x, radii, min_sep), reference(x, radii, min_sep))
+
+
+def test_long_products_are_renormalised():
+    """Far-flung beads (excesses up to ~1e6) and tight ones (~1e-4): the column products leave
+    1e±200 within a few rows; against Σ log e."""
+    rng = np.random.default_rng(7)
+    for spread, r in ((400.0, 0.01), (0.3, 0.001)):
+        x = rng.uniform(-spread, spread, size=(400, 3))
+        radii = np.full(400, r)
+        _agree(blocked(x, radii), reference(x, radii))
+
+
+@pytest.mark.parametrize("case", ["overlap", "touching", "wide"])
+def test_blocks_outside_the_fast_bounds_fall_back_to_the_plain_loop(case):
+    """An overlap (e ≤ 0: least ≤ 0, the pair left out of S and F), a near-touching pair (0 < e
+    < FAST_LO) and a chain wider than √FAST_HI: the same sums as the plain loop."""
+    x = coil(240, 8)
+    radii = np.full(240, 1.5)
+    if case == "overlap":
+        x[150] = x[20] + [0.5, 1.0, 0.0]
+    elif case == "touching":
+        x[150] = x[20] + [3.0 + 1e-14, 0.0, 0.0]
+    else:
+        x[200:] += [2e6, 0.0, 0.0]
+    ref = reference(x, radii)
+    got = blocked(x, radii)
+    _agree(got, ref)
+    if case == "overlap":
+        assert got[1] <= 0.0 and got[1] == pytest.approx(0.25 + 1.0 - 9.0)
+    if case == "touching":
+        assert 0.0 < got[1] < P.FAST_LO
+    s_ser, l_ser = P.pair_barrier(np.ascontiguousarray(x), radii, 2, np.empty((240, 3)))
+    assert l_ser == got[1]
+
+
+def test_forces_are_the_gradient_of_S():
+    x = coil(220, 9)
+    radii = np.full(220, 1.5)
+    _, _, f = blocked(x, radii)
+    rng = np.random.default_rng(9)
+    h = 1e-4  # S is ~1e5: its rounding (~1e-11) over 2h stays below 1e-6
+    for m in rng.choice(220, 12, replace=False):
+        for k in range(3):
+            xp, xm = x.copy(), x.copy()
+            xp[m, k] += h
+            xm[m, k] -= h
+            fd = (blocked(xp, radii)[0] - blocked(xm, radii)[0]) / (2 * h)
+            assert fd == pytest.approx(f[m, k], rel=1e-6, abs=1e-5)
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_blocked_and_parallel_are_bitwise_the_same_for_any_thread_count(uniform):
+    x = coil(400, 10)
+    radii = np.full(400, 1.5) if uniform else np.random.default_rng(10).uniform(1.0, 1.9, 400)
+    s, least, f = blocked(x, radii)
+    threads = numba.get_num_threads()
+    try:
+        for t in sorted({1, 2, threads} & set(range(1, numba.config.NUMBA_NUM_THREADS + 1))):
+            numba.set_num_threads(t)
+            sp, lp, fp = parallel(x, radii)
+            assert sp == s and lp == least
+            assert np.array_equal(fp, f) and np.array_equal(np.signbit(fp), np.signbit(f))
+    finally:
+        numba.set_num_threads(threads)
+    s2, l2, f2 = blocked(x, radii)
+    assert s2 == s and l2 == least and np.array_equal(f2, f)
+
+
+def test_least_excess_is_bitwise_the_serial_loops():
+    x = coil(300, 11)
+    radii = np.full(300, 1.5)
+    _, least = P.pair_barrier(x, radii, 2, np.empty((300, 3)))
+    assert blocked(x, radii)[1] == least
