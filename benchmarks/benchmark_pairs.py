@@ -1,6 +1,7 @@
-"""Per-call cost of the pair term at long chains: the blocked block kernel (PAIRS_BLOCKED, one
-thread) and its parallel form (PAIRS_PARALLEL), old (every block by the plain loop, ``_pair_block``,
-which is still the serial path's kernel) against new (``_pair_block_fast``), plus the near-list
+"""Per-call cost of the pair term at long chains: the blocked kernel (PAIRS_BLOCKED, one thread)
+and its parallel form (PAIRS_PARALLEL), old (blocks of rows, each by the plain loop,
+``_pair_block``, which is still the serial path's kernel, and the old block reduction) against new
+(bands of diagonals by ``_pair_block_fast``), plus the near-list
 rebuild (``near_pairs``) against the plain double loop. CPU time (time.process_time), best of N
 rounds; prints a table and checks that old and new agree to rounding (and blocked == parallel
 bitwise). Asserts nothing else.
@@ -67,23 +68,17 @@ def old_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
     return old_reduce(bufs, totals, leasts, forces)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def old_near_pairs(x, radii, min_sep, reach, near):
-    p = x.shape[0]
-    n = 0
-    for m in range(p):
-        for j in range(m + min_sep, p):
-            lim = radii[m] + radii[j] + 2.0 * reach + 1e-6
-            d0 = x[m, 0] - x[j, 0]
-            d1 = x[m, 1] - x[j, 1]
-            d2 = x[m, 2] - x[j, 2]
-            if d0 * d0 + d1 * d1 + d2 * d2 < lim * lim:
-                if n >= near.shape[0]:
-                    return -2
-                near[n, 0] = m
-                near[n, 1] = j
-                n += 1
-    return n
+old_near_pairs = P._near_pairs_plain  # the old near_pairs, kept as its definition
+
+
+def row_bounds(p, min_sep, n_blocks=P.N_BLOCKS):
+    """The old kernels' blocks: row boundaries splitting the triangle into equal pair counts."""
+    rows = np.maximum(p - np.arange(p) - min_sep, 0).astype(np.float64)
+    cum = np.concatenate((np.zeros(1), np.cumsum(rows)))
+    b = np.searchsorted(cum, np.linspace(0.0, cum[-1], n_blocks + 1)).astype(np.int64)
+    b[0] = 0
+    b[-1] = p
+    return np.maximum.accumulate(b)
 
 
 def coil(p, seed=0, bond=3.8, clear=4.0):
@@ -97,6 +92,17 @@ def coil(p, seed=0, bond=3.8, clear=4.0):
                 break
         x[i] = y
     return x
+
+
+def extended(p):
+    """The bundle's extended start (the fold's first state)."""
+    from foldpath.core import geometry as G
+    from foldpath.protein import extended_start
+
+    ch = helix_bundle(p)
+    w = extended_start(ch)
+    nt = p - 2
+    return np.ascontiguousarray(G.local_coords(ch.lengths, w[:nt], w[nt:]))
 
 
 def best_of(f, rounds, calls):
@@ -119,9 +125,11 @@ def main() -> None:
     print(f"threads: {numba.get_num_threads()}; CPU µs per call, best of {args.rounds} × {args.calls}")
     print(f"{'p':>5s} {'coords':>7s} {'kernel':>9s} {'old µs':>9s} {'new µs':>9s} {'speed-up':>8s}  check")
     for p in args.sizes:
-        for name, x in (("coil", coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords))):
+        for name, x in (("coil", coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords)),
+                        ("extended", extended(p))):
             radii = np.full(p, 1.5)
-            bounds = P.block_bounds(p, 2)
+            bounds = P.block_bounds(p, 2)  # the new kernels' bands of diagonals
+            rows = row_bounds(p, 2)
             nb = bounds.shape[0] - 1
 
             def ws():
@@ -131,9 +139,9 @@ def main() -> None:
             for kname, old, new in (("blocked", old_blocked, new_blocked),
                                     ("parallel", old_parallel, P.pair_barrier_parallel)):
                 wo, wn = ws(), ws()
-                to = best_of(lambda: old(x, radii, 2, wo[0], bounds, *wo[1:]), args.rounds, args.calls)
+                to = best_of(lambda: old(x, radii, 2, wo[0], rows, *wo[1:]), args.rounds, args.calls)
                 tn = best_of(lambda: new(x, radii, 2, wn[0], bounds, *wn[1:]), args.rounds, args.calls)
-                so, lo_ = old(x, radii, 2, wo[0], bounds, *wo[1:])
+                so, lo_ = old(x, radii, 2, wo[0], rows, *wo[1:])
                 sn, ln = new(x, radii, 2, wn[0], bounds, *wn[1:])
                 out[kname] = (sn, ln, wn[0].copy())
                 ferr = np.abs(wn[0] - wo[0]).max() / np.abs(wo[0]).max()
@@ -142,7 +150,7 @@ def main() -> None:
             (sb, lb, fb), (sp, lp, fp) = out["blocked"], out["parallel"]
             same = sb == sp and lb == lp and np.array_equal(fb, fp)
             print(f"{'':5s} {'':7s} {'':9s} blocked == parallel bitwise: {same}")
-            for reach in (0.5, 2.0):
+            for reach in (4.0, 6.0):  # the driver's: half its skin, ≥ NEAR_SKIN = 8 Å
                 near_o = np.empty((48 * p, 2), dtype=np.int64)
                 near_n = np.empty((48 * p, 2), dtype=np.int64)
                 to = best_of(lambda: old_near_pairs(x, radii, 2, reach, near_o), args.rounds, args.calls)

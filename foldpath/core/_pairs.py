@@ -15,12 +15,15 @@ from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
 
 N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
 PROD_LO, PROD_HI = 1e-200, 1e200  # the running product of excesses is logged before it leaves these
-# the blocked kernel's column products take one factor per row and are checked every CHECK_ROWS
-# rows: from [1e-200, 1e200] they stay normal while every factor lies in [FAST_LO, FAST_HI]
-# (1e±(200 + 8·12) = 1e±296). A block with a smaller excess (an overlap, or a near-touching pair)
-# or a chain too wide for FAST_HI is summed by the plain loop instead
+# the blocked kernel's products (one per bead m, of its pairs (m, m + k)) take one factor per
+# diagonal k and are checked every CHECK_ROWS diagonals: from [1e-200, 1e200] they stay normal
+# while every factor lies in [FAST_LO, FAST_HI] (1e±(200 + 8·12) = 1e±296). A block with a
+# smaller excess (an overlap, or a near-touching pair) or a chain too wide for FAST_HI is summed
+# by the plain loop instead
 CHECK_ROWS = 8
+STRIP = 512  # beads per strip of the fast block kernel, so that a strip's arrays stay in L1
 FAST_LO, FAST_HI = 1e-12, 1e12
+NEAR_BLOCK = 8  # beads per bounding sphere of near_pairs
 
 
 @jit
@@ -30,21 +33,23 @@ def pair_barrier(x, radii, min_sep, forces):
     Fills forces[m] = ∂S/∂x_m and returns (S, smallest δ² − ρ²). S is meaningful only when the
     smallest excess is > 0 (no overlap). O(p²); one pass serves the value, the gradient and the
     collision guard. The plain loop over every row at once (the thesis rule's chains, p <
-    integrate.PARALLEL_FROM, run it: its sums are the golden outputs'); the blocked kernels use it
-    only for blocks outside :func:`_pair_block_fast`'s bounds.
+    integrate.PARALLEL_FROM, run it: its sums are the golden outputs').
     """
     return _pair_block(x, radii, min_sep, np.int64(0), x.shape[0], forces)  # not a literal: one signature
 
 
 def block_bounds(p, min_sep, n_blocks=N_BLOCKS):
-    """Row boundaries (n_blocks + 1,) splitting the pair triangle into equal pair counts."""
-    rows = np.maximum(p - np.arange(p) - min_sep, 0).astype(np.float64)
-    cum = np.concatenate((np.zeros(1), np.cumsum(rows)))
+    """Block boundaries (n_blocks + 1,) of the blocked kernels: bands of diagonals k = j − m
+    (block b holds the pairs (m, m + k), bounds[b] ≤ k < bounds[b + 1], every m), splitting the
+    pair triangle into equal pair counts."""
+    k = np.arange(p)
+    pairs = np.where(k >= min_sep, np.maximum(p - k, 0), 0).astype(np.float64)
+    cum = np.concatenate((np.zeros(1), np.cumsum(pairs)))
     targets = np.linspace(0.0, cum[-1], n_blocks + 1)
     b = np.searchsorted(cum, targets).astype(np.int64)
-    b[0] = 0
+    b[0] = min(max(min_sep, 0), p)
     b[-1] = p
-    return np.maximum.accumulate(b)
+    return np.maximum(np.maximum.accumulate(b), b[0])
 
 
 @inner
@@ -128,115 +133,125 @@ def _fast_setup(x, radii):
 
 
 @inner
-def _pair_block_fast(x, radii, min_sep, lo, hi, buf, xs, fast, uniform):
-    """The pairs of :func:`_pair_block` (lo ≤ m < hi, j ≥ m + min_sep) into ``buf``, in loops
-    LLVM vectorises without reassociating anything (numba runs no SLP vectoriser, and a plain FP
-    sum or min over j is never vectorised without fastmath): the inner loop over j is element-
-    wise. Per row m it folds each pair into per-column accumulators (the force on j, the least
-    excess at j, the product of j's excesses) and stores the pair's force on m in a row
-    scratch, summed after the row in four fixed lanes. Column products are logged when they
-    leave [PROD_LO, PROD_HI], checked every CHECK_ROWS rows, and folded in column order at the
-    end. Every sum has a fixed order, so the result depends on the input and the block only.
+def _band_plain(x, radii, k0, k1, buf):
+    """The pairs (m, m + k), k0 ≤ k < k1, by the plain loop's arithmetic (a running product
+    logged before it leaves [PROD_LO, PROD_HI]), into one block's force buffer: the fast band
+    kernel's fallback."""
+    p = x.shape[0]
+    for m in range(p):
+        buf[m, 0] = 0.0
+        buf[m, 1] = 0.0
+        buf[m, 2] = 0.0
+    total = 0.0
+    prod = 1.0
+    least = np.inf
+    for k in range(k0, k1):
+        for m in range(numba.uint64(p - k)):
+            j = m + numba.uint64(k)
+            d0 = x[m, 0] - x[j, 0]
+            d1 = x[m, 1] - x[j, 1]
+            d2 = x[m, 2] - x[j, 2]
+            r = radii[m] + radii[j]
+            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+            if e < least:
+                least = e
+            if e > 0.0:
+                prod *= e
+                if not PROD_LO < prod < PROD_HI:
+                    total += math.log(prod)
+                    prod = 1.0
+                c = 2.0 / e
+                buf[m, 0] += c * d0
+                buf[m, 1] += c * d1
+                buf[m, 2] += c * d2
+                buf[j, 0] -= c * d0
+                buf[j, 1] -= c * d1
+                buf[j, 2] -= c * d2
+    return total + math.log(prod), least
 
-    Excesses of a pair are as :func:`_pair_block` computes them (with all radii equal, (ρ_m +
-    ρ_j)² is one hoisted constant: the same number), so the least excess is bitwise the same;
-    S and the forces are the same terms summed in another order. When ``fast`` is false or any
-    excess is below FAST_LO (an overlap, or a near-touching pair) the block is redone by the
-    plain loop, whose running product has no such bound."""
+
+@inner
+def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
+    """The pairs (m, m + k), k0 ≤ k < k1 (one band of :func:`block_bounds`), into ``buf``, in
+    loops LLVM vectorises without reassociating anything (numba runs no SLP vectoriser, and a
+    plain FP sum or min is never vectorised without fastmath). Along a diagonal every update is
+    elementwise: the pair (m, m + k) adds its force on m to fa[m] and on m + k to fb[m + k] (two
+    arrays, so no iteration touches another's), its excess to the least excess of m, low[m], and
+    to the product of m's excesses, prd[m]. The beads are taken in strips of STRIP, every
+    diagonal of the band over each strip in turn. Products are logged when they leave [PROD_LO,
+    PROD_HI], checked every CHECK_ROWS diagonals, and folded in bead order at the end. Every sum
+    has a fixed order, so the result depends on the input and the band only.
+
+    Excesses are as :func:`_pair_block` computes them (with all radii equal, (ρ_m + ρ_j)² is one
+    hoisted constant: the same number), so the least excess is bitwise the plain loop's; S and
+    the forces are the same terms summed in another order. When ``fast`` is false or any excess
+    is below FAST_LO (an overlap, or a near-touching pair) the band is redone by
+    :func:`_band_plain`, whose running product has no such bound."""
     if not fast:
-        return _pair_block(x, radii, min_sep, lo, hi, buf)
+        return _band_plain(x, radii, k0, k1, buf)
     p = x.shape[0]
     x0 = xs[0]
     x1 = xs[1]
     x2 = xs[2]
     rad = xs[3]
-    a = np.empty((8, p))  # only columns lo … p − 1 are touched
-    g0 = a[0]
-    g1 = a[1]
-    g2 = a[2]
-    low = a[3]
-    prd = a[4]
-    h0 = a[5]
-    h1 = a[6]
-    h2 = a[7]
-    first = min(max(lo + min_sep, 0), p)  # the block's first column
-    for j in range(lo, p):
-        g0[j] = 0.0
-        g1[j] = 0.0
-        g2[j] = 0.0
-    for j in range(first, p):
-        low[j] = np.inf
-        prd[j] = 1.0
+    a = np.empty((8, p))
+    fa0 = a[0]
+    fa1 = a[1]
+    fa2 = a[2]
+    fb0 = a[3]
+    fb1 = a[4]
+    fb2 = a[5]
+    low = a[6]
+    prd = a[7]
+    n = p - k0 if k0 < p else 0  # beads m with pairs in the band: 0 … n − 1
+    for m in range(p):
+        fa0[m] = 0.0
+        fa1[m] = 0.0
+        fa2[m] = 0.0
+        fb0[m] = 0.0
+        fb1[m] = 0.0
+        fb2[m] = 0.0
+    for m in range(n):
+        low[m] = np.inf
+        prd[m] = 1.0
     total = 0.0
-    top = numba.uint64(p)
-    for m in range(lo, hi):
-        s = m + min_sep
-        if s < p:
-            xm0 = x0[m]
-            xm1 = x1[m]
-            xm2 = x2[m]
-            rm = rad[m]
+    rr = (rad[0] + rad[0]) * (rad[0] + rad[0]) if p > 0 else 0.0
+    for s0 in range(0, n, STRIP):
+        s1 = min(s0 + STRIP, n)
+        for k in range(k0, k1):
+            e1 = min(s1, p - k)
+            if e1 <= s0:
+                break
             if uniform:
-                rr = (rm + rm) * (rm + rm)
-                for j in range(numba.uint64(s), top):
-                    d0 = xm0 - x0[j]
-                    d1 = xm1 - x1[j]
-                    d2 = xm2 - x2[j]
-                    e = d0 * d0 + d1 * d1 + d2 * d2 - rr
-                    pos = e > 0.0
-                    low[j] = e if e < low[j] else low[j]
-                    prd[j] *= e if pos else 1.0
-                    c = 2.0 / e if pos else 0.0
-                    c0 = c * d0
-                    c1 = c * d1
-                    c2 = c * d2
-                    g0[j] -= c0
-                    g1[j] -= c1
-                    g2[j] -= c2
-                    h0[j] = c0
-                    h1[j] = c1
-                    h2[j] = c2
+                _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, s0, e1)
             else:
-                for j in range(numba.uint64(s), top):
-                    d0 = xm0 - x0[j]
-                    d1 = xm1 - x1[j]
-                    d2 = xm2 - x2[j]
-                    r = rm + rad[j]
-                    e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
-                    pos = e > 0.0
-                    low[j] = e if e < low[j] else low[j]
-                    prd[j] *= e if pos else 1.0
-                    c = 2.0 / e if pos else 0.0
-                    c0 = c * d0
-                    c1 = c * d1
-                    c2 = c * d2
-                    g0[j] -= c0
-                    g1[j] -= c1
-                    g2[j] -= c2
-                    h0[j] = c0
-                    h1[j] = c1
-                    h2[j] = c2
-            g0[m] += _lane_sum(h0, s, p)
-            g1[m] += _lane_sum(h1, s, p)
-            g2[m] += _lane_sum(h2, s, p)
-        if (m - lo) % CHECK_ROWS == CHECK_ROWS - 1 or m == hi - 1:
-            inside = True  # an elementwise test (vectorised), then the rare scalar pass
-            for j in range(first, p):
-                inside &= (prd[j] > PROD_LO) & (prd[j] < PROD_HI)
-            if not inside:
-                for j in range(first, p):
-                    if not PROD_LO < prd[j] < PROD_HI:
-                        total += math.log(prd[j])
-                        prd[j] = 1.0
+                _diag(x0, x1, x2, rad, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, k, s0, e1)
+            if (k - k0) % CHECK_ROWS == CHECK_ROWS - 1:
+                inside = True  # an elementwise test (vectorised), then the rare scalar pass
+                for m in range(s0, s1):
+                    inside &= (prd[m] > PROD_LO) & (prd[m] < PROD_HI)
+                if not inside:
+                    for m in range(s0, s1):
+                        if not PROD_LO < prd[m] < PROD_HI:
+                            total += math.log(prd[m])
+                            prd[m] = 1.0
+        inside = True  # and after the strip's last diagonal
+        for m in range(s0, s1):
+            inside &= (prd[m] > PROD_LO) & (prd[m] < PROD_HI)
+        if not inside:
+            for m in range(s0, s1):
+                if not PROD_LO < prd[m] < PROD_HI:
+                    total += math.log(prd[m])
+                    prd[m] = 1.0
     least = np.inf
-    for j in range(first, p):
-        if low[j] < least:
-            least = low[j]
-    if not least >= FAST_LO:  # an excess the column products cannot take (or a NaN)
-        return _pair_block(x, radii, min_sep, lo, hi, buf)
+    for m in range(n):
+        if low[m] < least:
+            least = low[m]
+    if not least >= FAST_LO:  # an excess the products cannot take (or a NaN)
+        return _band_plain(x, radii, k0, k1, buf)
     prod = 1.0
-    for j in range(first, p):
-        v = prd[j]  # in [PROD_LO, PROD_HI]; folded into prod only from within 1e±100
+    for m in range(n):
+        v = prd[m]  # in [PROD_LO, PROD_HI]; folded into prod only from within 1e±100
         if 1e-100 < v < 1e100:
             prod *= v
             if not PROD_LO < prod < PROD_HI:
@@ -244,38 +259,62 @@ def _pair_block_fast(x, radii, min_sep, lo, hi, buf, xs, fast, uniform):
                 prod = 1.0
         else:
             total += math.log(v)
-    for j in range(lo):
-        buf[j, 0] = 0.0
-        buf[j, 1] = 0.0
-        buf[j, 2] = 0.0
-    for j in range(lo, p):
-        buf[j, 0] = g0[j]
-        buf[j, 1] = g1[j]
-        buf[j, 2] = g2[j]
+    for m in range(p):
+        buf[m, 0] = fa0[m] + fb0[m]
+        buf[m, 1] = fa1[m] + fb1[m]
+        buf[m, 2] = fa2[m] + fb2[m]
     return total + math.log(prod), least
 
 
 @inner
-def _lane_sum(h, s, p):
-    """h[s:p] summed in four fixed lanes (j − s mod 4), then (l0 + l1) + (l2 + l3)."""
-    l0 = 0.0
-    l1 = 0.0
-    l2 = 0.0
-    l3 = 0.0
-    j = s
-    while j + 4 <= p:
-        l0 += h[j]
-        l1 += h[j + 1]
-        l2 += h[j + 2]
-        l3 += h[j + 3]
-        j += 4
-    if j < p:
-        l0 += h[j]
-    if j + 1 < p:
-        l1 += h[j + 1]
-    if j + 2 < p:
-        l2 += h[j + 2]
-    return (l0 + l1) + (l2 + l3)
+def _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, m0, m1):
+    """The pairs (m, m + k), m0 ≤ m < m1, all radii equal (see :func:`_pair_block_fast`)."""
+    uk = numba.uint64(k)
+    for m in range(numba.uint64(m0), numba.uint64(m1)):
+        j = m + uk
+        d0 = x0[m] - x0[j]
+        d1 = x1[m] - x1[j]
+        d2 = x2[m] - x2[j]
+        e = d0 * d0 + d1 * d1 + d2 * d2 - rr
+        pos = e > 0.0
+        low[m] = e if e < low[m] else low[m]
+        prd[m] *= e if pos else 1.0
+        c = 2.0 / e if pos else 0.0
+        c0 = c * d0
+        c1 = c * d1
+        c2 = c * d2
+        fa0[m] += c0
+        fa1[m] += c1
+        fa2[m] += c2
+        fb0[j] -= c0
+        fb1[j] -= c1
+        fb2[j] -= c2
+
+
+@inner
+def _diag(x0, x1, x2, rad, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, k, m0, m1):
+    """The pairs (m, m + k), m0 ≤ m < m1 (see :func:`_pair_block_fast`)."""
+    uk = numba.uint64(k)
+    for m in range(numba.uint64(m0), numba.uint64(m1)):
+        j = m + uk
+        d0 = x0[m] - x0[j]
+        d1 = x1[m] - x1[j]
+        d2 = x2[m] - x2[j]
+        r = rad[m] + rad[j]
+        e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+        pos = e > 0.0
+        low[m] = e if e < low[m] else low[m]
+        prd[m] *= e if pos else 1.0
+        c = 2.0 / e if pos else 0.0
+        c0 = c * d0
+        c1 = c * d1
+        c2 = c * d2
+        fa0[m] += c0
+        fa1[m] += c1
+        fa2[m] += c2
+        fb0[j] -= c0
+        fb1[j] -= c1
+        fb2[j] -= c2
 
 
 @inner
@@ -340,7 +379,90 @@ def pair_term(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
 def near_pairs(x, radii, min_sep, reach, near):
     """Pairs (j − m ≥ min_sep) closer than ρ_m + ρ_j + 2·reach + 1e-6 Å into ``near`` (c, 2):
     the only pairs a move of at most ``reach`` per bead (after superposition, which keeps every
-    distance) can bring into overlap. Returns their count, or −2 when ``near`` cannot hold them."""
+    distance) can bring into overlap. Returns their count, or −2 when ``near`` cannot hold them.
+
+    The plain double loop's list, pair for pair and in its order (m ascending, then j), found
+    faster: the beads are grouped in runs of NEAR_BLOCK, each with a bounding sphere (centre c,
+    radius σ); a row m skips a run when |x_m − c| exceeds σ + ρ_m + max ρ_j + 2·reach + 1e-6 by
+    a margin far above rounding, since then every pair of it is farther than its limit, and
+    every other pair is tested as the plain loop tests it. Non-finite coordinates take the
+    plain loop."""
+    p = x.shape[0]
+    nb = (p + NEAR_BLOCK - 1) // NEAR_BLOCK
+    scale = 0.0
+    for j in range(p):
+        for k in range(3):
+            scale = max(scale, abs(x[j, k]))
+        scale = max(scale, abs(radii[j]))
+    if not scale < np.inf or min_sep < 0:  # inf or NaN somewhere
+        return _near_pairs_plain(x, radii, min_sep, reach, near)
+    slack = 1e-4 + 1e-9 * scale  # Å; rounding of the distances below is ~1e-15·scale
+    c0 = np.empty(nb)
+    c1 = np.empty(nb)
+    c2 = np.empty(nb)
+    far = np.empty(nb)  # σ + max ρ_j + 2·reach + 1e-6 + slack
+    for b in range(nb):
+        j0 = b * NEAR_BLOCK
+        j1 = min(j0 + NEAR_BLOCK, p)
+        lo0 = hi0 = x[j0, 0]
+        lo1 = hi1 = x[j0, 1]
+        lo2 = hi2 = x[j0, 2]
+        rmax = radii[j0]
+        for j in range(j0, j1):
+            lo0 = min(lo0, x[j, 0])
+            hi0 = max(hi0, x[j, 0])
+            lo1 = min(lo1, x[j, 1])
+            hi1 = max(hi1, x[j, 1])
+            lo2 = min(lo2, x[j, 2])
+            hi2 = max(hi2, x[j, 2])
+            rmax = max(rmax, radii[j])
+        c0[b] = 0.5 * (lo0 + hi0)
+        c1[b] = 0.5 * (lo1 + hi1)
+        c2[b] = 0.5 * (lo2 + hi2)
+        sig = 0.0
+        for j in range(j0, j1):
+            d0 = x[j, 0] - c0[b]
+            d1 = x[j, 1] - c1[b]
+            d2 = x[j, 2] - c2[b]
+            sig = max(sig, d0 * d0 + d1 * d1 + d2 * d2)
+        far[b] = math.sqrt(sig) + rmax + 2.0 * reach + 1e-6 + slack
+    close = np.empty(nb, dtype=np.bool_)
+    n = 0
+    for m in range(p):
+        xm0 = x[m, 0]
+        xm1 = x[m, 1]
+        xm2 = x[m, 2]
+        rm = radii[m]
+        js = m + min_sep
+        if js >= p:
+            break
+        b0 = js // NEAR_BLOCK
+        for b in range(b0, nb):  # elementwise: vectorised
+            d0 = xm0 - c0[b]
+            d1 = xm1 - c1[b]
+            d2 = xm2 - c2[b]
+            t = far[b] + rm
+            close[b] = d0 * d0 + d1 * d1 + d2 * d2 <= t * t
+        for b in range(b0, nb):
+            if not close[b]:
+                continue
+            for j in range(max(js, b * NEAR_BLOCK), min(p, (b + 1) * NEAR_BLOCK)):
+                lim = radii[m] + radii[j] + 2.0 * reach + 1e-6
+                d0 = x[m, 0] - x[j, 0]
+                d1 = x[m, 1] - x[j, 1]
+                d2 = x[m, 2] - x[j, 2]
+                if d0 * d0 + d1 * d1 + d2 * d2 < lim * lim:
+                    if n >= near.shape[0]:
+                        return -2
+                    near[n, 0] = m
+                    near[n, 1] = j
+                    n += 1
+    return n
+
+
+@jit
+def _near_pairs_plain(x, radii, min_sep, reach, near):
+    """:func:`near_pairs` by the plain double loop (its definition)."""
     p = x.shape[0]
     n = 0
     for m in range(p):

@@ -162,3 +162,71 @@ def test_least_excess_is_bitwise_the_serial_loops():
     radii = np.full(300, 1.5)
     _, least = P.pair_barrier(x, radii, 2, np.empty((300, 3)))
     assert blocked(x, radii)[1] == least
+
+
+def _near_both(x, radii, min_sep, reach, cap):
+    a = np.full((cap, 2), -1, dtype=np.int64)
+    b = np.full((cap, 2), -1, dtype=np.int64)
+    na = P.near_pairs(np.ascontiguousarray(x), radii, min_sep, reach, a)
+    nb = P._near_pairs_plain(np.ascontiguousarray(x), radii, min_sep, reach, b)
+    return na, nb, a, b
+
+
+def _plain_python_near(x, radii, min_sep, reach):
+    out = []
+    for m in range(len(x)):
+        for j in range(m + min_sep, len(x)):
+            lim = radii[m] + radii[j] + 2.0 * reach + 1e-6
+            d = x[m] - x[j]
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < lim * lim:
+                out.append((m, j))
+    return out
+
+
+@pytest.mark.parametrize("kind", ["coil", "random", "bundle", "line", "mixed radii"])
+@pytest.mark.parametrize("min_sep", [2, 3, 0])
+def test_near_pairs_is_the_plain_loops_list(kind, min_sep):
+    rng = np.random.default_rng(len(kind) + min_sep)
+    p = 203
+    radii = np.full(p, 1.5)
+    if kind == "coil":
+        x = coil(p, 12)
+    elif kind == "random":
+        x = rng.uniform(-15, 15, size=(p, 3))
+    elif kind == "bundle":
+        from foldpath.protein.synthetic import helix_bundle
+
+        x = helix_bundle(p).coords
+    elif kind == "line":
+        x = np.outer(np.arange(p) * 3.8, [1.0, 0.0, 0.0]) + 1e3
+    else:
+        x = coil(p, 13)
+        radii = rng.uniform(0.5, 3.0, p)
+    for reach in (0.0, 0.5, 4.0, 10.0):
+        na, nb, a, b = _near_both(x, radii, min_sep, reach, p * p)
+        assert na == nb and np.array_equal(a, b)
+        assert [tuple(r) for r in a[:na]] == _plain_python_near(x, radii, min_sep, reach)
+
+
+def test_near_pairs_on_pairs_at_the_limit_and_a_full_list():
+    """Pairs placed at their limit up to rounding, and a list too short: −2, with the same rows
+    written as the plain loop writes."""
+    x = coil(150, 14)
+    radii = np.full(150, 1.5)
+    reach = 4.0
+    lim = 3.0 + 2 * reach + 1e-6
+    for j, eps in ((60, 0.0), (90, 1e-12), (120, -1e-12)):
+        v = x[j] - x[10]
+        x[j] = x[10] + v / np.linalg.norm(v) * (lim + eps)
+    na, nb, a, b = _near_both(x, radii, 2, reach, 30 * 150)
+    assert na == nb and np.array_equal(a, b)
+    for cap in (0, 1, 7, na - 1):
+        na, nb, a, b = _near_both(x, radii, 2, reach, cap)
+        assert na == nb == -2 and np.array_equal(a, b)
+
+
+def test_near_pairs_with_a_nan_bead_is_the_plain_loops_list():
+    x = coil(100, 15)
+    x[37, 1] = np.nan
+    na, nb, a, b = _near_both(x, np.full(100, 1.5), 2, 4.0, 3000)
+    assert na == nb and np.array_equal(a, b)
