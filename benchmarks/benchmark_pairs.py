@@ -1,15 +1,16 @@
 """Per-call cost of the pair term at long chains: the blocked kernel (PAIRS_BLOCKED, one thread)
 and its parallel form (PAIRS_PARALLEL), old (blocks of rows, each by the plain loop,
 ``_pair_block``, which is still the serial path's kernel, and the old block reduction) against new
-(bands of diagonals by ``_pair_block_fast``), plus the near-list
-rebuild (``near_pairs``) against the plain double loop. CPU time (time.process_time), best of N
-rounds; prints a table and checks that old and new agree to rounding (and blocked == parallel
-bitwise). Asserts nothing else.
+(bands of diagonals by ``_pair_block_fast``), plus the near-list rebuild (``near_pairs``) against
+the plain double loop (``_near_pairs_plain``) at the driver's reach (half its skin, ≥ 4 Å). CPU
+time (time.process_time, all threads), best of N rounds; prints a table and checks that old and
+new agree to rounding, blocked == parallel bitwise and the near lists are the same. Asserts
+nothing.
 
     python benchmarks/benchmark_pairs.py [--sizes 1000 1181] [--rounds 7] [--calls 10]
 
-Coordinates: a self-avoiding random coil with 3.8 Å bonds (seed 0) and the synthetic
-helix-bundle native (compact), all radii 1.5 Å, min_sep 2.
+Coordinates: a self-avoiding random coil with 3.8 Å bonds (seed 0), the synthetic helix-bundle
+native (compact) and its extended start, all radii 1.5 Å, min_sep 2.
 """
 
 from __future__ import annotations

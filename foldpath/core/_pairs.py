@@ -385,16 +385,17 @@ def near_pairs(x, radii, min_sep, reach, near):
     faster: the beads are grouped in runs of NEAR_BLOCK, each with a bounding sphere (centre c,
     radius σ); a row m skips a run when |x_m − c| exceeds σ + ρ_m + max ρ_j + 2·reach + 1e-6 by
     a margin far above rounding, since then every pair of it is farther than its limit, and
-    every other pair is tested as the plain loop tests it. Non-finite coordinates take the
-    plain loop."""
+    every other pair is tested as the plain loop tests it. Non-finite input (or a negative
+    min_sep) takes the plain loop."""
     p = x.shape[0]
     nb = (p + NEAR_BLOCK - 1) // NEAR_BLOCK
     scale = 0.0
+    finite = reach < np.inf and min_sep >= 0
     for j in range(p):
-        for k in range(3):
-            scale = max(scale, abs(x[j, k]))
-        scale = max(scale, abs(radii[j]))
-    if not scale < np.inf or min_sep < 0:  # inf or NaN somewhere
+        for a in (x[j, 0], x[j, 1], x[j, 2], radii[j]):
+            finite &= abs(a) < np.inf  # False for inf and NaN
+            scale = max(scale, abs(a))
+    if not finite:
         return _near_pairs_plain(x, radii, min_sep, reach, near)
     slack = 1e-4 + 1e-9 * scale  # Å; rounding of the distances below is ~1e-15·scale
     c0 = np.empty(nb)

@@ -230,3 +230,17 @@ def test_near_pairs_with_a_nan_bead_is_the_plain_loops_list():
     x[37, 1] = np.nan
     na, nb, a, b = _near_both(x, np.full(100, 1.5), 2, 4.0, 3000)
     assert na == nb and np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("where", [(0, 0), (37, 1), (99, 2), "radius", "inf"])
+def test_near_pairs_with_non_finite_input_is_the_plain_loops_list(where):
+    x = coil(100, 16)
+    radii = np.full(100, 1.5)
+    if where == "radius":
+        radii[40] = np.nan
+    elif where == "inf":
+        x[50, 0] = np.inf
+    else:
+        x[where] = np.nan
+    na, nb, a, b = _near_both(x, radii, 2, 4.0, 3000)
+    assert na == nb and np.array_equal(a, b)
