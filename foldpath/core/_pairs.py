@@ -390,12 +390,13 @@ def near_pairs(x, radii, min_sep, reach, near):
     p = x.shape[0]
     nb = (p + NEAR_BLOCK - 1) // NEAR_BLOCK
     scale = 0.0
-    finite = reach < np.inf and min_sep >= 0
+    tot = abs(reach)
     for j in range(p):
-        for a in (x[j, 0], x[j, 1], x[j, 2], radii[j]):
-            finite &= abs(a) < np.inf  # False for inf and NaN
-            scale = max(scale, abs(a))
-    if not finite:
+        a = abs(x[j, 0]) + abs(x[j, 1]) + abs(x[j, 2]) + abs(radii[j])
+        tot += a  # NaN or inf if any input is (or if the sum overflows: then too the plain loop)
+        if a > scale:
+            scale = a
+    if not tot < np.inf or min_sep < 0:
         return _near_pairs_plain(x, radii, min_sep, reach, near)
     slack = 1e-4 + 1e-9 * scale  # Å; rounding of the distances below is ~1e-15·scale
     c0 = np.empty(nb)
