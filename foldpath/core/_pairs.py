@@ -24,6 +24,7 @@ CHECK_ROWS = 8
 STRIP = 512  # beads per strip of the fast block kernel, so that a strip's arrays stay in L1
 FAST_LO, FAST_HI = 1e-12, 1e12
 NEAR_BLOCK = 8  # beads per bounding sphere of near_pairs
+MIN_BAND_PAIRS = 4096  # pairs per band of block_bounds at least (but one band, or N_BLOCKS)
 
 
 @jit
@@ -41,14 +42,17 @@ def pair_barrier(x, radii, min_sep, forces):
 def block_bounds(p, min_sep, n_blocks=N_BLOCKS):
     """Block boundaries (n_blocks + 1,) of the blocked kernels: bands of diagonals k = j − m
     (block b holds the pairs (m, m + k), bounds[b] ≤ k < bounds[b + 1], every m), splitting the
-    pair triangle into equal pair counts."""
+    pair triangle into equal pair counts, and into fewer non-empty bands (the last ones empty)
+    when there are fewer than MIN_BAND_PAIRS pairs a band: a band's fixed cost is O(p)."""
     k = np.arange(p)
     pairs = np.where(k >= min_sep, np.maximum(p - k, 0), 0).astype(np.float64)
     cum = np.concatenate((np.zeros(1), np.cumsum(pairs)))
-    targets = np.linspace(0.0, cum[-1], n_blocks + 1)
-    b = np.searchsorted(cum, targets).astype(np.int64)
+    used = int(min(n_blocks, max(1, math.ceil(cum[-1] / MIN_BAND_PAIRS))))
+    targets = np.linspace(0.0, cum[-1], used + 1)
+    b = np.full(n_blocks + 1, p, dtype=np.int64)
+    b[: used + 1] = np.searchsorted(cum, targets)
     b[0] = min(max(min_sep, 0), p)
-    b[-1] = p
+    b[used:] = p
     return np.maximum(np.maximum.accumulate(b), b[0])
 
 
@@ -187,9 +191,15 @@ def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
     the forces are the same terms summed in another order. When ``fast`` is false or any excess
     is below FAST_LO (an overlap, or a near-touching pair) the band is redone by
     :func:`_band_plain`, whose running product has no such bound."""
+    p = x.shape[0]
+    if k0 >= k1:  # an empty band
+        for m in range(p):
+            buf[m, 0] = 0.0
+            buf[m, 1] = 0.0
+            buf[m, 2] = 0.0
+        return 0.0, np.inf
     if not fast:
         return _band_plain(x, radii, k0, k1, buf)
-    p = x.shape[0]
     x0 = xs[0]
     x1 = xs[1]
     x2 = xs[2]

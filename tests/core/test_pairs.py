@@ -244,3 +244,16 @@ def test_near_pairs_with_non_finite_input_is_the_plain_loops_list(where):
         x[where] = np.nan
     na, nb, a, b = _near_both(x, radii, 2, 4.0, 3000)
     assert na == nb and np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("p", [0, 1, 2, 3, 10, 200, 250, 1000, 1181])
+@pytest.mark.parametrize("min_sep", [2, 3])
+def test_block_bounds_split_the_diagonals_once(p, min_sep):
+    b = P.block_bounds(p, min_sep)
+    assert len(b) == P.N_BLOCKS + 1 and np.all(np.diff(b) >= 0)
+    assert b[0] == min(min_sep, p) and b[-1] == p
+    pairs = [sum(max(p - k, 0) for k in range(lo, hi)) for lo, hi in zip(b[:-1], b[1:])]
+    assert sum(pairs) == max(p - min_sep, 0) * max(p - min_sep + 1, 0) // 2
+    used = [n for n in pairs if n]
+    if len(used) > 1:  # equal shares up to one diagonal
+        assert max(used) - min(used) <= 2 * p
