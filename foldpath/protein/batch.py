@@ -99,7 +99,10 @@ def run_start(chain: Chain, params: FoldParams, pool: np.ndarray, seed: int, mag
         cells = [str(index), "", "", "", "", "", "", "error", "", "", "", _clean(e)]
         return index, ",".join(cells + [""] * (len(keys) + len(TAIL_COLUMNS))) + "\n"
     try:
-        res = fold(chain, replace(params, seed=st.seed, frame_stride=max(params.max_steps, 1)),
+        # one start, one core: the batch's workers share the cores out among themselves, so the
+        # fallback's unfolding runs after the forward flow (the pathway is the same either way)
+        res = fold(chain, replace(params, seed=st.seed, frame_stride=max(params.max_steps, 1),
+                                  unfold_alongside=-1),
                    start=st.w, start_label=f"perturbed:{index}")
         table = res.table_dict()
         status, reason = res.status, ""

@@ -30,8 +30,9 @@ __all__ = ["FoldParams", "PROTEIN_DEFAULTS", "RECORDS", "WORK_FACTOR", "UNFOLD_F
 WORK_FACTOR = 2  # default work budget: this many times max_steps (docs/validation.md, Real structures)
 UNFOLD_FACTOR = 4  # default work budget of the fallback's unfolding, times max_steps (reverse.py)
 # work steps of the forward flow after which the fallback's unfolding starts alongside it
-# (alongside.py); measured in docs/performance.md (long chains)
-UNFOLD_ALONGSIDE = -1
+# (alongside.py): 58 of 68 forward flows that converged on the structures measured needed fewer,
+# every one that jammed used more than twice as many (docs/performance.md, long chains)
+UNFOLD_ALONGSIDE = 10000
 FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
 RECORDS = {"step": StepRule, "escape": EscapePolicy}  # the core records a fold builds
 
