@@ -13,11 +13,12 @@ from collections import namedtuple
 
 import numpy as np
 
-from ._jit import copy1, copy2, given, inner, jit, piece, set_threads
+from ._jit import copy1, copy2, given, inner, jit, keyed, piece, set_threads
 from ._apf import (adapted_k, blended_gradient, contact_term, gamma_deg2, goal_offsets,
                    log_phi_hat, log_potential_gradient, phi_check, weighted_gamma_deg2)
 from ._kinematics import angle_gradient, nerf
-from ._pairs import count_new_overlaps, near_least, near_pairs, near_sublist, pair_term
+from ._pairs import (count_new_overlaps, near_least, near_pairs, near_sublist, pair_term,
+                     pair_term_serial)
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, shape_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_listed,
@@ -41,7 +42,7 @@ Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_loc
 # what a run uses beyond a protein fold, known when the driver is compiled: True, or None when
 # the run does not use it (then its code is not compiled: ``_jit.given``). robots: partial
 # information or noisy readings (Ch. 3); go: the contact tier
-Features = namedtuple("Features", "robots go")
+Features = namedtuple("Features", "robots go blocks")
 # partial information and noisy readings (robot chains, Ch. 3)
 Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
 
@@ -53,6 +54,9 @@ GO_ON = 0  # what the stall test tells the loop
 NEXT = 1
 STOP = 2
 
+# the pair term of the run's mode; with Features.blocks None (PAIRS_SERIAL) only the plain loop
+_pair_term_if = keyed(pair_term, pair_term_serial)
+
 
 @inner
 def _chain_state(w, geo, local, forces, pw):
@@ -60,8 +64,9 @@ def _chain_state(w, geo, local, forces, pw):
     n_theta = geo.n_theta
     n_phi = w.shape[0] - n_theta
     nerf(geo.lengths, w[:n_theta], w[n_theta : n_theta + n_phi], local)
-    mode, bounds, bufs, totals, leasts = pw
-    return pair_term(mode, local, geo.radii, geo.min_sep, forces, bounds, bufs, totals, leasts)
+    mode, bounds, bufs, totals, leasts, blocks = pw
+    return _pair_term_if(blocks, mode, local, geo.radii, geo.min_sep, forces, bounds, bufs,
+                         totals, leasts)
 
 
 @inner
@@ -508,9 +513,9 @@ def _slide(st, wk, geo, stp, mot, accepted, S_t):
 def _pair_term_of_trial(st, wk, geo):
     """The pair term (log β, least excess, forces) of the trial taken, if the guard left it
     pending; returns log β."""
-    mode, bounds, bufs, totals, leasts = wk.pw  # wk.t_local holds the trial's beads already
-    S_t, st.least = pair_term(mode, wk.t_local, geo.radii, geo.min_sep, wk.t_forces, bounds, bufs,
-                              totals, leasts)
+    mode, bounds, bufs, totals, leasts, blocks = wk.pw  # wk.t_local: the trial's beads already
+    S_t, st.least = _pair_term_if(blocks, mode, wk.t_local, geo.radii, geo.min_sep, wk.t_forces,
+                                  bounds, bufs, totals, leasts)
     st.pair_pending = 0
     return S_t
 
@@ -564,7 +569,7 @@ def _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, n_series, ft):
     p = geo.lengths.shape[0] + 1
     nb = sen.bounds.shape[0] - 1
     pw = (sen.pair_mode, sen.bounds, np.zeros((nb if sen.pair_mode != PAIRS_SERIAL else 0, p, 3)),
-          np.zeros(nb), np.zeros(nb))
+          np.zeros(nb), np.zeros(nb), ft.blocks)
     n_close = min(p * (p - 1) // 2, PAIRS_PER_BEAD * p) if cont else 1
     n_sub_max = MAX_SUBSTEPS + 1 if cont else 1
     mwork = (np.empty(n), np.empty((n_sub_max, p, 3)), np.empty(MAX_SUBSTEPS),
@@ -614,9 +619,11 @@ def _finish(st, rec, wk, geo):
 
 def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     """:func:`_drive` compiled for what this run uses (``Features``): a protein fold compiles
-    neither the robots' readings nor the contact tier."""
+    neither the robots' readings nor the contact tier, and a chain under PARALLEL_FROM beads not
+    the pair loop's blocks."""
     ft = Features(True if (sen.partial or sen.noise_std > 0.0) else None,
-                  True if geo.go_scale > 0.0 else None)
+                  True if geo.go_scale > 0.0 else None,
+                  True if sen.pair_mode != PAIRS_SERIAL else None)
     return _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft)
 
 

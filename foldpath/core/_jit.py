@@ -108,6 +108,34 @@ def given(fn, otherwise):
     return stub
 
 
+def keyed(fn, fallback):
+    """A kernel-side call ``stub(key, *args)`` that is ``fn(*args)`` when ``key`` is anything but
+    None and ``fallback(*args)`` when it is None, decided when numba types the call (as
+    :func:`given`): with a None key ``fn`` is never compiled. The driver keys the pair loop's
+    blocks on it, so a chain under ``integrate.PARALLEL_FROM`` beads compiles the plain loop only."""
+
+    def stub(key, *args):
+        raise NotImplementedError("a kernel-side call")
+
+    stub.__name__ = stub.__qualname__ = f"keyed_{fn.__name__}"
+
+    def off(key, *args):
+        return fallback(*args)
+
+    def on(key, *args):
+        return fn(*args)
+
+    off.__qualname__ = f"keyed_{fn.__module__}_{fn.__name__}_off"  # named apart: see given
+    on.__qualname__ = f"keyed_{fn.__module__}_{fn.__name__}_on"
+
+    @numba.extending.overload(stub, jit_options=dict(nogil=True, fastmath=False,
+                                                     error_model="numpy"))
+    def _typed(key, *args):
+        return off if isinstance(key, numba.types.NoneType) else on
+
+    return stub
+
+
 # copies by explicit loops: a slice assignment ``a[:] = b`` makes numba compile a raiser of the
 # shape mismatch (with its string formatting) for every kind of array it copies
 @inner

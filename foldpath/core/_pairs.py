@@ -375,6 +375,13 @@ def pair_barrier_parallel(x, radii, min_sep, forces, bounds, bufs, totals, least
 
 
 @inner
+def pair_term_serial(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
+    """:func:`pair_term` of a run whose mode is PAIRS_SERIAL, with the same arguments: the plain
+    loop alone (the driver's runs under PARALLEL_FROM beads compile only this, ``_jit.keyed``)."""
+    return pair_barrier(x, radii, min_sep, forces)
+
+
+@inner
 def pair_term(mode, x, radii, min_sep, forces, bounds, bufs, totals, leasts):
     """The pair term by ``mode`` (``_records``): PAIRS_SERIAL, the plain loop; PAIRS_BLOCKED, the
     fixed blocks on one thread; PAIRS_PARALLEL, the blocks over threads (bitwise the same)."""

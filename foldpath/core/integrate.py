@@ -588,11 +588,12 @@ def tiny_chain(p: int = 8) -> tuple:
     return start, goal, lengths
 
 
-def compile_drivers(plain_only: bool = False) -> None:
+def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool = True) -> None:
     """Compile (or load from the cache) every specialization of the chain driver and of the free
-    bodies' kernels, on tiny inputs: the plain chain run and, unless ``plain_only``, the contact
-    tier's, the robots' partial information and noisy readings, and the free bodies with and
-    without noise.
+    bodies' kernels, on tiny inputs: the plain chain run (with ``serial``, the pair loop of
+    chains under PARALLEL_FROM beads; with ``blocks``, its blocks, of longer chains) and, unless
+    ``plain_only``, the contact tier's, the robots' partial information and noisy readings, and
+    the free bodies with and without noise.
 
     numba numbers a kernel's cached specializations in the order one process compiled them, so
     worker processes that compile different specializations at once in an empty cache write
@@ -603,7 +604,10 @@ def compile_drivers(plain_only: bool = False) -> None:
     radii = np.full(len(lengths) + 1, 1.5)
     pair = np.array([[0, 4]])
     short = dict(rule=StepRule(max_steps=3, bead_cap=1.0), escape=EscapePolicy(strategy="none"))
-    run_chain(start, goal, lengths, radii, contacts=pair, **short)
+    if serial or not plain_only:
+        run_chain(start, goal, lengths, radii, contacts=pair, **short)
+    if blocks:
+        run_chain(start, goal, lengths, radii, contacts=pair, parallel=True, **short)
     if plain_only:
         return
     tier = ContactTier(pair, np.array([6.0]), np.array([1.0]), 1.0)

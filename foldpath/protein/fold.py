@@ -10,7 +10,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..core import geometry as G
-from ..core.integrate import ChainRun, compile_drivers, run_chain, tiny_chain
+from ..core.integrate import PARALLEL_FROM, ChainRun, compile_drivers, run_chain, tiny_chain
 from ..errors import ParameterError, SelectionError
 from .contacts import formation_sequence, formation_table, native_contacts
 from .jams import describe, threading
@@ -95,10 +95,10 @@ def extended_start(chain: Chain, theta_deg: float = 170.0, phi_deg: float = 180.
                            np.full(p - 3, math.radians(phi_deg) % (2 * math.pi))])
 
 
-_WARM = False
+_WARM: "bool | set" = set()  # True: everything compiled; else the kinds warm_up compiled
 
 
-def warm_up(announce: bool = True, everything: bool = False) -> float:
+def warm_up(announce: bool = True, everything: bool = False, blocks: bool = False) -> float:
     """Load (or compile) the run kernel once, so ``run_seconds`` measures the run alone.
 
     The first call after an install compiles the numba kernels (docs/performance.md: about 30 s
@@ -107,10 +107,13 @@ def warm_up(announce: bool = True, everything: bool = False) -> float:
     ``everything`` also compiles the kernels only the fallback unfolding uses (its straight join
     and formation steps) and the drivers of the contact tier and of the robots' partial
     information, which a run otherwise compiles when it first needs them (`foldpath warm-up`
-    compiles everything). Returns the seconds spent.
+    compiles everything). ``blocks``: the driver of chains of PARALLEL_FROM beads or more (the
+    pair loop in blocks) instead of that of shorter chains; a run needs only one of the two.
+    Returns the seconds spent.
     """
     global _WARM
-    if _WARM is True or (_WARM == "run" and not everything):
+    want = {"blocks"} if blocks else {"run"}
+    if _WARM is True or (not everything and want <= _WARM):
         return 0.0
     import sys
     import threading
@@ -133,14 +136,14 @@ def warm_up(announce: bool = True, everything: bool = False) -> float:
 
         warm_up_unfolding(*tiny_chain())
         compile_drivers()
-    elif not _WARM:
-        compile_drivers(plain_only=True)
+    else:
+        compile_drivers(plain_only=True, blocks=blocks, serial=not blocks)
     seconds = time.perf_counter() - t0
     if timer:
         timer.cancel()
     if said:
         print(f"foldpath: kernels ready in {seconds:.1f} s", file=sys.stderr, flush=True)
-    _WARM = True if everything else "run"
+    _WARM = True if everything else _WARM | want
     return seconds
 
 
@@ -203,7 +206,7 @@ def fold(
                                positions=chain.positions if chain.breaks else None)
     nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
     radii = np.full(p, radius)
-    warm_up()
+    warm_up(blocks=p >= PARALLEL_FROM)
     stride = params.frame_stride or auto_stride(p, params.max_steps)
     t0 = time.perf_counter()
 
