@@ -81,13 +81,31 @@ def given(fn, otherwise):
     with a None key ``fn`` (and all it calls) is never compiled. The driver keys the robots' and
     the contact tier's code on it (``_driver.Features``), so a protein fold compiles neither."""
 
+    def off(key, *args):
+        return otherwise
+
+    return _key_stub("given", fn, off)
+
+
+def keyed(fn, fallback):
+    """A kernel-side call ``stub(key, *args)`` that is ``fn(*args)`` when ``key`` is anything but
+    None and ``fallback(*args)`` when it is None, decided when numba types the call (as
+    :func:`given`): with a None key ``fn`` is never compiled. The driver keys the pair loop's
+    blocks on it, so a chain under ``integrate.PARALLEL_FROM`` beads compiles the plain loop only."""
+
+    def off(key, *args):
+        return fallback(*args)
+
+    return _key_stub("keyed", fn, off)
+
+
+def _key_stub(kind, fn, off):
+    """The stub of :func:`given` and :func:`keyed`: ``off`` with a None key, else ``fn``."""
+
     def stub(key, *args):
         raise NotImplementedError("a kernel-side call")
 
-    stub.__name__ = stub.__qualname__ = f"given_{fn.__name__}"
-
-    def off(key, *args):
-        return otherwise
+    stub.__name__ = stub.__qualname__ = f"{kind}_{fn.__name__}"
 
     def on(key, *args):
         return fn(*args)
@@ -97,36 +115,8 @@ def given(fn, otherwise):
     # names, so two stubs' implementations named alike (two lambdas) would resolve to each
     # other's code in a process that compiled them in another order (a crash, or wrong results).
     # Not cached on their own: the kernels that call them are, with them linked in.
-    off.__qualname__ = f"given_{fn.__module__}_{fn.__name__}_off"
-    on.__qualname__ = f"given_{fn.__module__}_{fn.__name__}_on"
-
-    @numba.extending.overload(stub, jit_options=dict(nogil=True, fastmath=False,
-                                                     error_model="numpy"))
-    def _typed(key, *args):
-        return off if isinstance(key, numba.types.NoneType) else on
-
-    return stub
-
-
-def keyed(fn, fallback):
-    """A kernel-side call ``stub(key, *args)`` that is ``fn(*args)`` when ``key`` is anything but
-    None and ``fallback(*args)`` when it is None, decided when numba types the call (as
-    :func:`given`): with a None key ``fn`` is never compiled. The driver keys the pair loop's
-    blocks on it, so a chain under ``integrate.PARALLEL_FROM`` beads compiles the plain loop only."""
-
-    def stub(key, *args):
-        raise NotImplementedError("a kernel-side call")
-
-    stub.__name__ = stub.__qualname__ = f"keyed_{fn.__name__}"
-
-    def off(key, *args):
-        return fallback(*args)
-
-    def on(key, *args):
-        return fn(*args)
-
-    off.__qualname__ = f"keyed_{fn.__module__}_{fn.__name__}_off"  # named apart: see given
-    on.__qualname__ = f"keyed_{fn.__module__}_{fn.__name__}_on"
+    off.__qualname__ = f"{kind}_{fn.__module__}_{fn.__name__}_off"
+    on.__qualname__ = f"{kind}_{fn.__module__}_{fn.__name__}_on"
 
     @numba.extending.overload(stub, jit_options=dict(nogil=True, fastmath=False,
                                                      error_model="numpy"))
