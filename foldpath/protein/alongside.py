@@ -64,7 +64,7 @@ def side_by_side(forward, unfolding, after, progress, ended=lambda run: None,
         any of the unfolding's lines are passed on (the caller's "forward flow ended" line).
     converged : callable(run) → whether the forward flow reached the goal.
     Returns ``unfolded`` None when the forward flow converged, else the unfolding's result.
-    Exceptions of either run are raised here.
+    Exceptions of the forward flow, and of an unfolding whose result is needed, are raised here.
     """
     cores = numba.get_num_threads()
     if after < 0 or cores < 2:
@@ -118,7 +118,9 @@ def side_by_side(forward, unfolding, after, progress, ended=lambda run: None,
         ended(run)
         relay.release()
     helper.join()
+    if out["converged"]:  # the unfolding is dropped, as if it had never run (nor failed)
+        return run, None
     if "error" in out:
         raise out["error"]
-    return run, (None if out["converged"] else out["unfolded"])
+    return run, out["unfolded"]
 

@@ -87,3 +87,19 @@ def test_fold_is_the_same_whenever_the_unfolding_starts(chains):
         assert r.route == ref.route and r.sequence == ref.sequence
         assert (r.run.frames == ref.run.frames).all()
         assert (r.run.first_step == ref.run.first_step).all()
+
+
+def test_errors_of_a_dropped_unfolding_do_not_fail_a_converged_fold():
+    started = threading.Event()
+
+    def forward(control):
+        assert started.wait(10)  # the unfolding has started (and is about to fail)
+        threading.Event().wait(0.05)
+        return SimpleNamespace(status="converged")
+
+    def unfolding(control, said):
+        started.set()
+        raise RuntimeError("unfolding failed")
+
+    run, unfolded = side_by_side(forward, unfolding, 0, print)
+    assert run.status == "converged" and unfolded is None
