@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from foldpath.core import _pairs as P
-from foldpath.protein.synthetic import helix_bundle
+from foldpath.protein.synthetic import helix_bundle, random_coil
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -82,19 +82,6 @@ def row_bounds(p, min_sep, n_blocks=P.N_BLOCKS):
     return np.maximum.accumulate(b)
 
 
-def coil(p, seed=0, bond=3.8, clear=4.0):
-    rng = np.random.default_rng(seed)
-    x = np.zeros((p, 3))
-    for i in range(1, p):
-        while True:
-            v = rng.normal(size=3)
-            y = x[i - 1] + bond * v / np.linalg.norm(v)
-            if i < 2 or np.min(np.sum((x[: i - 1] - y) ** 2, axis=1)) > clear**2:
-                break
-        x[i] = y
-    return x
-
-
 def extended(p):
     """The bundle's extended start (the fold's first state)."""
     from foldpath.core import geometry as G
@@ -126,7 +113,7 @@ def main() -> None:
     print(f"threads: {numba.get_num_threads()}; CPU µs per call, best of {args.rounds} × {args.calls}")
     print(f"{'p':>5s} {'coords':>7s} {'kernel':>9s} {'old µs':>9s} {'new µs':>9s} {'speed-up':>8s}  check")
     for p in args.sizes:
-        for name, x in (("coil", coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords)),
+        for name, x in (("coil", random_coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords)),
                         ("extended", extended(p))):
             radii = np.full(p, 1.5)
             bounds = P.block_bounds(p, 2)  # the new kernels' bands of diagonals

@@ -76,6 +76,22 @@ def helix_bundle(p: int, helix: int = 18, loop: int = 4, seed: int = 0,
     )
 
 
+def random_coil(p: int, seed: int = 0, bond: float = 3.8, clear: float = 4.0) -> np.ndarray:
+    """C-alpha coordinates (p, 3) of a self-avoiding random coil: bonds of ``bond`` Å in
+    directions drawn with ``seed``, each bead at least ``clear`` Å from every earlier bead but its
+    neighbour (test and benchmark inputs of the pair kernels)."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros((p, 3))
+    for i in range(1, p):
+        while True:
+            v = rng.normal(size=3)
+            y = x[i - 1] + bond * v / np.linalg.norm(v)
+            if i < 2 or np.min(np.sum((x[: i - 1] - y) ** 2, axis=1)) > clear**2:
+                break
+        x[i] = y
+    return x
+
+
 def main(argv=None) -> int:
     import argparse
     import os

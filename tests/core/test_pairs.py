@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from foldpath.core import _pairs as P
+from foldpath.protein.synthetic import random_coil
 
 
 @numba.njit(cache=True)
@@ -52,19 +53,6 @@ def reference(x, radii, min_sep=2):
     return math.fsum(logs), least, f
 
 
-def coil(p, seed, bond=3.8, clear=4.0):
-    rng = np.random.default_rng(seed)
-    x = np.zeros((p, 3))
-    for i in range(1, p):
-        while True:
-            v = rng.normal(size=3)
-            y = x[i - 1] + bond * v / np.linalg.norm(v)
-            if i < 2 or np.min(np.sum((x[: i - 1] - y) ** 2, axis=1)) > clear**2:
-                break
-        x[i] = y
-    return x
-
-
 def _agree(got, ref):
     s, least, f = got
     rs, rl, rf = ref
@@ -76,7 +64,7 @@ def _agree(got, ref):
 @pytest.mark.parametrize("p, seed, uniform", [(230, 0, True), (230, 1, False), (61, 2, True),
                                               (5, 3, True), (2, 4, True)])
 def test_blocked_kernel_equals_a_plain_loop(p, seed, uniform):
-    x = coil(p, seed)
+    x = random_coil(p, seed)
     radii = np.full(p, 1.5) if uniform else np.random.default_rng(seed).uniform(1.0, 1.9, p)
     ref = reference(x, radii)
     for n_blocks in (P.N_BLOCKS, 1, 7):
@@ -86,7 +74,7 @@ def test_blocked_kernel_equals_a_plain_loop(p, seed, uniform):
 
 @pytest.mark.parametrize("min_sep", [1, 3])
 def test_blocked_kernel_other_separations(min_sep):
-    x = coil(150, 5)
+    x = random_coil(150, 5)
     radii = np.full(150, 1.2)
     _agree(blocked(x, radii, min_sep), reference(x, radii, min_sep))
 
@@ -105,7 +93,7 @@ def test_long_products_are_renormalised():
 def test_blocks_outside_the_fast_bounds_fall_back_to_the_plain_loop(case):
     """An overlap (e ≤ 0: least ≤ 0, the pair left out of S and F), a near-touching pair (0 < e
     < FAST_LO) and a chain wider than √FAST_HI: the same sums as the plain loop."""
-    x = coil(240, 8)
+    x = random_coil(240, 8)
     radii = np.full(240, 1.5)
     if case == "overlap":
         x[150] = x[20] + [0.5, 1.0, 0.0]
@@ -125,7 +113,7 @@ def test_blocks_outside_the_fast_bounds_fall_back_to_the_plain_loop(case):
 
 
 def test_forces_are_the_gradient_of_S():
-    x = coil(220, 9)
+    x = random_coil(220, 9)
     radii = np.full(220, 1.5)
     _, _, f = blocked(x, radii)
     rng = np.random.default_rng(9)
@@ -141,7 +129,7 @@ def test_forces_are_the_gradient_of_S():
 
 @pytest.mark.parametrize("uniform", [True, False])
 def test_blocked_and_parallel_are_bitwise_the_same_for_any_thread_count(uniform):
-    x = coil(400, 10)
+    x = random_coil(400, 10)
     radii = np.full(400, 1.5) if uniform else np.random.default_rng(10).uniform(1.0, 1.9, 400)
     s, least, f = blocked(x, radii)
     threads = numba.get_num_threads()
@@ -158,7 +146,7 @@ def test_blocked_and_parallel_are_bitwise_the_same_for_any_thread_count(uniform)
 
 
 def test_least_excess_is_bitwise_the_serial_loops():
-    x = coil(300, 11)
+    x = random_coil(300, 11)
     radii = np.full(300, 1.5)
     _, least = P.pair_barrier(x, radii, 2, np.empty((300, 3)))
     assert blocked(x, radii)[1] == least
@@ -190,7 +178,7 @@ def test_near_pairs_is_the_plain_loops_list(kind, min_sep):
     p = 203
     radii = np.full(p, 1.5)
     if kind == "coil":
-        x = coil(p, 12)
+        x = random_coil(p, 12)
     elif kind == "random":
         x = rng.uniform(-15, 15, size=(p, 3))
     elif kind == "bundle":
@@ -200,7 +188,7 @@ def test_near_pairs_is_the_plain_loops_list(kind, min_sep):
     elif kind == "line":
         x = np.outer(np.arange(p) * 3.8, [1.0, 0.0, 0.0]) + 1e3
     else:
-        x = coil(p, 13)
+        x = random_coil(p, 13)
         radii = rng.uniform(0.5, 3.0, p)
     for reach in (0.0, 0.5, 4.0, 10.0):
         na, nb, a, b = _near_both(x, radii, min_sep, reach, p * p)
@@ -211,7 +199,7 @@ def test_near_pairs_is_the_plain_loops_list(kind, min_sep):
 def test_near_pairs_on_pairs_at_the_limit_and_a_full_list():
     """Pairs placed at their limit up to rounding, and a list too short: −2, with the same rows
     written as the plain loop writes."""
-    x = coil(150, 14)
+    x = random_coil(150, 14)
     radii = np.full(150, 1.5)
     reach = 4.0
     lim = 3.0 + 2 * reach + 1e-6
@@ -226,7 +214,7 @@ def test_near_pairs_on_pairs_at_the_limit_and_a_full_list():
 
 
 def test_near_pairs_with_a_nan_bead_is_the_plain_loops_list():
-    x = coil(100, 15)
+    x = random_coil(100, 15)
     x[37, 1] = np.nan
     na, nb, a, b = _near_both(x, np.full(100, 1.5), 2, 4.0, 3000)
     assert na == nb and np.array_equal(a, b)
@@ -234,7 +222,7 @@ def test_near_pairs_with_a_nan_bead_is_the_plain_loops_list():
 
 @pytest.mark.parametrize("where", [(0, 0), (37, 1), (99, 2), "radius", "inf"])
 def test_near_pairs_with_non_finite_input_is_the_plain_loops_list(where):
-    x = coil(100, 16)
+    x = random_coil(100, 16)
     radii = np.full(100, 1.5)
     if where == "radius":
         radii[40] = np.nan
