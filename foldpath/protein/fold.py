@@ -95,7 +95,7 @@ def extended_start(chain: Chain, theta_deg: float = 170.0, phi_deg: float = 180.
                            np.full(p - 3, math.radians(phi_deg) % (2 * math.pi))])
 
 
-_WARM: "bool | set" = set()  # True: everything compiled; else the kinds warm_up compiled
+_WARM: set = set()  # what warm_up compiled: "run", "blocks", "everything"
 
 
 def warm_up(announce: bool = True, everything: bool = False, blocks: bool = False) -> float:
@@ -113,7 +113,7 @@ def warm_up(announce: bool = True, everything: bool = False, blocks: bool = Fals
     """
     global _WARM
     want = {"blocks"} if blocks else {"run"}
-    if _WARM is True or (not everything and want <= _WARM):
+    if "everything" in _WARM or (not everything and want <= _WARM):
         return 0.0
     import sys
     import threading
@@ -143,7 +143,7 @@ def warm_up(announce: bool = True, everything: bool = False, blocks: bool = Fals
         timer.cancel()
     if said:
         print(f"foldpath: kernels ready in {seconds:.1f} s", file=sys.stderr, flush=True)
-    _WARM = True if everything else _WARM | want
+    _WARM |= {"everything"} if everything else want
     return seconds
 
 
