@@ -3,8 +3,9 @@
 For every candidate (a set of FoldParams fields) every protein of an experiments file is folded
 from the extended start and, with --starts N, from N perturbed starts; prints one Markdown table
 per measure (extended start; mean over starts) with a column per protein and the overall score
-(pooled over pairs, with the 95 % bootstrap interval over starts), then the local-first and
-size-first baselines on the same pairs. Asserts nothing. docs/method.md §11 is its output.
+(pooled over pairs, with the 95 % bootstrap interval over starts), then the native-only
+baselines (local-first, size-first, burial-first) on the same pairs. Asserts nothing.
+docs/method.md §11 is its output.
 
     python benchmarks/study_attraction.py                         # the candidates below
     python benchmarks/study_attraction.py --starts 30             # and over 30 perturbed starts
@@ -23,7 +24,7 @@ from pathlib import Path
 
 from foldpath.compare import compare_proteins, experiment_targets, overall_agreement, overall_over_starts
 from foldpath.protein.energetics import THESIS
-from foldpath.protein.experiments import read_experiments
+from foldpath.protein.experiments import BASELINE_LABELS, read_experiments
 from foldpath.protein.fold import FoldParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,7 +85,8 @@ def main() -> None:
                 total = f"{p:.2f} [{lo:.2f}, {hi:.2f}]"
             print(f"| {name} | " + " | ".join(cells) + f" | {total} |")
         rows = next(iter(rows_by.values()))
-        for field, label in (("exp_local", "local-first"), ("exp_size", "size-first")):
+        for kind, label in BASELINE_LABELS.items():
+            field = f"exp_{kind}"
             cells = [f"{getattr(r, field):.2f}" for r in rows if r.pdb in scored]
             print(f"| *{label}* | " + " | ".join(cells) + f" | {overall_agreement(rows, field)[0]:.2f} |")
         print("| *pairs* | " + " | ".join(str(r.exp_pairs) for r in rows if r.pdb in scored)

@@ -22,7 +22,7 @@ ensemble-*      the default's paths over the starts, each weighted by the larges
                 boltzmann-T weights exp(−barrier / T)
 
 Prints one line per protein and reading, then a Markdown table (readings × proteins, overall
-pooled over pairs beside size-first and local-first on the same pairs). Asserts nothing.
+pooled over pairs beside the native-only baselines on the same pairs). Asserts nothing.
 
     python benchmarks/study_readings.py --starts 30
 """
@@ -42,7 +42,7 @@ from foldpath.compare import experiment_targets
 from foldpath.protein import fold, load_chain, resolve
 from foldpath.protein.batch import DEFAULT_MAGNITUDE
 from foldpath.protein.energetics import contact_energies
-from foldpath.protein.experiments import (agreement, baseline_times, pooled_interval,
+from foldpath.protein.experiments import (BASELINES, agreement, baseline_times, pooled_interval,
                                           read_experiments, same_pairs, unit_contacts)
 from foldpath.protein.fold import FoldParams
 from foldpath.protein.starts import perturbed_start, start_pool
@@ -187,7 +187,7 @@ def main() -> None:
             if reading == "span":
                 for name, v in ensemble_scores(units, per_start).items():
                     table.setdefault(name, {})[chain.pdb_id] = (v, v, n)
-                for base in ("size", "local"):
+                for base in BASELINES:
                     b = agreement(units, same_pairs(baseline_times(chain.residue_ids, contacts, units,
                                                                    base), ext))[0]
                     table.setdefault(f"*{base}-first*", {})[chain.pdb_id] = (b, b, n)

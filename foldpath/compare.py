@@ -72,6 +72,7 @@ class CompareRow:
     exp_units: str = ""  # unit=stage:time, …
     exp_local: float = math.nan  # the local-first predictor on the same pairs
     exp_size: float = math.nan  # the size-first predictor on the same pairs
+    exp_burial: float = math.nan  # the burial-first predictor on the same pairs
     exp_starts: int = 0  # converged perturbed starts scored
     exp_score_starts: float = math.nan  # mean agreement over them
     exp_ci: tuple = (math.nan, math.nan)  # its 95 % percentile bootstrap interval
@@ -134,15 +135,14 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
 
 
 def _score(row, res, units) -> None:
-    from .protein.experiments import agreement, baseline_times, same_pairs, unit_times
+    from .protein.experiments import BASELINES, agreement, baseline_times, same_pairs, unit_times
 
     ids = res.chain.residue_ids
     times = unit_times(ids, res.contacts, res.run.first_step, units)
     row.exp_score, row.exp_pairs = agreement(units, times)
-    row.exp_local = agreement(units, same_pairs(baseline_times(ids, res.contacts, units, "local"),
-                                                times))[0]
-    row.exp_size = agreement(units, same_pairs(baseline_times(ids, res.contacts, units, "size"),
-                                               times))[0]
+    for kind in BASELINES:  # each on the pairs the path scored
+        setattr(row, f"exp_{kind}", agreement(units, same_pairs(
+            baseline_times(ids, res.contacts, units, kind), times))[0])
     row.exp_units = ", ".join(f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name][0]) else round(times[u.name][0], 1)}"
                               for u in units)
 
@@ -182,7 +182,7 @@ def experiment_targets(units) -> list:
 
 def overall_agreement(rows, field: str = "exp_score") -> tuple[float, int]:
     """Agreement pooled over every protein's (early, late) pairs: of the path (``exp_score``)
-    or of a baseline on the same pairs (``exp_local``, ``exp_size``)."""
+    or of a baseline on the same pairs (``exp_local``, ``exp_size``, ``exp_burial``)."""
     scored = [r for r in rows if math.isfinite(getattr(r, field))]
     n = sum(r.exp_pairs for r in scored)
     if not n:
@@ -192,9 +192,11 @@ def overall_agreement(rows, field: str = "exp_score") -> tuple[float, int]:
 
 def baselines_line(rows) -> str:
     """The cheap predictors' overall scores on the path's pairs, and chance."""
-    local, _ = overall_agreement(rows, "exp_local")
-    size, _ = overall_agreement(rows, "exp_size")
-    return f"local-first {local:.2f}, size-first {size:.2f}, chance 0.50"
+    from .protein.experiments import BASELINE_LABELS
+
+    parts = [f"{label} {overall_agreement(rows, f'exp_{kind}')[0]:.2f}"
+             for kind, label in BASELINE_LABELS.items()]
+    return ", ".join(parts + ["chance 0.50"])
 
 
 def _pretty_seq(items) -> str:
@@ -224,7 +226,7 @@ def markdown_table(rows) -> str:
         head += ["thesis APF", "τ vs APF (n)", "thesis PRM", "τ vs PRM (n)", "thesis exp."]
     head.append("Exp. (n pairs)")
     if scored:
-        head += ["local-first", "size-first"]
+        head += ["local-first", "size-first", "burial-first"]
     over = any(r.exp_start_scores is not None for r in rows)
     if over:
         head.append("Exp. over starts [95 % CI]")
@@ -238,7 +240,7 @@ def markdown_table(rows) -> str:
                       _pretty_order(r.thesis_prm), _tau(r.tau_prm, r.common_prm), r.experiment]
         cells.append(_tau_plain(r.exp_score, r.exp_pairs))
         if scored:
-            cells += [_plain(r.exp_local), _plain(r.exp_size)]
+            cells += [_plain(r.exp_local), _plain(r.exp_size), _plain(r.exp_burial)]
         lines.append("| " + " | ".join(cells + ([_over_starts(r)] if over else [])) + " |")
     score, n = overall_agreement(rows)
     if n:
@@ -277,8 +279,9 @@ def write_compare(rows, out: Path) -> None:
         w = csv.writer(fh)
         w.writerow(["pdb", "p", "dof", "status", "final_rmsd", "sequence", "majority", "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
-                    "experiment", "exp_score", "exp_pairs", "exp_local", "exp_size", "exp_units", "exp_starts",
-                    "exp_score_starts", "exp_ci_low", "exp_ci_high", "exp_units_starts", "note"])
+                    "experiment", "exp_score", "exp_pairs", "exp_local", "exp_size", "exp_burial",
+                    "exp_units", "exp_starts", "exp_score_starts", "exp_ci_low", "exp_ci_high",
+                    "exp_units_starts", "note"])
         for r in rows:
             w.writerow([r.pdb, r.p, r.dof, r.status, f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
                         " ".join(r.sequence), " ".join(r.majority or []),
@@ -287,7 +290,7 @@ def write_compare(rows, out: Path) -> None:
                         r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
                         r.common_prm, r.experiment,
                         _f4(r.exp_score), r.exp_pairs, _f4(r.exp_local), _f4(r.exp_size),
-                        r.exp_units, r.exp_starts,
+                        _f4(r.exp_burial), r.exp_units, r.exp_starts,
                         _f4(r.exp_score_starts), _f4(r.exp_ci[0]), _f4(r.exp_ci[1]),
                         r.exp_units_starts, r.note])
     text = ("# Comparative study (Table 4.5)\n\n" + markdown_table(rows) + "\n\n"

@@ -24,7 +24,7 @@ from ..errors import ParameterError, SelectionError
 from .structure import _rkey, parse_residue_range
 
 __all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS",
-           "scores_over_starts", "bootstrap_interval", "pooled_interval", "BASELINES",
+           "scores_over_starts", "bootstrap_interval", "pooled_interval", "BASELINES", "BASELINE_LABELS",
            "baseline_times", "contact_count_correlation"]
 
 COLUMNS = ("pdb", "chain", "unit", "residues", "stage", "evidence", "source")
@@ -122,7 +122,8 @@ def _times(idx: dict, first_step: np.ndarray) -> dict:
     return out
 
 
-BASELINES = ("local", "size")  # predictors from the native alone, scored as a path is
+BASELINES = ("local", "size", "burial")  # predictors from the native alone, scored as a path is
+BASELINE_LABELS = {"local": "local-first", "size": "size-first", "burial": "burial-first"}
 
 
 def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str) -> dict:
@@ -130,12 +131,16 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str) -> dict:
 
     ``local`` (local-first): the mean sequence separation |i − j| of the unit's native contacts,
     so units of short-range contacts come first. ``size`` (size-first): minus the unit's number
-    of native contacts, so the units with the most contacts come first. A unit without native
-    contacts has no time (NaN).
+    of native contacts, so the units with the most contacts come first. ``burial``
+    (burial-first): minus the mean, over the residues of the unit's native contacts, of each
+    residue's number of native contacts with the whole chain, so the units made of the most
+    buried residues come first (the unit-level form of the contact-count baseline of a Φ
+    comparison). A unit without native contacts has no time (NaN).
     """
     if kind not in BASELINES:
         raise ValueError(f"unknown baseline {kind!r} ({', '.join(BASELINES)})")
-    contacts = np.asarray(contacts).reshape(-1, 2)
+    contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
+    per_residue = np.bincount(contacts.ravel(), minlength=len(residue_ids))
     out = {}
     for u in units:
         idx = unit_contacts(residue_ids, contacts, u)
@@ -144,8 +149,11 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str) -> dict:
         elif kind == "local":
             sep = np.abs(contacts[idx, 1] - contacts[idx, 0])
             out[u.name] = (float(sep.mean()), int(len(idx)))
-        else:
+        elif kind == "size":
             out[u.name] = (-float(len(idx)), int(len(idx)))
+        else:
+            residues = np.unique(contacts[idx].ravel())
+            out[u.name] = (-float(per_residue[residues].mean()), int(len(idx)))
     return out
 
 

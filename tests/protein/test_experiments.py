@@ -309,6 +309,41 @@ def test_baselines_against_a_plain_loop():
     assert agreement(units, same_pairs(size, path)) == (1.0, 1)
 
 
+def test_burial_baseline_by_hand_and_by_a_plain_loop():
+    """burial-first: minus the mean native-contact count of the unit's residues, each residue's
+    count taken over the whole chain's contacts."""
+    from foldpath.protein.experiments import baseline_times
+
+    ids = tuple(str(n) for n in range(1, 31))
+    # residue 4 (index 3) is a hub: contacts with 0, 7, 8, 20 and 21 besides the helix's own
+    contacts = np.array([[0, 3], [0, 4], [1, 5], [3, 7], [3, 8], [3, 20], [3, 21], [10, 22],
+                         [11, 21], [25, 29]])
+    units = [Unit("X", "A", "helix", (((1, ""), (6, "")),), "early"),
+             Unit("X", "A", "hairpin", (((11, ""), (12, "")), ((22, ""), (23, ""))), "late"),
+             Unit("X", "A", "tail", (((26, ""), (30, "")),), "late"),
+             Unit("X", "A", "empty", (((14, ""), (16, "")),), "late")]
+    burial = baseline_times(ids, contacts, units, "burial")
+    # helix: contacts (0,3), (0,4), (1,5); residues 0, 1, 3, 4, 5 with 2, 1, 5, 1, 1 contacts
+    assert burial["helix"] == (pytest.approx(-10 / 5), 3)
+    # hairpin: (10,22), (11,21); residues 10, 11, 21, 22 with 1, 1, 2, 1
+    assert burial["hairpin"] == (pytest.approx(-5 / 4), 2)
+    assert burial["tail"] == (pytest.approx(-1.0), 1) and math.isnan(burial["empty"][0])
+    assert agreement(units, burial) == (1.0, 2)  # the helix holds the hub: it comes first
+    count = {}
+    for i, j in contacts:  # a plain loop: every residue's contacts, then the unit's mean
+        count[i] = count.get(i, 0) + 1
+        count[j] = count.get(j, 0) + 1
+    for u in units[:3]:
+        lo, hi = u.ranges[0][0][0], u.ranges[0][1][0]
+        if len(u.ranges) == 1:
+            mine = [(i, j) for i, j in contacts if lo <= i + 1 <= hi and lo <= j + 1 <= hi]
+        else:
+            lo2, hi2 = u.ranges[1][0][0], u.ranges[1][1][0]
+            mine = [(i, j) for i, j in contacts if lo <= i + 1 <= hi and lo2 <= j + 1 <= hi2]
+        residues = sorted({r for c in mine for r in c})
+        assert burial[u.name][0] == pytest.approx(-sum(count[r] for r in residues) / len(residues))
+
+
 @pytest.mark.integration
 def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     exp = tmp_path / "e.csv"
@@ -325,13 +360,13 @@ def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     ch = load_chain(data_dir / "1GB1.pdb")
     units = read_experiments(exp)
     c = native_contacts(ch.coords, 7.0, 3)
-    for col, kind in (("exp_local", "local"), ("exp_size", "size")):
+    for col, kind in (("exp_local", "local"), ("exp_size", "size"), ("exp_burial", "burial")):
         want = agreement(units, baseline_times(ch.residue_ids, c, units, kind))[0]
         assert float(row[col]) == pytest.approx(want, abs=1e-4)
     assert row["exp_pairs"] == "2"
     line = [l for l in out.splitlines() if l.startswith("Agreement with experiment")][0]
     assert f"local-first {float(row['exp_local']):.2f}" in line and f"size-first {float(row['exp_size']):.2f}" in line
-    assert "chance 0.50" in line
+    assert f"burial-first {float(row['exp_burial']):.2f}" in line and "chance 0.50" in line
 
 
 def test_phi_correlation_reports_the_contact_count_baseline(chains, tmp_path):

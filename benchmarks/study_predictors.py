@@ -1,0 +1,86 @@
+"""Native-only predictors of unit order × proteins: how well the native structure alone orders
+the early and late units of an experiments file, scored as a pathway is (docs/experiments.md).
+
+Each predictor gives every unit a "time" from its native contacts (C-alpha < 7 Å, |i − j| ≥ 3):
+the three that `foldpath compare` prints (local-first, size-first, burial-first) and others tried
+beside them. Prints one Markdown table (a column per protein, the overall score pooled over
+pairs). Asserts nothing. Its output is in docs/notes/2026-12-21-burial-first.md.
+
+    python benchmarks/study_predictors.py [--experiments FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+from foldpath.compare import experiment_targets
+from foldpath.protein import load_chain, native_contacts
+from foldpath.protein.energetics import contact_energies
+from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _sep(c, idx):
+    return np.abs(c[idx, 1] - c[idx, 0]).astype(float)
+
+
+# name: unit time from (contacts c, the unit's contact indices idx, −MJ energies e, per-residue
+# contact counts nb); smaller is earlier
+EXTRA = {
+    "MJ energy-first (Σ −e of the unit's contacts)": lambda c, idx, e, nb: -e[idx].sum(),
+    "MJ mean-first (mean −e per contact)": lambda c, idx, e, nb: -e[idx].mean(),
+    "contact-weighted burial (mean (n_i + n_j)/2 over contacts)":
+        lambda c, idx, e, nb: -0.5 * (nb[c[idx, 0]] + nb[c[idx, 1]]).mean(),
+    "residues-first (number of the unit's residues)":
+        lambda c, idx, e, nb: -float(len(np.unique(c[idx].ravel()))),
+    "size less loop entropy (n − 1.5 · mean ln(j − i))":
+        lambda c, idx, e, nb: -(len(idx) - 1.5 * np.log(_sep(c, idx)).mean()),
+    "MJ energy / √size": lambda c, idx, e, nb: -e[idx].sum() / math.sqrt(len(idx)),
+}
+
+
+def _file(pdb: str) -> Path:
+    for ext in (".pdb", ".cif"):
+        if (ROOT / "data" / f"{pdb}{ext}").exists():
+            return ROOT / "data" / f"{pdb}{ext}"
+    raise FileNotFoundError(pdb)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
+    args = ap.parse_args()
+    units = read_experiments(args.experiments)
+    names = ["local-first", "size-first", "burial-first"] + list(EXTRA)
+    scores = {n: {} for n in names}
+    for pdb, chain in experiment_targets(units):
+        us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain]
+        ch = load_chain(_file(pdb), chain=chain)
+        c = native_contacts(ch.coords, 7.0, 3)
+        e = contact_energies(ch.residue_names, c)
+        nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
+        for n, kind in zip(names[:3], ("local", "size", "burial")):
+            scores[n][pdb] = agreement(us, baseline_times(ch.residue_ids, c, us, kind))
+        for n, f in EXTRA.items():
+            t = {}
+            for u in us:
+                idx = unit_contacts(ch.residue_ids, c, u)
+                t[u.name] = (float(f(c, idx, e, nb)), len(idx)) if len(idx) else (math.nan, 0)
+            scores[n][pdb] = agreement(us, t)
+    proteins = [p for p, (_, k) in scores["size-first"].items() if k]
+    print("| predictor | " + " | ".join(proteins) + " | overall |")
+    print("|---|" + "---|" * (len(proteins) + 1))
+    for n in names:
+        num = sum(s * k for s, k in scores[n].values() if k)
+        den = sum(k for _, k in scores[n].values() if k)
+        cells = [f"{scores[n][p][0]:.2f}" for p in proteins]
+        print(f"| {n} | " + " | ".join(cells) + f" | {num / den:.2f} ({den}) |")
+
+
+if __name__ == "__main__":
+    main()
