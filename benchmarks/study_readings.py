@@ -12,6 +12,9 @@ mj-span         the span count weighted by each contact's sequence-specific ener
 burial          c_i = 1 + the burial count (the native contacts of the angle's beads)
 mj-burial       the burial count weighted the same way
 A*B^e           a product of readings (each scaled to mean 1), e.g. mj-burial*span^0.5
+coreA-span      the span count with each contact counted by κ^A, κ = (n_a + n_b) / 2 its
+                residues' native contacts scaled to mean 1 (core-span: A = 1): the angles that
+                the most buried contacts need pulled hardest (burial-first as a weighting)
 max-burial      c_i = 1 + max over the contacts the angle spans of n_a + n_b (its residues'
                 native contacts): an angle as strong as the most buried contact needing it
 max-density     the same with the contact's neighbourhood in the contact map (contacts within
@@ -31,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import time
 import warnings
 from dataclasses import dataclass, replace
@@ -76,7 +80,7 @@ class Reading(FoldParams):
     reading: str = "span"
     names: tuple = ()
 
-    def gamma_weights(self, contacts, coords):
+    def gamma_weights(self, contacts, coords, residue_names=None):
         if "*" in self.reading:  # a product of readings, each "name" or "name^exponent"
             c = np.ones(2 * len(coords) - 5)
             for part in self.reading.split("*"):
@@ -91,7 +95,11 @@ class Reading(FoldParams):
         eps = contact_energies(self.names, contacts) if self.reading.startswith("mj") else np.ones(len(lo))
         eps = eps / eps.mean()
         n = np.bincount(contacts.ravel(), weights=np.repeat(eps, 2), minlength=p)
-        if self.reading == "mj-span":
+        core = re.fullmatch(r"core(\d*)-span", self.reading)
+        if core:  # each spanning contact counted by its residues' burial κ = (n_a + n_b) / 2
+            kappa = 0.5 * (n[lo] + n[hi])
+            eps = (kappa / kappa.mean()) ** float(core.group(1) or 1)
+        if self.reading == "mj-span" or core:
             c = 1 + np.concatenate([weighted_interval_counts(lo, hi - 2, eps, p - 2),
                                     weighted_interval_counts(lo, hi - 3, eps, p - 3)])
         elif self.reading in ("mj-burial", "burial"):
@@ -184,33 +192,40 @@ def main() -> None:
                 break
             over = [agreement(units, ts)[0] for ts, _ in per_start]
             table.setdefault(reading, {})[chain.pdb_id] = (score, float(np.nanmean(over)), n, over)
-            if reading == "span":
+            if reading == "span" and per_start:
                 for name, v in ensemble_scores(units, per_start).items():
                     table.setdefault(name, {})[chain.pdb_id] = (v, v, n)
+            if reading == "span":
                 for base in BASELINES:
-                    b = agreement(units, same_pairs(baseline_times(chain.residue_ids, contacts, units,
-                                                                   base), ext))[0]
+                    b = agreement(units, same_pairs(baseline_times(chain.residue_ids, contacts,
+                                                                   units, base), ext))[0]
                     table.setdefault(f"*{base}-first*", {})[chain.pdb_id] = (b, b, n)
             print(f"{chain.pdb_id} {reading}: extended {score:.2f}, over {len(per_start)} starts "
                   f"{np.nanmean(over):.2f} ({time.process_time() - t0:.0f} s CPU)", flush=True)
-    print_table(table)
+    print_table(table, args.starts > 0)
 
 
-def print_table(table: dict) -> None:
+def _pooled(row: dict, k: int) -> float:
+    """Pair-weighted mean of column k (0: extended start, 1: mean over starts), NaN if none."""
+    ok = [p for p in row if math.isfinite(row[p][k])]
+    n = sum(row[p][2] for p in ok)
+    return sum(row[p][k] * row[p][2] for p in ok) / n if n else math.nan
+
+
+def print_table(table: dict, over: bool) -> None:
     proteins = list(next(iter(table.values())))
+    k = 1 if over else 0  # protein cells: over starts when there are starts, else the extended
     print("\n| reading | " + " | ".join(proteins) + " | overall, extended | overall, over starts [95 % CI] |")
     print("|---|" + "---|" * (len(proteins) + 2))
     for name, row in table.items():
-        cells = [f"{row[p][1]:.2f}" if p in row and math.isfinite(row[p][1]) else "" for p in proteins]
-        tot = [sum(row[p][k] * row[p][2] for p in row if math.isfinite(row[p][k]))
-               / sum(row[p][2] for p in row if math.isfinite(row[p][k])) for k in (0, 1)]
+        cells = [f"{row[p][k]:.2f}" if p in row and math.isfinite(row[p][k]) else "" for p in proteins]
         ci = ""
-        if all(len(row[p]) > 3 for p in row):  # a reading's own paths: the pooled interval
+        if over and all(len(row[p]) > 3 for p in row):  # a reading's own paths: the pooled interval
             _, lo, hi = pooled_interval([(row[p][3], row[p][2]) for p in row])
             ci = f" [{lo:.2f}, {hi:.2f}]"
-        print(f"| {name} | " + " | ".join(cells) + f" | {tot[0]:.2f} | {tot[1]:.2f}{ci} |")
-    print("\nProtein cells: the mean over starts (the ensemble rows: one consensus order).")
-
+        print(f"| {name} | " + " | ".join(cells) + f" | {_pooled(row, 0):.2f} | {_pooled(row, 1):.2f}{ci} |")
+    print("\nProtein cells: the mean over starts (the ensemble rows: one consensus order); "
+          "the extended start's scores when run with --starts 0.")
 
 if __name__ == "__main__":
     main()
