@@ -77,7 +77,8 @@ def main() -> None:
             for r in rows:
                 if r.pdb in scored:
                     v = r.exp_score if measure == "extended" else r.exp_score_starts
-                    cells.append("" if not math.isfinite(v) else f"{v:.2f}")
+                    mark = "*" if measure == "extended" and r.route != "forward" else ""
+                    cells.append("" if not math.isfinite(v) else f"{v:.2f}{mark}")
             if measure == "extended":
                 total = f"{overall_agreement(rows)[0]:.2f}"
             else:
@@ -91,6 +92,9 @@ def main() -> None:
             print(f"| *{label}* | " + " | ".join(cells) + f" | {overall_agreement(rows, field)[0]:.2f} |")
         print("| *pairs* | " + " | ".join(str(r.exp_pairs) for r in rows if r.pdb in scored)
               + f" | {sum(r.exp_pairs for r in rows if r.pdb in scored)} |")
+        if measure == "extended":
+            print("\n\\* the forward flow did not converge: the cell scores the fallback's pathway "
+                  "(the unfolding read backwards, γ alone), not the candidate's")
 
 
 if __name__ == "__main__":

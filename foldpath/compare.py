@@ -58,6 +58,7 @@ class CompareRow:
     sequence: list
     status: str
     rmsd: float
+    route: str = ""  # how the extended start's pathway was made: "forward" or the fallback's
     majority: list | None = None
     majority_pct: float | None = None
     thesis_apf: str = ""
@@ -106,7 +107,8 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             continue
         res = fold(chain, params)
         row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
-                         sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd)
+                         sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd,
+                         route=res.route["kind"])
         mine = None
         if units is not None:
             names = {chain.pdb_id.upper(), str(t).upper()}
@@ -234,6 +236,8 @@ def markdown_table(rows) -> str:
     for r in rows:
         maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
         seq = _pretty_seq(r.sequence) if r.status != "unavailable" else f"unavailable: {r.note}"
+        if r.route and r.route != "forward":
+            seq += " *"
         cells = [r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj]
         if thesis:
             cells += [_pretty_order(r.thesis_apf), _tau(r.tau_apf, r.common_apf),
@@ -242,6 +246,10 @@ def markdown_table(rows) -> str:
         if scored:
             cells += [_plain(r.exp_local), _plain(r.exp_size), _plain(r.exp_burial)]
         lines.append("| " + " | ".join(cells + ([_over_starts(r)] if over else [])) + " |")
+    if any(r.route and r.route != "forward" for r in rows):
+        lines.append("\n\\* the fallback's pathway (the unfolding from the native read backwards, "
+                     "γ alone), not the forward flow of the chosen attraction, which did not "
+                     "converge: its order is the unfolding's")
     score, n = overall_agreement(rows)
     if n:
         lines.append(f"\nAgreement with experiment over all proteins: {score:.2f} ({n} pairs); "
@@ -277,13 +285,15 @@ def write_compare(rows, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "compare.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["pdb", "p", "dof", "status", "final_rmsd", "sequence", "majority", "majority_pct",
+        w.writerow(["pdb", "p", "dof", "status", "route", "final_rmsd", "sequence", "majority",
+                    "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
                     "experiment", "exp_score", "exp_pairs", "exp_local", "exp_size", "exp_burial",
                     "exp_units", "exp_starts", "exp_score_starts", "exp_ci_low", "exp_ci_high",
                     "exp_units_starts", "note"])
         for r in rows:
-            w.writerow([r.pdb, r.p, r.dof, r.status, f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
+            w.writerow([r.pdb, r.p, r.dof, r.status, r.route,
+                        f"{r.rmsd:.3f}" if math.isfinite(r.rmsd) else "",
                         " ".join(r.sequence), " ".join(r.majority or []),
                         "" if r.majority_pct is None else r.majority_pct, r.thesis_apf,
                         "" if not math.isfinite(r.tau_apf) else f"{r.tau_apf:.4f}", r.common_apf,

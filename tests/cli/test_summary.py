@@ -151,3 +151,27 @@ def test_compare_drops_the_thesis_columns_for_proteins_the_thesis_does_not_have(
     assert "thesis APF" in head and "τ vs APF (n)" in head and "thesis exp." in head
     for line in mixed.splitlines()[:4]:
         assert line.count("|") == head.count("|")  # every row has every column
+
+
+def test_compare_marks_a_pathway_the_fallback_made():
+    """A row whose extended-start pathway is the fallback's (reversed unfolding) is marked and
+    footnoted, since its order is the unfolding's and not the chosen attraction's."""
+    import csv
+
+    from foldpath.compare import markdown_table, write_compare
+
+    rows = [_row("1BDD", route="forward"), _row("1TEN", route="reversed-unfolding")]
+    text = markdown_table(rows)
+    body = text.splitlines()
+    assert "| 1BDD | 60 (115) | α1, α2 |" in body[2] and "*" not in body[2]
+    assert "| 1TEN | 60 (115) | α1, α2 * |" in body[3]
+    assert any(line.startswith("\\* the fallback's pathway") for line in body)
+    assert "fallback" not in markdown_table(rows[:1])  # no footnote when every path is forward
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        write_compare(rows, Path(tmp))
+        with open(Path(tmp) / "compare.csv") as fh:
+            got = [r["route"] for r in csv.DictReader(fh)]
+    assert got == ["forward", "reversed-unfolding"]

@@ -363,7 +363,7 @@ def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     for col, kind in (("exp_local", "local"), ("exp_size", "size"), ("exp_burial", "burial")):
         want = agreement(units, baseline_times(ch.residue_ids, c, units, kind))[0]
         assert float(row[col]) == pytest.approx(want, abs=1e-4)
-    assert row["exp_pairs"] == "2"
+    assert row["exp_pairs"] == "2" and row["route"] == "forward"
     line = [l for l in out.splitlines() if l.startswith("Agreement with experiment")][0]
     assert f"local-first {float(row['exp_local']):.2f}" in line and f"size-first {float(row['exp_size']):.2f}" in line
     assert f"burial-first {float(row['exp_burial']):.2f}" in line and "chance 0.50" in line
