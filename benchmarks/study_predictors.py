@@ -51,6 +51,20 @@ def _file(pdb: str) -> Path:
     raise FileNotFoundError(pdb)
 
 
+def nested_pairs(residue_ids, contacts, units, pdb: str) -> list[str]:
+    """The (early, late) pairs of ``units`` whose late unit is nested in the early one."""
+    idx = {u.name: contacts[unit_contacts(residue_ids, contacts, u)] for u in units}
+    out = []
+    for e in [u for u in units if u.stage == "early" and len(idx[u.name])]:
+        for lt in [u for u in units if u.stage == "late" and len(idx[u.name])]:
+            outer = idx[e.name]
+            inside = np.mean([np.mean((outer[:, 0] <= a) & (outer[:, 1] >= b)) >= 0.5
+                              for a, b in idx[lt.name]])
+            if inside >= 0.5:
+                out.append(f"{pdb}: {lt.name} inside {e.name} ({inside:.2f} of its contacts)")
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
@@ -72,6 +86,11 @@ def main() -> None:
                 idx = unit_contacts(ch.residue_ids, c, u)
                 t[u.name] = (float(f(c, idx, e, nb)), len(idx)) if len(idx) else (math.nan, 0)
             scores[n][pdb] = agreement(us, t)
+    nested = []
+    for pdb, chain in experiment_targets(units):
+        us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain]
+        ch = load_chain(_file(pdb), chain=chain)
+        nested += nested_pairs(ch.residue_ids, native_contacts(ch.coords, 7.0, 3), us, pdb)
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]
     print("| predictor | " + " | ".join(proteins) + " | overall |")
     print("|---|" + "---|" * (len(proteins) + 1))
@@ -80,6 +99,12 @@ def main() -> None:
         den = sum(k for _, k in scores[n].values() if k)
         cells = [f"{scores[n][p][0]:.2f}" for p in proteins]
         print(f"| {n} | " + " | ".join(cells) + f" | {num / den:.2f} ({den}) |")
+    print(f"\n{len(nested)} (early, late) pairs whose late unit lies inside the early unit's loops "
+          "(half or more of its contacts inside the sequence interval of half or more of the early "
+          "unit's contacts), so that a path on which a contact forms only once the chain between "
+          "its residues is near native cannot form the early unit first:")
+    for line in nested:
+        print(f"- {line}")
 
 
 if __name__ == "__main__":

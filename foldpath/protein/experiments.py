@@ -24,8 +24,8 @@ from ..errors import ParameterError, SelectionError
 from .structure import _rkey, parse_residue_range
 
 __all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS",
-           "scores_over_starts", "bootstrap_interval", "pooled_interval", "BASELINES", "BASELINE_LABELS",
-           "baseline_times", "contact_count_correlation"]
+           "scores_over_starts", "bootstrap_interval", "pooled_interval", "BASELINES",
+           "BASELINE_LABELS", "baseline_times", "contact_count_correlation"]
 
 COLUMNS = ("pdb", "chain", "unit", "residues", "stage", "evidence", "source")
 
