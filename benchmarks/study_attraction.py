@@ -77,7 +77,11 @@ def main() -> None:
             for r in rows:
                 if r.pdb in scored:
                     v = r.exp_score if measure == "extended" else r.exp_score_starts
-                    mark = "*" if measure == "extended" and r.route != "forward" else ""
+                    if measure == "extended":
+                        mark = "*" if r.route != "forward" else ""
+                    else:
+                        fb = r.exp_starts - r.exp_starts_forward
+                        mark = f" ({fb} fb)" if fb > 0 else ""
                     cells.append("" if not math.isfinite(v) else f"{v:.2f}{mark}")
             if measure == "extended":
                 total = f"{overall_agreement(rows)[0]:.2f}"
@@ -95,6 +99,8 @@ def main() -> None:
         if measure == "extended":
             print("\n\\* the forward flow did not converge: the cell scores the fallback's pathway "
                   "(the unfolding read backwards, γ alone), not the candidate's")
+        else:
+            print("\n(n fb): n of the protein's scored starts have the fallback's pathway")
 
 
 if __name__ == "__main__":

@@ -75,6 +75,7 @@ class CompareRow:
     exp_size: float = math.nan  # the size-first predictor on the same pairs
     exp_burial: float = math.nan  # the burial-first predictor on the same pairs
     exp_starts: int = 0  # converged perturbed starts scored
+    exp_starts_forward: int = 0  # of them, those whose pathway is the forward flow's
     exp_score_starts: float = math.nan  # mean agreement over them
     exp_ci: tuple = (math.nan, math.nan)  # its 95 % percentile bootstrap interval
     exp_units_starts: str = ""  # unit=stage:mean time over starts, …
@@ -158,6 +159,10 @@ def _score_starts(row, res, df, units) -> None:
     ok = scores[np.isfinite(scores)]
     row.exp_start_scores = scores
     row.exp_starts = int(len(ok))
+    if "route" in df.columns:  # per_start and scores follow the converged rows in order
+        route = df.set_index("start")["route"]
+        row.exp_starts_forward = int(sum(route[s] == "forward"
+                                         for (s, _, _), v in zip(per_start, scores) if np.isfinite(v)))
     row.exp_score_starts = float(ok.mean()) if len(ok) else math.nan
     row.exp_ci = bootstrap_interval(ok)
     row.exp_units_starts = ", ".join(
@@ -266,7 +271,9 @@ def _over_starts(r) -> str:
     if not math.isfinite(r.exp_score_starts):
         return ""
     lo, hi = r.exp_ci
-    return f"{r.exp_score_starts:.2f} [{lo:.2f}, {hi:.2f}] ({r.exp_starts} starts)"
+    fallback = r.exp_starts - r.exp_starts_forward
+    note = f", {fallback} by the fallback" if fallback > 0 else ""
+    return f"{r.exp_score_starts:.2f} [{lo:.2f}, {hi:.2f}] ({r.exp_starts} starts{note})"
 
 
 def _plain(v: float) -> str:
@@ -289,7 +296,8 @@ def write_compare(rows, out: Path) -> None:
                     "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
                     "experiment", "exp_score", "exp_pairs", "exp_local", "exp_size", "exp_burial",
-                    "exp_units", "exp_starts", "exp_score_starts", "exp_ci_low", "exp_ci_high",
+                    "exp_units", "exp_starts", "exp_starts_forward", "exp_score_starts",
+                    "exp_ci_low", "exp_ci_high",
                     "exp_units_starts", "note"])
         for r in rows:
             w.writerow([r.pdb, r.p, r.dof, r.status, r.route,
@@ -300,7 +308,7 @@ def write_compare(rows, out: Path) -> None:
                         r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
                         r.common_prm, r.experiment,
                         _f4(r.exp_score), r.exp_pairs, _f4(r.exp_local), _f4(r.exp_size),
-                        _f4(r.exp_burial), r.exp_units, r.exp_starts,
+                        _f4(r.exp_burial), r.exp_units, r.exp_starts, r.exp_starts_forward,
                         _f4(r.exp_score_starts), _f4(r.exp_ci[0]), _f4(r.exp_ci[1]),
                         r.exp_units_starts, r.note])
     text = ("# Comparative study (Table 4.5)\n\n" + markdown_table(rows) + "\n\n"

@@ -30,7 +30,7 @@ FIXED_COLUMNS = ["start", "seed", "pool_index", "n_perturbed", "start_gamma", "t
 # after the t_<element> columns: the step at which Q first reached 0.5 (method's formation
 # profile) and every native contact's first-formation step (−1: never), space-separated, in
 # the order of the reference fold's contacts.csv; they give unit times and profiles per start
-TAIL_COLUMNS = ["q50_step", "first_steps"]
+TAIL_COLUMNS = ["q50_step", "first_steps", "route"]
 
 
 @dataclass(frozen=True)
@@ -111,7 +111,8 @@ def run_start(chain: Chain, params: FoldParams, pool: np.ndarray, seed: int, mag
                  _fmt(res.final_rmsd), str(sum(e["accepted"] for e in res.run.escapes)),
                  " ".join(res.sequence), reason]
         cells += [_fmt(table.get(k), "{:.3f}") for k in keys]
-        cells += [str(first_reach(res.run.series["Q"], 0.5)), " ".join(str(int(v)) for v in res.run.first_step)]
+        cells += [str(first_reach(res.run.series["Q"], 0.5)),
+                  " ".join(str(int(v)) for v in res.run.first_step), res.route["kind"]]
     except Exception as e:  # noqa: BLE001 - a numerical failure is a result, not a crash
         cells = [str(index), str(st.seed), str(st.pool_index), str(st.n_perturbed),
                  _fmt(st.gamma, "{:.4f}"), str(st.tries), "", "error", "", "", "", _clean(e)]

@@ -175,3 +175,15 @@ def test_compare_marks_a_pathway_the_fallback_made():
         with open(Path(tmp) / "compare.csv") as fh:
             got = [r["route"] for r in csv.DictReader(fh)]
     assert got == ["forward", "reversed-unfolding"]
+
+
+def test_compare_says_how_many_starts_the_fallback_made():
+    from foldpath.compare import markdown_table
+
+    row = _row("1TEN", route="forward", exp_score=0.5, exp_pairs=4, exp_starts=30,
+               exp_starts_forward=26, exp_score_starts=0.5, exp_ci=(0.4, 0.6),
+               exp_start_scores=[0.5] * 30)
+    assert "0.50 [0.40, 0.60] (30 starts, 4 by the fallback)" in markdown_table([row])
+    all_forward = _row("1TEN", exp_score=0.5, exp_pairs=4, exp_starts=30, exp_starts_forward=30,
+                       exp_score_starts=0.5, exp_ci=(0.4, 0.6), exp_start_scores=[0.5] * 30)
+    assert "(30 starts) |" in markdown_table([all_forward])

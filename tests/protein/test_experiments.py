@@ -272,6 +272,8 @@ def test_compare_over_starts_prints_scores_with_intervals(data_dir, tmp_path, ca
         s = [1.0 if t["helix2"] < t[lt] else 0.5 if t["helix2"] == t[lt] else 0.0 for lt in ("helix1", "helix3")]
         scores.append(sum(s) / 2)
     assert int(row["exp_starts"]) == len(scores)
+    fwd = df[df["status"] == "converged"]["route"].eq("forward").sum()  # 1BDD folds forward
+    assert int(row["exp_starts_forward"]) == fwd == len(scores)
     assert float(row["exp_score_starts"]) == pytest.approx(np.mean(scores), abs=1e-4)
     assert float(row["exp_ci_low"]) <= float(row["exp_score_starts"]) <= float(row["exp_ci_high"])
 
