@@ -13,7 +13,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ._jit import copy1, copy2, given, inner, jit, keyed, piece, set_threads
+from ._jit import copy1, copy2, given, heap_record, inner, jit, keyed, piece, set_threads
 from ._apf import (adapted_k, blended_gradient, contact_term, gamma_deg2, goal_offsets,
                    log_phi_hat, log_potential_gradient, phi_check, weighted_gamma_deg2)
 from ._kinematics import angle_gradient, nerf
@@ -25,6 +25,7 @@ from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_liste
                       superposed_max_move, superposed_rmsd, swept_clearance,
                       swept_clearance_listed)
 from ._escapes import begin_strategy, escape_accepted, walk_blocked, walk_leg
+from ._records import Geometry, Records
 from ._records import (CANCELLED, CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_NONE, MAX_STEPS,
                        MAX_WORK, NUMERICAL, PAIRS_SERIAL, PROGRESS, NEAR_SKIN, SLIDE_GAP, STALL,
                        STALLED, STUCK)
@@ -34,17 +35,24 @@ from ._records import (CRAWL_FRACTION, CRAWL_LIMITED, ER_ACCEPTED, ER_GAMMA_AFTE
                        SER_LOG_BETA, SER_LOG_PHI_HAT, SER_MOVE, SER_PHI_CHECK, SER_Q,
                        THETA_MARGIN)
 
-# the arrays one run works in (allocated once per run, inside the kernel)
-Work = namedtuple("Work", "w goal trial diff grad_S grad step local forces t_local t_forces pose "
-                          "flips walk_dir caps levers dwt best_g pw mwork "
-                          "s_w s_goal s_first s_pose push step0 kept near native x_near tight "
-                          "go_forces go_grad ft")
+# the arrays one run works in (allocated once per run, inside the kernel): a heap record, so the
+# kernels pass it by reference
+WorkType, Work = heap_record("Work", tuple(
+    "w goal trial diff grad_S grad step local forces t_local t_forces pose flips walk_dir caps "
+    "levers dwt best_g pw mwork s_w s_goal s_first s_pose push step0 kept near native x_near "
+    "tight go_forces go_grad ft".split()), __name__)
 # what a run uses beyond a protein fold, known when the driver is compiled: True, or None when
 # the run does not use it (then its code is not compiled: ``_jit.given``). robots: partial
 # information or noisy readings (Ch. 3); go: the contact tier
 Features = namedtuple("Features", "robots go blocks")
 # partial information and noisy readings (robot chains, Ch. 3)
-Readings = namedtuple("Readings", "lo hi cnt Cw Qs read_w read_x read_f read_d over")
+ReadingsType, Readings = heap_record(
+    "Readings", ("lo", "hi", "cnt", "Cw", "Qs", "read_w", "read_x", "read_f", "read_d", "over"),
+    __name__)
+# the run's chain and its outputs as the driver's pieces take them: the same fields as the
+# caller's named tuples (_records.Geometry, _records.Records), held by reference
+GeometryRefType, GeometryRef = heap_record("GeometryRef", Geometry._fields, __name__)
+RecordsRefType, RecordsRef = heap_record("RecordsRef", Records._fields, __name__)
 
 NEAR_UNKNOWN = 0  # what the near list says of a trial (_near_verdict)
 NEAR_OVERLAP = 1
@@ -647,6 +655,10 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
     Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
     """
     np.random.seed(esc.seed)
+    geo = GeometryRef(geo.lengths, geo.radii, geo.n_theta, geo.min_sep, geo.wrap_phi,
+                      geo.angle_weight, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps, geo.go_scale)
+    rec = RecordsRef(rec.series, rec.frames, rec.frame_steps, rec.frame_pose, rec.first_step,
+                     rec.esc_rec, rec.angle_path, rec.counts, rec.state)
     n = w0.shape[0]
     p = geo.lengths.shape[0] + 1
     guard = sen.noise_std == 0.0  # noisy robots act on their readings and may collide (counted)

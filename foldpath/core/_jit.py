@@ -22,6 +22,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import numba  # noqa: E402
 import numba.extending  # noqa: E402
+from numba.experimental import structref  # noqa: E402
 
 STAMP = "foldpath-kernels.sha256"
 
@@ -139,3 +140,35 @@ def copy2(dst, src):
     for i in range(src.shape[0]):
         for j in range(src.shape[1]):
             dst[i, j] = src[i, j]
+
+
+def heap_record(name: str, fields: tuple, module: str):
+    """(its numba type class, its class) of a record of named fields held on the heap, for the
+    records the driver's kernels pass to one another: a kernel takes it as one reference, where a
+    named tuple is passed field by field (each array field as seven values, each reference
+    counted), which made the driver's code, and its compile time, grow with every field and
+    every call. Built in a kernel by ``name(field, …)`` (positional, in ``fields`` order); its
+    fields read and written as attributes. The classes are named ``<name>Type`` and ``<name>``
+    in ``module``, which must bind them under those names (numba's cache refers to them)."""
+    tcls = type(f"{name}Type", (numba.types.StructRef,),
+                {"preprocess_fields": _unliteral_fields, "__module__": module})
+    structref.register(tcls)
+    pcls = type(name, (structref.StructRefProxy,), {"__module__": module})
+    params = ", ".join(fields)
+    body = "".join(f"        r.{f} = {f}\n" for f in fields)
+    # the constructor under a name of its own (see _key_stub: compiled functions named alike
+    # resolve to each other's code across processes)
+    src = (f"def {name}_new({params}):\n"
+           f"    t = tcls(list(zip({list(fields)!r}, [{params}])))\n"
+           f"    def {name}_new_impl({params}):\n"
+           f"        r = new(t)\n{body}        return r\n"
+           f"    return {name}_new_impl\n")
+    scope = {"tcls": tcls, "new": structref.new, "__name__": module}
+    exec(src, scope)
+    numba.extending.overload(pcls, jit_options=dict(nogil=True, fastmath=False,
+                                                    error_model="numpy"))(scope[f"{name}_new"])
+    return tcls, pcls
+
+
+def _unliteral_fields(self, fields):
+    return tuple((name, numba.types.unliteral(t)) for name, t in fields)
