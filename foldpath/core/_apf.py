@@ -92,11 +92,17 @@ def log_potential_gradient(diff, gamma, k, angle_grad_S, out):
 
 
 @jit
-def contact_term(x, ci, cj, d0, eps, forces):
-    """The contact tier G = Σ_c ε_c (d_c − d⁰_c)² (Å²) over the listed bead pairs, each pulled
-    towards its goal distance d⁰_c; fills forces[m] = ∂G/∂x_m."""
+def contact_term(x, ci, cj, d0, eps, r, forces):
+    """The contact tier G = Σ_c ε_c f_c(d_c) (Å²) over the listed bead pairs, each pulled
+    towards its goal distance d⁰_c; fills forces[m] = ∂G/∂x_m.
+
+    r ≤ 0 (no range): f_c = (d − d⁰)², the harmonic tier, whose pull grows with the distance
+    still to close. r > 0 (Å): f_c = r² ln(1 + ((d − d⁰)/r)²), harmonic for |d − d⁰| ≪ r, with
+    the force 2(d − d⁰)/(1 + ((d − d⁰)/r)²) bounded by r: a short-ranged contact, whose pull no
+    longer grows with the distance."""
     forces[:] = 0.0
     g = 0.0
+    ranged = r > 0.0
     for c in range(ci.shape[0]):
         a = ci[c]
         b = cj[c]
@@ -105,9 +111,15 @@ def contact_term(x, ci, cj, d0, eps, forces):
         r2 = x[a, 2] - x[b, 2]
         d = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
         e = d - d0[c]
-        g += eps[c] * e * e
+        q = 1.0  # f_c'(d) = 2 e / q
+        if ranged:
+            u = e / r
+            g += eps[c] * (r * r) * math.log1p(u * u)
+            q = 1.0 + u * u
+        else:
+            g += eps[c] * e * e
         if d > 0.0:
-            f = 2.0 * eps[c] * e / d
+            f = 2.0 * eps[c] * e / (d * q)
             forces[a, 0] += f * r0
             forces[a, 1] += f * r1
             forces[a, 2] += f * r2

@@ -104,7 +104,7 @@ def _attraction(wk, geo):
 def _contact(wk, geo):
     """go_scale · G, the contact tier at the current state; its bead gradient in wk.go_forces."""
     return geo.go_scale * contact_term(wk.local, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps,
-                                       wk.go_forces)
+                                       geo.go_range, wk.go_forces)
 
 
 _contact_if = given(_contact, 0.0)

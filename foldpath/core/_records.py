@@ -90,9 +90,10 @@ STALL = 2
 # the chain: bond lengths (Å), radii (Å), number of θ, smallest |i − j| in β, φ wrapped; the
 # attraction's per-angle weights in γ (angle_weight, empty: all 1) and its contact tier
 # (_apf.contact_term): bead pairs go_i, go_j pulled towards their goal distances go_d0 (Å) with
-# weights go_eps, scaled by go_scale (deg²/Å²; 0: no contact tier)
+# weights go_eps, scaled by go_scale (deg²/Å²; 0: no contact tier), with the range go_range (Å;
+# 0: none, the harmonic tier)
 Geometry = namedtuple("Geometry", "lengths radii n_theta min_sep wrap_phi angle_weight go_i go_j "
-                                  "go_d0 go_eps go_scale")
+                                  "go_d0 go_eps go_scale go_range")
 # how a step is taken (radians; γ in deg²); rmsd_tol (Å, ≤ 0 off): convergence also needs the
 # superposed C-alpha RMSD to the goal conformation below it
 Stepping = namedtuple("Stepping", "rule step_cap near_goal dt gamma_tol max_steps max_halvings reach "

@@ -155,7 +155,8 @@ class EscapePolicy:
 
 @dataclass(frozen=True)
 class ContactTier:
-    """A contact tier in the attraction: a = γ + scale · Σ_c ε_c (d_c − d⁰_c)².
+    """A contact tier in the attraction: a = γ + scale · Σ_c ε_c f_c(d_c), f_c = (d_c − d⁰_c)²
+    (harmonic, ``range`` 0) or r² ln(1 + ((d_c − d⁰_c)/r)²) with the range r = ``range`` > 0.
 
     Each listed bead pair c is pulled towards its goal distance d⁰_c, so the potential sees the
     native contacts themselves and not only the angles: a pair with a large weight ε_c pulls its
@@ -166,12 +167,16 @@ class ContactTier:
     distances : ndarray (c,), Å, the goal distances d⁰.
     weights : ndarray (c,), the ε_c (≥ 0).
     scale : deg²/Å², the tier's weight against γ (> 0).
+    range : Å, the contacts' range r (finite, ≥ 0; 0: none, the harmonic tier). With a range a
+        contact's force is bounded (by r, at |d − d⁰| = r): a region's pull grows with how many
+        contacts it has and how strong, not with how far they still are from native.
     """
 
     pairs: np.ndarray
     distances: np.ndarray
     weights: np.ndarray
     scale: float
+    range: float = 0.0
 
     def __post_init__(self):
         c = np.asarray(self.pairs).reshape(-1, 2).shape[0]
@@ -180,6 +185,8 @@ class ContactTier:
         if not (self.scale > 0 and np.all(np.asarray(self.weights) >= 0)
                 and np.all(np.isfinite(self.distances))):
             raise ValueError("a contact tier's scale must be > 0, its weights ≥ 0, its distances finite")
+        if not (math.isfinite(self.range) and self.range >= 0):
+            raise ValueError("a contact tier's range must be finite and ≥ 0 Å (0: harmonic)")
 
 
 @dataclass
@@ -391,10 +398,11 @@ def _angle_weights(weights, n: int, complete: bool) -> np.ndarray:
 
 
 def _contact_arrays(tier: ContactTier | None, p: int, complete: bool) -> tuple:
-    """(go_i, go_j, go_d0, go_eps, go_scale) of Geometry: empty with scale 0 without a tier."""
+    """(go_i, go_j, go_d0, go_eps, go_scale, go_range) of Geometry: empty with scale 0 without a
+    tier."""
     if tier is None:
         z = np.zeros(0)
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z, z.copy(), 0.0
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z, z.copy(), 0.0, 0.0
     if not complete:
         raise ValueError("a contact tier needs complete information without noise")
     pairs = np.ascontiguousarray(tier.pairs, dtype=np.int64).reshape(-1, 2)
@@ -402,7 +410,7 @@ def _contact_arrays(tier: ContactTier | None, p: int, complete: bool) -> tuple:
         raise ValueError(f"contact tier pairs must index the {p} beads")
     return (pairs[:, 0].copy(), pairs[:, 1].copy(),
             np.array(tier.distances, dtype=float), np.array(tier.weights, dtype=float),
-            float(tier.scale))
+            float(tier.scale), float(tier.range))
 
 
 def straight_join(w_from, w_to, lengths, radius, beta_separation, bead_cap, sub_step,

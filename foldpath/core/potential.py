@@ -112,7 +112,7 @@ class ChainPotential:
                 scale = float(tier.scale)
                 gamma += scale * _apf.contact_term(
                     x, pairs[:, 0].copy(), pairs[:, 1].copy(), np.asarray(tier.distances, float),
-                    np.asarray(tier.weights, float), go_forces)
+                    np.asarray(tier.weights, float), float(tier.range), go_forces)
                 _kinematics.angle_gradient(x, go_forces, self.n_theta, go_grad)
             _apf.blended_gradient(diff, weight, gamma, float(k), go_grad, scale, grad_s, grad)
         lph = _apf.log_phi_hat(gamma, float(k), log_beta)

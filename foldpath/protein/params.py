@@ -14,6 +14,7 @@ purpose; those are :data:`PROTEIN_DEFAULTS`, each with its reason.
 
 from __future__ import annotations
 
+import math
 from dataclasses import MISSING, asdict, dataclass, field, fields
 
 import numpy as np
@@ -133,6 +134,8 @@ def _checks(p: "FoldParams") -> list:
         (p.unfold_slide_after >= 0, "unfold_slide_after must be ≥ 0"),
         (p.unfold_alongside >= -1, "unfold_alongside must be ≥ -1 (-1: one after the other)"),
         (p.contact_scale >= 0, "contact_scale must be ≥ 0 deg²/Å² (0: off)"),
+        (math.isfinite(p.contact_range) and p.contact_range >= 0,
+         "contact_range must be finite and ≥ 0 Å (0: none, the harmonic tier)"),
         (p.burial_weights in BURIAL_WEIGHTS,
          f"burial_weights must be one of {', '.join(BURIAL_WEIGHTS)}"),
         (p.contact_weights in CONTACT_WEIGHTS,
@@ -250,6 +253,11 @@ class FoldParams:
     contact_weights: str = param(ATTRACTION["contact_weights"], (
         "ε of each native contact in the tier: uniform, burial (its residues' native contacts), "
         "loop (1/ln|i-j|)"), group="attraction", choices=CONTACT_WEIGHTS)
+    contact_range: float = param(ATTRACTION["contact_range"], (
+        "range r of each native contact in the tier: r² ln(1 + ((d - d⁰)/r)²) in place of "
+        "(d - d⁰)², harmonic near d⁰ with a force bounded by r, so a region pulls by how many "
+        "contacts it has, not by how far they are (0: none, the harmonic tier)"),
+        group="attraction", metavar="Å")
     angle_burial: float = param(ATTRACTION["angle_burial"], (
         "per-angle weights in γ, (1 + burial)^A: the angles of densely packed regions (their "
         "beads' native contacts) pulled harder"), group="attraction", metavar="A")
@@ -299,7 +307,7 @@ class FoldParams:
         if self.contact_scale <= 0 or len(contacts) == 0:
             return None
         return ContactTier(contacts, distances, contact_weights(contacts, p, self.contact_weights),
-                           self.contact_scale)
+                           self.contact_scale, self.contact_range)
 
     def gamma_weights(self, contacts: np.ndarray, coords: np.ndarray, residue_names=None):
         """The forward flow's per-angle weights in γ (native ``coords`` (p, 3); the residues'

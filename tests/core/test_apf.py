@@ -123,10 +123,78 @@ def test_contact_term_value_and_forces():
     eps = rng.uniform(0.5, 2.0, 6)
     G = lambda y: float(np.sum(eps * (np.linalg.norm(y[ci] - y[cj], axis=1) - d0) ** 2))  # noqa: E731
     forces = np.full_like(x, np.nan)
-    assert A.contact_term(x, ci, cj, d0, eps, forces) == pytest.approx(G(x), rel=1e-12)
+    assert A.contact_term(x, ci, cj, d0, eps, 0.0, forces) == pytest.approx(G(x), rel=1e-12)
     fd = _central(lambda v: G(v.reshape(x.shape)), x.ravel()).reshape(x.shape)
     np.testing.assert_allclose(forces, fd, rtol=1e-6, atol=1e-7)
     assert np.all(forces[[1, 6]] == 0.0)  # beads in no contact feel nothing
+
+
+def _contacts(rng, p=12):
+    x = rng.normal(scale=5.0, size=(p, 3))
+    ci = np.array([0, 2, 3, 5, 0, 7], dtype=np.int64)
+    cj = np.array([4, 9, 11, 8, 10, 11], dtype=np.int64)
+    return x, ci, cj, rng.uniform(4.0, 8.0, 6), rng.uniform(0.5, 2.0, 6)
+
+
+@pytest.mark.parametrize("r", [0.5, 2.0, 8.0])
+def test_ranged_contact_term_value_forces_and_bound(r):
+    """G = Σ ε r² ln(1 + ((d − d⁰)/r)²): the value against numpy, the bead forces against
+    central differences, and each contact's force along its pair at most ε·r."""
+    rng = np.random.default_rng(11)
+    x, ci, cj, d0, eps = _contacts(rng)
+
+    def G(y):
+        e = np.linalg.norm(y[ci] - y[cj], axis=1) - d0
+        return float(np.sum(eps * r * r * np.log1p((e / r) ** 2)))
+
+    forces = np.full_like(x, np.nan)
+    assert A.contact_term(x, ci, cj, d0, eps, r, forces) == pytest.approx(G(x), rel=1e-12)
+    fd = _central(lambda v: G(v.reshape(x.shape)), x.ravel()).reshape(x.shape)
+    np.testing.assert_allclose(forces, fd, rtol=1e-6, atol=1e-7)
+    assert np.all(forces[[1, 6]] == 0.0)
+    # one contact at a time, stretched far beyond its range: its force is bounded by ε r
+    one = np.zeros_like(x)
+    for c in range(len(ci)):
+        far = x.copy()
+        far[cj[c]] = far[ci[c]] + (d0[c] + 50.0 * r) * np.array([1.0, 0.0, 0.0])
+        A.contact_term(far, ci[c:c + 1], cj[c:c + 1], d0[c:c + 1], eps[c:c + 1], r, one)
+        assert np.linalg.norm(one[ci[c]]) <= eps[c] * r * (1 + 1e-12)
+        assert np.linalg.norm(one[ci[c]]) > 0.0
+
+
+def _harmonic_reference(x, ci, cj, d0, eps, forces):
+    """The harmonic contact_term before it had a range, line for line in Python floats."""
+    forces[:] = 0.0
+    g = 0.0
+    for c in range(ci.shape[0]):
+        a, b = ci[c], cj[c]
+        r0, r1, r2 = (float(x[a, k] - x[b, k]) for k in range(3))
+        d = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        e = d - d0[c]
+        g += eps[c] * e * e
+        if d > 0.0:
+            f = 2.0 * eps[c] * e / d
+            for k, rk in enumerate((r0, r1, r2)):
+                forces[a, k] += f * rk
+                forces[b, k] -= f * rk
+    return g
+
+
+def test_contact_term_without_range_is_the_harmonic_one_bit_for_bit():
+    """range 0 is the harmonic tier exactly (same value and forces to the last bit); a range far
+    beyond every offset approaches it."""
+    rng = np.random.default_rng(12)
+    x, ci, cj, d0, eps = _contacts(rng)
+    x[3] = x[11]  # a pair at distance 0 takes the d > 0 guard
+    got, want = np.empty_like(x), np.empty_like(x)
+    g = A.contact_term(x, ci, cj, d0, eps, 0.0, got)
+    assert g == _harmonic_reference(x, ci, cj, d0, eps, want)
+    np.testing.assert_array_equal(got, want)
+    far = np.empty_like(x)
+    assert A.contact_term(x, ci, cj, d0, eps, 1e6, far) == pytest.approx(g, rel=1e-9)
+    np.testing.assert_allclose(far, got, rtol=1e-9, atol=1e-12)
+    near = np.empty_like(x)
+    assert A.contact_term(x, ci, cj, d0, eps, 1.0, near) < g  # a range lowers every offset's cost
 
 
 @pytest.mark.parametrize("weighted, scale", [(False, 0.0), (True, 0.0), (True, 25.0), (False, 3.0)])

@@ -152,10 +152,12 @@ def test_pair_term_equals_a_plain_sum_of_logs(p, spread):
     np.testing.assert_allclose(f, ref, rtol=1e-10, atol=1e-12)
 
 
-@pytest.mark.parametrize("scheme", ["uniform", "burial", "loop"])
-def test_contact_tier_gradient_matches_central_differences(chains, scheme):
-    """log φ̂ with the attraction γ + scale·Σ ε (d − d⁰)²: the analytic gradient (the driver's
-    kernels) against central differences of the value."""
+@pytest.mark.parametrize("scheme, reach", [("uniform", 0.0), ("burial", 0.0), ("loop", 0.0),
+                                           ("uniform", 2.0), ("burial", 0.5)])
+def test_contact_tier_gradient_matches_central_differences(chains, scheme, reach):
+    """log φ̂ with the attraction γ + scale·Σ ε f(d) (f = (d − d⁰)², or r² ln(1 + ((d − d⁰)/r)²)
+    with a range r): the analytic gradient (the driver's kernels) against central differences
+    of the value."""
     from foldpath.core.integrate import ContactTier
     from foldpath.protein.contacts import native_contacts
     from foldpath.protein.energetics import contact_weights
@@ -163,7 +165,7 @@ def test_contact_tier_gradient_matches_central_differences(chains, scheme):
     ch = chains("1BDD")
     c = native_contacts(ch.coords, 7.0, 3)
     d0 = np.linalg.norm(ch.coords[c[:, 0]] - ch.coords[c[:, 1]], axis=1)
-    tier = ContactTier(c, d0, contact_weights(c, ch.n_residues, scheme), 0.7)
+    tier = ContactTier(c, d0, contact_weights(c, ch.n_residues, scheme), 0.7, reach)
     pot = ChainPotential(ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5), contact_tier=tier)
     plain = ChainPotential(ch.torsions, ch.lengths, np.full(ch.n_residues, 1.5))
     rng = np.random.default_rng(5)

@@ -77,3 +77,15 @@ def test_fold_params_mj_burial_uses_the_residues_energies(chains):
         p.gamma_weights(c, ch.coords)  # the energies need the names
     with pytest.raises(ParameterError):
         FoldParams(burial_weights="charge")
+
+
+def test_fold_params_contact_range_reaches_the_tier_and_is_checked():
+    c = np.array([[0, 4], [1, 7], [2, 9]])
+    d = np.array([5.0, 6.0, 6.5])
+    assert FoldParams(contact_scale=1.0).contact_tier(c, d, 10).range == 0.0  # harmonic by default
+    tier = FoldParams(contact_scale=2.0, contact_range=4.0).contact_tier(c, d, 10)
+    assert (tier.scale, tier.range) == (2.0, 4.0)
+    assert FoldParams(contact_range=4.0).contact_tier(c, d, 10) is None  # no scale: no tier
+    for bad in (-1.0, float("inf"), float("nan")):
+        with pytest.raises(ParameterError):
+            FoldParams(contact_scale=1.0, contact_range=bad)
