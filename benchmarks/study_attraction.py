@@ -9,6 +9,7 @@ size-first baselines on the same pairs. Asserts nothing. docs/method.md §11 is 
     python benchmarks/study_attraction.py                         # the candidates below
     python benchmarks/study_attraction.py --starts 30             # and over 30 perturbed starts
     python benchmarks/study_attraction.py --experiments FILE --set angle_span=1 --set angle_span=1,angle_burial=0.5
+    python benchmarks/study_attraction.py --details --set contact_scale=10,contact_range=4,contact_weights=burial
 """
 
 from __future__ import annotations
@@ -39,10 +40,15 @@ CANDIDATES = {
 
 
 def parse_set(text: str) -> dict:
+    """``field=v,field=v``: a number where it reads as one (contact_scale=1, contact_range=2),
+    else the text (contact_weights=burial, fallback=none)."""
     out = {}
     for part in text.split(","):
         k, v = part.split("=")
-        out[k.strip()] = v.strip() if k.strip() == "contact_weights" else float(v)
+        try:
+            out[k.strip()] = float(v)
+        except ValueError:
+            out[k.strip()] = v.strip()
     return out
 
 
@@ -53,6 +59,9 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=V[,FIELD=V]",
                     help="a candidate of your own (FoldParams fields); repeat for several")
+    ap.add_argument("--details", action="store_true",
+                    help="also print, per candidate and protein, the path's steps and route "
+                         "and each unit's stage and time")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     units = read_experiments(args.experiments)
@@ -68,27 +77,59 @@ def main() -> None:
         print(f"<!-- {name}: {time.time() - t0:.0f} s -->", flush=True)
     scored = [r.pdb for r in next(iter(rows_by.values())) if r.exp_pairs]
     for measure in (["extended"] + (["starts"] if args.starts else [])):
-        print(f"\n{'From the extended start' if measure == 'extended' else f'Mean over {args.starts} perturbed starts'}:\n")
-        print("| candidate | " + " | ".join(scored) + " | overall |")
-        print("|---|" + "---|" * (len(scored) + 1))
-        for name, rows in rows_by.items():
-            cells = []
-            for r in rows:
-                if r.pdb in scored:
-                    v = r.exp_score if measure == "extended" else r.exp_score_starts
-                    cells.append("" if not math.isfinite(v) else f"{v:.2f}")
-            if measure == "extended":
-                total = f"{overall_agreement(rows)[0]:.2f}"
-            else:
-                p, lo, hi = overall_over_starts(rows)
-                total = f"{p:.2f} [{lo:.2f}, {hi:.2f}]"
-            print(f"| {name} | " + " | ".join(cells) + f" | {total} |")
-        rows = next(iter(rows_by.values()))
-        for field, label in (("exp_local", "local-first"), ("exp_size", "size-first")):
-            cells = [f"{getattr(r, field):.2f}" for r in rows if r.pdb in scored]
-            print(f"| *{label}* | " + " | ".join(cells) + f" | {overall_agreement(rows, field)[0]:.2f} |")
-        print("| *pairs* | " + " | ".join(str(r.exp_pairs) for r in rows if r.pdb in scored)
-              + f" | {sum(r.exp_pairs for r in rows if r.pdb in scored)} |")
+        print_table(rows_by, scored, measure, args.starts)
+    if args.details:
+        print_details(rows_by, scored)
+
+
+def print_table(rows_by: dict, scored: list, measure: str, starts: int) -> None:
+    """One Markdown table, candidates × proteins, with the baselines under it. From the extended
+    start a cell whose path is the fallback's unfolding read backwards (γ alone, not the
+    candidate's attraction) is marked ᵘ, and the last columns pool only the forward paths."""
+    ext = measure == "extended"
+    print(f"\n{'From the extended start' if ext else f'Mean over {starts} perturbed starts'}:\n")
+    extra = (" forward paths | overall, forward paths only | size-first on them |" if ext
+             else " converged starts |")
+    print("| candidate | " + " | ".join(scored) + " | overall |" + extra)
+    print("|---|" + "---|" * (len(scored) + 4 if ext else len(scored) + 2))
+    for name, rows in rows_by.items():
+        cells = []
+        for r in rows:
+            if r.pdb in scored:
+                v = r.exp_score if ext else r.exp_score_starts
+                mark = "ᵘ" if ext and r.route == "reversed-unfolding" else ""
+                cells.append("" if not math.isfinite(v) else f"{v:.2f}{mark}")
+        if ext:
+            fwd = [r for r in rows if r.pdb in scored and r.route == "forward"]
+            total = f"{overall_agreement(rows)[0]:.2f} | {len(fwd)}/{len(scored)} | "
+            total += f"{overall_agreement(fwd)[0]:.2f} ({sum(r.exp_pairs for r in fwd)} pairs) | "
+            total += f"{overall_agreement(fwd, 'exp_size')[0]:.2f}"
+        else:
+            p, lo, hi = overall_over_starts(rows)
+            n = sum(r.exp_starts for r in rows if r.pdb in scored)
+            total = f"{p:.2f} [{lo:.2f}, {hi:.2f}] | {n}/{starts * len(scored)}"
+        print(f"| {name} | " + " | ".join(cells) + f" | {total} |")
+    rows = next(iter(rows_by.values()))
+    pad = " | | |" if ext else " |"
+    for field, label in (("exp_local", "local-first"), ("exp_size", "size-first")):
+        cells = [f"{getattr(r, field):.2f}" for r in rows if r.pdb in scored]
+        print(f"| *{label}* | " + " | ".join(cells) + f" | {overall_agreement(rows, field)[0]:.2f} |"
+              + pad)
+    print("| *pairs* | " + " | ".join(str(r.exp_pairs) for r in rows if r.pdb in scored)
+          + f" | {sum(r.exp_pairs for r in rows if r.pdb in scored)} |" + pad)
+
+
+def print_details(rows_by: dict, scored: list) -> None:
+    """Per candidate: each protein's extended-start path (steps, route, status) and its units'
+    stage:time (mean first-formation step), the reading behind every score."""
+    for name, rows in rows_by.items():
+        print(f"\nExtended-start paths, {name}:\n")
+        print("| protein | steps | route | status | score | units (stage:time) |")
+        print("|---|---|---|---|---|---|")
+        for r in rows:
+            if r.pdb in scored:
+                print(f"| {r.pdb} | {r.steps} | {r.route} | {r.status} | {r.exp_score:.2f} | "
+                      f"{r.exp_units} |")
 
 
 if __name__ == "__main__":

@@ -78,6 +78,8 @@ class CompareRow:
     exp_units_starts: str = ""  # unit=stage:mean time over starts, …
     exp_start_scores: object = None  # per-start scores (for the pooled interval)
     note: str = ""
+    route: str = ""  # how the path was made: forward, reversed-unfolding (FoldResult.route)
+    steps: int = 0  # steps of the path
 
 
 def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, workers=None,
@@ -105,7 +107,8 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             continue
         res = fold(chain, params)
         row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
-                         sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd)
+                         sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd,
+                         route=res.route["kind"], steps=res.run.steps)
         mine = None
         if units is not None:
             names = {chain.pdb_id.upper(), str(t).upper()}
