@@ -85,7 +85,8 @@ def main() -> None:
 def print_table(rows_by: dict, scored: list, measure: str, starts: int) -> None:
     """One Markdown table, candidates × proteins, with the baselines under it. From the extended
     start a cell whose path is the fallback's unfolding read backwards (γ alone, not the
-    candidate's attraction) is marked ᵘ, and the last columns pool only the forward paths."""
+    candidate's attraction) is marked ᵘ, one whose path did not converge (fallback none) ʲ, and
+    the last columns pool only the converged forward paths."""
     ext = measure == "extended"
     print(f"\n{'From the extended start' if ext else f'Mean over {starts} perturbed starts'}:\n")
     extra = (" forward paths | overall, forward paths only | size-first on them |" if ext
@@ -97,10 +98,11 @@ def print_table(rows_by: dict, scored: list, measure: str, starts: int) -> None:
         for r in rows:
             if r.pdb in scored:
                 v = r.exp_score if ext else r.exp_score_starts
-                mark = "ᵘ" if ext and r.route == "reversed-unfolding" else ""
+                mark = "" if not ext or _forward(r) else (
+                    "ᵘ" if r.route == "reversed-unfolding" else "ʲ")
                 cells.append("" if not math.isfinite(v) else f"{v:.2f}{mark}")
         if ext:
-            fwd = [r for r in rows if r.pdb in scored and r.route == "forward"]
+            fwd = [r for r in rows if r.pdb in scored and _forward(r)]
             total = f"{overall_agreement(rows)[0]:.2f} | {len(fwd)}/{len(scored)} | "
             total += f"{overall_agreement(fwd)[0]:.2f} ({sum(r.exp_pairs for r in fwd)} pairs) | "
             total += f"{overall_agreement(fwd, 'exp_size')[0]:.2f}"
@@ -117,6 +119,11 @@ def print_table(rows_by: dict, scored: list, measure: str, starts: int) -> None:
               + pad)
     print("| *pairs* | " + " | ".join(str(r.exp_pairs) for r in rows if r.pdb in scored)
           + f" | {sum(r.exp_pairs for r in rows if r.pdb in scored)} |" + pad)
+
+
+def _forward(row) -> bool:
+    """The path is the candidate's own forward flow, converged."""
+    return row.route == "forward" and row.status == "converged"
 
 
 def print_details(rows_by: dict, scored: list) -> None:
