@@ -81,6 +81,7 @@ class CompareRow:
     exp_units_starts: str = ""  # unit=stage:mean time over starts, …
     exp_start_scores: object = None  # per-start scores (for the pooled interval)
     note: str = ""
+    steps: int = 0  # steps of the extended start's path
 
 
 def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, workers=None,
@@ -109,7 +110,7 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
         res = fold(chain, params)
         row = CompareRow(pdb=chain.pdb_id, p=chain.n_residues, dof=chain.n_dof,
                          sequence=list(res.sequence), status=res.status, rmsd=res.final_rmsd,
-                         route=res.route["kind"])
+                         route=res.route["kind"], steps=res.run.steps)
         mine = None
         if units is not None:
             names = {chain.pdb_id.upper(), str(t).upper()}

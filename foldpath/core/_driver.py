@@ -112,7 +112,7 @@ def _attraction(wk, geo):
 def _contact(wk, geo):
     """go_scale · G, the contact tier at the current state; its bead gradient in wk.go_forces."""
     return geo.go_scale * contact_term(wk.local, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps,
-                                       wk.go_forces)
+                                       geo.go_range, wk.go_forces)
 
 
 _contact_if = given(_contact, 0.0)
@@ -656,7 +656,8 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
     """
     np.random.seed(esc.seed)
     geo = GeometryRef(geo.lengths, geo.radii, geo.n_theta, geo.min_sep, geo.wrap_phi,
-                      geo.angle_weight, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps, geo.go_scale)
+                      geo.angle_weight, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps, geo.go_scale,
+                      geo.go_range)
     rec = RecordsRef(rec.series, rec.frames, rec.frame_steps, rec.frame_pose, rec.first_step,
                      rec.esc_rec, rec.angle_path, rec.counts, rec.state)
     n = w0.shape[0]
