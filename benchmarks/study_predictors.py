@@ -72,12 +72,14 @@ def main() -> None:
     units = read_experiments(args.experiments)
     names = ["local-first", "size-first", "burial-first"] + list(EXTRA)
     scores = {n: {} for n in names}
+    nested = []
     for pdb, chain in experiment_targets(units):
         us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain]
         ch = load_chain(_file(pdb), chain=chain)
         c = native_contacts(ch.coords, 7.0, 3)
         e = contact_energies(ch.residue_names, c)
         nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
+        nested += nested_pairs(ch.residue_ids, c, us, pdb)
         for n, kind in zip(names[:3], ("local", "size", "burial")):
             scores[n][pdb] = agreement(us, baseline_times(ch.residue_ids, c, us, kind))
         for n, f in EXTRA.items():
@@ -86,11 +88,6 @@ def main() -> None:
                 idx = unit_contacts(ch.residue_ids, c, u)
                 t[u.name] = (float(f(c, idx, e, nb)), len(idx)) if len(idx) else (math.nan, 0)
             scores[n][pdb] = agreement(us, t)
-    nested = []
-    for pdb, chain in experiment_targets(units):
-        us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain]
-        ch = load_chain(_file(pdb), chain=chain)
-        nested += nested_pairs(ch.residue_ids, native_contacts(ch.coords, 7.0, 3), us, pdb)
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]
     print("| predictor | " + " | ".join(proteins) + " | overall |")
     print("|---|" + "---|" * (len(proteins) + 1))
