@@ -37,7 +37,7 @@ from ._records import (CRAWL_FRACTION, CRAWL_LIMITED, ER_ACCEPTED, ER_GAMMA_AFTE
 
 # the arrays one run works in (allocated once per run, inside the kernel): a heap record, so the
 # kernels pass it by reference
-WorkType, Work = heap_record("Work", tuple(
+WorkType, Work, _ = heap_record("Work", tuple(
     "w goal trial diff grad_S grad step local forces t_local t_forces pose flips walk_dir caps "
     "levers dwt best_g pw mwork s_w s_goal s_first s_pose push step0 kept near native x_near "
     "tight go_forces go_grad ft".split()), __name__)
@@ -46,13 +46,14 @@ WorkType, Work = heap_record("Work", tuple(
 # information or noisy readings (Ch. 3); go: the contact tier
 Features = namedtuple("Features", "robots go blocks")
 # partial information and noisy readings (robot chains, Ch. 3)
-ReadingsType, Readings = heap_record(
+ReadingsType, Readings, _ = heap_record(
     "Readings", ("lo", "hi", "cnt", "Cw", "Qs", "read_w", "read_x", "read_f", "read_d", "over"),
     __name__)
 # the run's chain and its outputs as the driver's pieces take them: the same fields as the
 # caller's named tuples (_records.Geometry, _records.Records), held by reference
-GeometryRefType, GeometryRef = heap_record("GeometryRef", Geometry._fields, __name__)
-RecordsRefType, RecordsRef = heap_record("RecordsRef", Records._fields, __name__)
+GeometryRefType, GeometryRef, geometry_ref = heap_record("GeometryRef", Geometry._fields,
+                                                         __name__)
+RecordsRefType, RecordsRef, records_ref = heap_record("RecordsRef", Records._fields, __name__)
 
 NEAR_UNKNOWN = 0  # what the near list says of a trial (_near_verdict)
 NEAR_OVERLAP = 1
@@ -655,11 +656,8 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
     Returns (status, steps, n_frames, n_escapes, work_steps, final γ).
     """
     np.random.seed(esc.seed)
-    geo = GeometryRef(geo.lengths, geo.radii, geo.n_theta, geo.min_sep, geo.wrap_phi,
-                      geo.angle_weight, geo.go_i, geo.go_j, geo.go_d0, geo.go_eps, geo.go_scale,
-                      geo.go_range)
-    rec = RecordsRef(rec.series, rec.frames, rec.frame_steps, rec.frame_pose, rec.first_step,
-                     rec.esc_rec, rec.angle_path, rec.counts, rec.state)
+    geo = geometry_ref(geo)
+    rec = records_ref(rec)
     n = w0.shape[0]
     p = geo.lengths.shape[0] + 1
     guard = sen.noise_std == 0.0  # noisy robots act on their readings and may collide (counted)

@@ -143,13 +143,15 @@ def copy2(dst, src):
 
 
 def heap_record(name: str, fields: tuple, module: str):
-    """(its numba type class, its class) of a record of named fields held on the heap, for the
-    records the driver's kernels pass to one another: a kernel takes it as one reference, where a
-    named tuple is passed field by field (each array field as seven values, each reference
-    counted), which made the driver's code, and its compile time, grow with every field and
-    every call. Built in a kernel by ``name(field, …)`` (positional, in ``fields`` order); its
-    fields read and written as attributes. The classes are named ``<name>Type`` and ``<name>``
-    in ``module``, which must bind them under those names (numba's cache refers to them)."""
+    """(its numba type class, its class, its converter) of a record of named fields held on the
+    heap, for the records the driver's kernels pass to one another: a kernel takes it as one
+    reference, where a named tuple is passed field by field (each array field as seven values,
+    each reference counted), which made the driver's code, and its compile time, grow with every
+    field and every call. Built in a kernel by ``name(field, …)`` (positional, in ``fields``
+    order), or by ``converter(t)`` from anything with those attributes (a named tuple of the same
+    fields: a field added to the tuple needs no edit here); its fields read and written as
+    attributes. The classes are named ``<name>Type`` and ``<name>`` in ``module``, which must
+    bind them under those names (numba's cache refers to them)."""
     tcls = type(f"{name}Type", (numba.types.StructRef,),
                 {"preprocess_fields": _unliteral_fields, "__module__": module})
     structref.register(tcls)
@@ -163,11 +165,16 @@ def heap_record(name: str, fields: tuple, module: str):
            f"    def {name}_new_impl({params}):\n"
            f"        r = new(t)\n{body}        return r\n"
            f"    return {name}_new_impl\n")
-    scope = {"tcls": tcls, "new": structref.new, "__name__": module}
+    src += (f"def {name}_of(t):\n"
+            f"    return {name}({', '.join(f't.{f}' for f in fields)})\n")
+    scope = {"tcls": tcls, "new": structref.new, "__name__": module, name: pcls}
     exec(src, scope)
     numba.extending.overload(pcls, jit_options=dict(nogil=True, fastmath=False,
                                                     error_model="numpy"))(scope[f"{name}_new"])
-    return tcls, pcls
+    # not cached on its own (its source is generated): the cached kernels that call it link it in
+    convert = numba.njit(nogil=True, fastmath=False, error_model="numpy", no_cpython_wrapper=True,
+                         no_cfunc_wrapper=True)(scope[f"{name}_of"])
+    return tcls, pcls, convert
 
 
 def _unliteral_fields(self, fields):
