@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from foldpath.compare import experiment_targets
-from foldpath.protein import load_chain, native_contacts
+from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts
 
@@ -42,13 +42,6 @@ EXTRA = {
         lambda c, idx, e, nb: -(len(idx) - 1.5 * np.log(_sep(c, idx)).mean()),
     "MJ energy / √size": lambda c, idx, e, nb: -e[idx].sum() / math.sqrt(len(idx)),
 }
-
-
-def _file(pdb: str) -> Path:
-    for ext in (".pdb", ".cif"):
-        if (ROOT / "data" / f"{pdb}{ext}").exists():
-            return ROOT / "data" / f"{pdb}{ext}"
-    raise FileNotFoundError(pdb)
 
 
 def nested_pairs(residue_ids, contacts, units, pdb: str) -> list[str]:
@@ -75,7 +68,7 @@ def main() -> None:
     nested = []
     for pdb, chain in experiment_targets(units):
         us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain]
-        ch = load_chain(_file(pdb), chain=chain)
+        ch = load_chain(resolve(pdb), chain=chain)
         c = native_contacts(ch.coords, 7.0, 3)
         e = contact_energies(ch.residue_names, c)
         nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)

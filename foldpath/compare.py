@@ -242,7 +242,7 @@ def markdown_table(rows) -> str:
     for r in rows:
         maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
         seq = _pretty_seq(r.sequence) if r.status != "unavailable" else f"unavailable: {r.note}"
-        if r.route and r.route != "forward":
+        if _by_fallback(r):
             seq += " *"
         cells = [r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj]
         if thesis:
@@ -252,7 +252,7 @@ def markdown_table(rows) -> str:
         if scored:
             cells += [_plain(r.exp_local), _plain(r.exp_size), _plain(r.exp_burial)]
         lines.append("| " + " | ".join(cells + ([_over_starts(r)] if over else [])) + " |")
-    if any(r.route and r.route != "forward" for r in rows):
+    if any(_by_fallback(r) for r in rows):
         lines.append("\n\\* the fallback's pathway (the unfolding from the native read backwards, "
                      "γ alone), not the forward flow of the chosen attraction, which did not "
                      "converge: its order is the unfolding's")
@@ -266,6 +266,11 @@ def markdown_table(rows) -> str:
             lines.append(f"Over perturbed starts: {point:.2f} [95 % CI {lo:.2f}, {hi:.2f}]; "
                          f"{baselines_line(rows)}")
     return "\n".join(lines)
+
+
+def _by_fallback(r) -> bool:
+    """The extended start's pathway is the fallback's, not the forward flow's."""
+    return bool(r.route) and r.route != "forward"
 
 
 def _over_starts(r) -> str:
