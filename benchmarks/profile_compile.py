@@ -29,6 +29,9 @@ def main(argv=None) -> int:
     ap.add_argument("--fold-only", action="store_true", help="skip the warm-up's own run")
     ap.add_argument("--top", type=int, default=25)
     args = ap.parse_args(argv)
+    # one process compiles everything, so each function's own time is seen (a first compile
+    # otherwise hands the guarded and sliding steps to a second process: core/_split.py)
+    os.environ.setdefault("FOLDPATH_COMPILE_SPLIT", "0")
     if "NUMBA_CACHE_DIR" not in os.environ:
         os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="foldpath-numba-")
     import numba.core.event as ev

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
+import numba
 import numpy as np
 
 from ._jit import copy1, copy2, given, heap_record, inner, jit, keyed, piece, set_threads
@@ -630,10 +631,41 @@ def drive_chain(w0, w_goal, geo, stp, mot, esc, trk, sen, rec):
     """:func:`_drive` compiled for what this run uses (``Features``): a protein fold compiles
     neither the robots' readings nor the contact tier, and a chain under PARALLEL_FROM beads not
     the pair loop's blocks."""
+    return _drive(*drive_args(w0, w_goal, geo, stp, mot, esc, trk, sen, rec))
+
+
+def drive_args(w0, w_goal, geo, stp, mot, esc, trk, sen, rec) -> tuple:
+    """:func:`_drive`'s arguments for ``chain_inputs``' packed inputs: those and the run's
+    ``Features``."""
     ft = Features(True if (sen.partial or sen.noise_std > 0.0) else None,
                   True if geo.go_scale > 0.0 else None,
                   True if sen.pair_mode != PAIRS_SERIAL else None)
-    return _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft)
+    return w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft
+
+
+# what a second process compiles of a cold driver while this one compiles the rest (``_split``):
+# the guarded step and the sliding step (with all they call, a third of the driver's compile),
+# which the loop reaches last
+HALF = ("_guarded_step", "_slide")
+
+
+@numba.njit(nogil=True, fastmath=False, error_model="numpy", no_cpython_wrapper=True,
+            no_cfunc_wrapper=True)
+def compile_half(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft, go):
+    """Never run, only compiled (``.compile`` on :func:`_drive`'s argument types and a boolean):
+    calls the kernels named in ``HALF`` as :func:`_drive` does, on the same prologue, so they are
+    compiled, and cached, for the signatures the driver will ask for."""
+    geo = geometry_ref(geo)
+    rec = records_ref(rec)
+    guard = sen.noise_std == 0.0
+    cont = mot.bead_cap > 0.0 and guard
+    wk = _workspace(w0, w_goal, geo, trk, sen, esc, rec, cont, rec.series.shape[0], ft)
+    st = rec.state[0]
+    if go:
+        accepted, S_t = _guarded_step(st, wk, geo, stp, mot, cont, guard)
+        accepted, S_t = _slide(st, wk, geo, stp, mot, accepted, S_t)
+        return S_t
+    return 0.0
 
 
 @jit

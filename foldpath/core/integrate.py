@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _driver, _free, _pairs
+from . import _driver, _free, _pairs, _split
 from . import _records as R
 from ._kinematics import nerf
 from ._motion import MAX_SUBSTEPS, superposed_max_move, swept_clearance
@@ -596,6 +596,33 @@ def tiny_chain(p: int = 8) -> tuple:
     return start, goal, lengths
 
 
+def tiny_driver_inputs(parallel=None, tier=False, sensing=None, noise_std=0.0) -> tuple:
+    """``chain_inputs`` of a tiny run of three steps (``tiny_chain``), the inputs the driver's
+    specializations are compiled on: the pair loop's blocks (``parallel``), the contact tier,
+    the robots' partial information (``sensing``) and noisy readings."""
+    start, goal, lengths = tiny_chain()
+    pair = np.array([[0, 4]])
+    tier = ContactTier(pair, np.array([6.0]), np.array([1.0]), 1.0) if tier else None
+    return chain_inputs(start, goal, lengths, np.full(len(lengths) + 1, 1.5), contacts=pair,
+                        cutoff=7.0, beta_separation=2, wrap_phi=False,
+                        rule=StepRule(max_steps=3, bead_cap=1.0),
+                        escape=EscapePolicy(strategy="none"), frame_stride=1, start_pose=None,
+                        goal_pose=None, pose_rate=0.05, parallel=parallel, sensing=sensing,
+                        noise_std=noise_std, contact_tier=tier)
+
+
+def _compile_chain_driver(**kw) -> None:
+    """Compile (or load) the driver for ``tiny_driver_inputs(**kw)``: on a second core as well
+    when it is cold (``_split``)."""
+    import json
+
+    args = tiny_driver_inputs(**kw)
+    callees = [getattr(_driver, name) for name in _driver.HALF]
+    with _split.second_core(_driver._drive, _driver.drive_args(*args), callees,
+                            ["-m", "foldpath.core._half", json.dumps(kw)]):
+        _driver.drive_chain(*args)
+
+
 def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool = True) -> None:
     """Compile (or load from the cache) every specialization of the chain driver and of the free
     bodies' kernels, on tiny inputs: the plain chain run (with ``serial``, the pair loop of
@@ -608,20 +635,15 @@ def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool 
     their entries under the same numbers and a later load runs another specialization's code
     (a crash). Whoever starts worker processes calls this first (``executor.run_indexed``); with
     a filled cache it only loads (well under a second)."""
-    start, goal, lengths = tiny_chain()
-    radii = np.full(len(lengths) + 1, 1.5)
-    pair = np.array([[0, 4]])
-    short = dict(rule=StepRule(max_steps=3, bead_cap=1.0), escape=EscapePolicy(strategy="none"))
     if serial or not plain_only:
-        run_chain(start, goal, lengths, radii, contacts=pair, **short)
+        _compile_chain_driver()
     if blocks:
-        run_chain(start, goal, lengths, radii, contacts=pair, parallel=True, **short)
+        _compile_chain_driver(parallel=True)
     if plain_only:
         return
-    tier = ContactTier(pair, np.array([6.0]), np.array([1.0]), 1.0)
-    run_chain(start, goal, lengths, radii, contacts=pair, contact_tier=tier, **short)
-    run_chain(start, goal, lengths, radii, contacts=pair, sensing=10.0, **short)
-    run_chain(start, goal, lengths, radii, contacts=pair, noise_std=0.1, **short)
+    _compile_chain_driver(tier=True)
+    _compile_chain_driver(sensing=10.0)
+    _compile_chain_driver(noise_std=0.1)
     x0 = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]])
     for kw in ({}, {"noise_std": 0.1}, {"sensing": 3.0}, {"gamma": "own"}):
         run_free_bodies(x0, x0[::-1].copy() + 1.0, np.full(2, 0.5), 20.0, max_steps=3, **kw)

@@ -1,0 +1,59 @@
+"""The first fold's wall time in an empty numba cache, with the compile on two cores and on one.
+
+Each run is a fresh process (`foldpath fold data/1BDD.pdb` through the API, its own empty
+NUMBA_CACHE_DIR), the two settings alternating; prints each run's wall and CPU (user + sys of
+the process and its children) and the best of each setting.
+
+    python benchmarks/benchmark_first_fold.py --repeats 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+FOLD = ("from foldpath.api import load; from foldpath.protein.fold import FoldParams, fold; "
+        "r = fold(load(%r), FoldParams()); assert r.status == 'converged', r.status")
+
+
+def one(split: str, pdb: Path) -> tuple[float, float]:
+    """(wall s, CPU s) of a fold in a fresh process and an empty cache."""
+    with tempfile.TemporaryDirectory(prefix="foldpath-first-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, FOLDPATH_COMPILE_SPLIT=split,
+                   PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT),
+                                                            os.environ.get("PYTHONPATH")])))
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", FOLD % str(pdb)], env=env, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--pdb", type=Path, default=ROOT / "data" / "1BDD.pdb")
+    args = ap.parse_args(argv)
+    best = {}
+    for r in range(args.repeats):
+        for split, label in (("1", "two cores"), ("0", "one core")):
+            wall, cpu = one(split, args.pdb)
+            best[label] = min(best.get(label, wall), wall)
+            print(f"run {r + 1}, compile on {label:9s}: {wall:5.1f} s wall, {cpu:5.1f} s CPU",
+                  flush=True)
+    print("best: " + ", ".join(f"{k} {v:.1f} s" for k, v in best.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

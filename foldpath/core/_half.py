@@ -1,0 +1,52 @@
+"""The second process of a cold driver compile (``_split.second_core``): compiles the driver's
+callees named in ``_driver.HALF`` for one of ``integrate.compile_drivers``' tiny runs into the
+cache directory ``NUMBA_CACHE_DIR`` names, prints a JSON map of their source directories to the
+cache directories written, and ends (the kernel that calls them is never used).
+
+    NUMBA_CACHE_DIR=DIR python -m foldpath.core._half '{"parallel": true}'
+
+(the argument: ``tiny_driver_inputs``' keywords).
+"""
+
+import json
+import os
+import sys
+
+
+class _LastSaved:
+    """A callee's disk cache that, once every callee in ``left`` has saved, prints ``written``
+    and ends the process: what is left of the compile (the kernel calling them) is never used."""
+
+    def __init__(self, name, cache, left, written):
+        self._name, self._inner, self._left, self._written = name, cache, left, written
+
+    def save_overload(self, sig, cres):
+        self._inner.save_overload(sig, cres)
+        self._left.discard(self._name)
+        if not self._left:
+            sys.stdout.write(json.dumps(self._written) + "\n")
+            sys.stdout.flush()
+            os._exit(0)
+
+    def __getattr__(self, name):
+        return getattr(self._inner, name)
+
+
+def main(argv) -> int:
+    from . import _driver
+    from ._split import _source_dir
+    from .integrate import tiny_driver_inputs
+
+    args = _driver.drive_args(*tiny_driver_inputs(**json.loads(argv[0])))
+    callees = [getattr(_driver, name) for name in _driver.HALF]
+    written = {_source_dir(d): d._cache._cache_path for d in callees}
+    left = set(_driver.HALF)
+    for name, d in zip(_driver.HALF, callees):
+        d._cache = _LastSaved(name, d._cache, left, written)
+    half = _driver.compile_half
+    half.compile(tuple(half.typeof_pyval(a) for a in args) + (half.typeof_pyval(True),))
+    return 1  # a callee was already compiled (not saved here): nothing to hand over
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
