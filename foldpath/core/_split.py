@@ -30,6 +30,7 @@ import tempfile
 from pathlib import Path
 
 ENV = "FOLDPATH_COMPILE_SPLIT"  # "0": never start a second process
+TIMEOUT = 600.0  # s this process waits for the second one (it takes 10-30 s) before going alone
 
 
 def cores() -> int:
@@ -99,7 +100,12 @@ def second_core(kernel, args, callees, child_argv):
         if joined:
             return
         joined.append(True)
-        out, _ = proc.communicate()
+        try:
+            out, _ = proc.communicate(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:  # stuck: this process compiles the callees itself
+            proc.kill()
+            proc.communicate()
+            return
         if proc.returncode != 0 or not out.strip():
             return
         try:
@@ -118,7 +124,7 @@ def second_core(kernel, args, callees, child_argv):
         if proc.poll() is None:
             proc.kill()
         if not joined:
-            proc.communicate()
+            proc.communicate()  # reaps it (killed above if it was still running)
         shutil.rmtree(tmp, ignore_errors=True)
 
 

@@ -131,3 +131,28 @@ def test_a_callee_comes_from_the_second_process_or_is_compiled_here(tmp_path, mo
         assert (hits, misses) == ((1, 0) if child == "works" else (0, 1))
         assert not _split.is_cold(splitmod.f, (1.0,))
     sys.modules.pop("splitmod", None)
+
+
+def test_a_second_process_that_hangs_is_given_up(tmp_path, monkeypatch):
+    from foldpath.core import _split
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "hangmod.py").write_text(_MODULE)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    monkeypatch.delenv(_split.ENV, raising=False)
+    monkeypatch.setattr(_split, "cores", lambda: 2)
+    monkeypatch.setattr(_split, "TIMEOUT", 0.5)
+    monkeypatch.syspath_prepend(str(src))
+    import numba
+
+    with monkeypatch.context() as m:
+        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
+        import hangmod
+
+        with _split.second_core(hangmod.f, (1.0,), [hangmod.g],
+                                ["-c", "import time; time.sleep(60)"]) as on:
+            assert on
+            assert hangmod.f(1.0) == 3.0  # compiled here after half a second
+        assert sum(hangmod.g.stats.cache_misses.values()) == 1
+    sys.modules.pop("hangmod", None)
