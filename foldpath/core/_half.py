@@ -10,7 +10,11 @@ cache directories written, and ends (the kernel that calls them is never used).
 
 import json
 import os
+import shutil
 import sys
+import threading
+
+from ._split import TMP_PREFIX
 
 
 class _LastSaved:
@@ -32,11 +36,24 @@ class _LastSaved:
         return getattr(self._inner, name)
 
 
+def _end_with_stdin():
+    """End this process, and remove its cache directory, when the first process has gone (its
+    end of stdin): an orphan compiling for nobody would hold a core."""
+    sys.stdin.buffer.read()
+    cache = os.environ.get("NUMBA_CACHE_DIR", "")
+    if os.path.basename(cache).startswith(TMP_PREFIX):
+        shutil.rmtree(cache, ignore_errors=True)
+    os._exit(3)
+
+
 def main(argv) -> int:
-    from . import _driver
-    from ._split import _source_dir
+    from . import _driver, _jit
+    from ._split import DIGEST_ENV, _source_dir
     from .integrate import tiny_driver_inputs
 
+    threading.Thread(target=_end_with_stdin, daemon=True).start()
+    if os.environ.get(DIGEST_ENV) != _jit.SOURCES:
+        return 2  # the kernel sources changed since the first process imported them
     args = _driver.drive_args(*tiny_driver_inputs(**json.loads(argv[0])))
     callees = [getattr(_driver, name) for name in _driver.HALF]
     written = {_source_dir(d): d._cache._cache_path for d in callees}
@@ -49,4 +66,6 @@ def main(argv) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    code = main(sys.argv[1:])
+    sys.stdout.flush()
+    os._exit(code)  # not through the interpreter's shutdown, with a thread reading stdin

@@ -27,15 +27,20 @@ from numba.experimental import structref  # noqa: E402
 STAMP = "foldpath-kernels.sha256"
 
 
-def drop_stale_caches(src: Path, cache: Path) -> bool:
-    """Delete numba's cache files in ``cache`` unless they were written for the current sources
-    in ``src``; returns True when they were dropped. Never raises (a read-only install keeps
-    whatever it has)."""
+def sources_digest(src: Path) -> str:
+    """A hash of every ``*.py`` in ``src`` (names and contents) and of numba's version."""
     h = hashlib.sha256(numba.__version__.encode())
     for f in sorted(src.glob("*.py")):
         h.update(f.name.encode())
         h.update(f.read_bytes())
-    digest = h.hexdigest()
+    return h.hexdigest()
+
+
+def drop_stale_caches(src: Path, cache: Path, digest: str | None = None) -> bool:
+    """Delete numba's cache files in ``cache`` unless they were written for the current sources
+    in ``src`` (``digest``: their :func:`sources_digest`, if known); returns True when they were
+    dropped. Never raises (a read-only install keeps whatever it has)."""
+    digest = digest or sources_digest(src)
     stamp = cache / STAMP
     try:
         if stamp.read_text() == digest:
@@ -52,8 +57,11 @@ def drop_stale_caches(src: Path, cache: Path) -> bool:
     return True
 
 
+# the kernel sources as this process imported them (``_split``: a second process that compiles
+# for this one must have imported the same)
+SOURCES = sources_digest(Path(__file__).parent)
 if not os.environ.get("NUMBA_CACHE_DIR"):
-    drop_stale_caches(Path(__file__).parent, Path(__file__).parent / "__pycache__")
+    drop_stale_caches(Path(__file__).parent, Path(__file__).parent / "__pycache__", SOURCES)
 
 jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 

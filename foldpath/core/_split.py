@@ -5,17 +5,18 @@ so the chain driver's first compile (about ninety functions) keeps one core busy
 minute while the other idles. :func:`second_core` starts a second Python process that compiles
 the callees named to it (``_half``) into a numba cache directory of its own, while this process
 compiles the kernel. When this process first needs one of those callees (numba asks its disk
-cache before it compiles anything), it waits for the second process to end, copies the cache
-files of every function it has none of into its own cache, and numba loads them from there.
+cache before it compiles anything), it waits for the second process to end, adds the second
+process's cache entries it lacks to its own cache (:func:`_adopt`), and numba loads them from
+there.
 
 Two cache directories, not one: numba numbers a function's cached signatures in the order one
 process saved them, so two processes saving the same function at once could give two signatures
-one data file. A function this process already has in its cache is not copied (the callees loaded
-carry the code of everything they call, so nothing needs it).
-
-Whatever goes wrong (one core, no disk cache, a numba whose internals differ, the second process
-failing) leaves this process compiling everything itself, as it would without this; the compiled
-code is the same either way (the same sources, compiler and machine).
+one data file. Entries are added through numba's own index (``IndexDataCacheFile.save``), under
+a lock that other adopting processes take too, so they get numbers of their own beside those this
+cache has. The second process compiles for this one only if it imported the same kernel sources
+(``_jit.SOURCES``); otherwise, and whenever anything else goes wrong (one core, no disk cache, a
+numba whose internals differ, no second process, it failing or taking longer than ``TIMEOUT``),
+this process compiles everything itself, as it would without this.
 """
 
 from __future__ import annotations
@@ -23,14 +24,18 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import pickle
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
-ENV = "FOLDPATH_COMPILE_SPLIT"  # "0": never start a second process
-TIMEOUT = 600.0  # s this process waits for the second one (it takes 10-30 s) before going alone
+ENV = "FOLDPATH_COMPILE_SPLIT"  # "0": never start a second process; "verbose": show its stderr
+DIGEST_ENV = "FOLDPATH_KERNEL_SOURCES"  # the sources this process imported, for the second one
+TMP_PREFIX = "foldpath-compile-"
+TIMEOUT = 300.0  # s this process waits for the second one (it takes 10-30 s) before going alone
 
 
 def cores() -> int:
@@ -71,6 +76,53 @@ class _Awaited:
         return getattr(self._inner, name)
 
 
+class _Second:
+    """The second process, its output read on a thread (so waiting for it can time out), and
+    its cache directory, removed when done."""
+
+    def __init__(self, child_argv, digest):
+        self.tmp = tempfile.mkdtemp(prefix=TMP_PREFIX)
+        package_root = str(Path(__file__).resolve().parents[2])
+        env = dict(os.environ, NUMBA_CACHE_DIR=self.tmp, **{DIGEST_ENV: digest},
+                   PYTHONPATH=os.pathsep.join(filter(None, [package_root,
+                                                            os.environ.get("PYTHONPATH")])))
+        verbose = os.environ.get(ENV) == "verbose"
+        try:
+            # stdin stays open while this process lives: the second one ends at its end of file
+            self.proc = subprocess.Popen([sys.executable, *child_argv], env=env,
+                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                         stderr=None if verbose else subprocess.DEVNULL)
+        except OSError:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            raise
+        self.out = []
+        self.reader = threading.Thread(target=lambda: self.out.append(self.proc.stdout.read()),
+                                       daemon=True)
+        self.reader.start()
+
+    def result(self):
+        """The JSON map the second process printed, or None (it failed or took too long)."""
+        self.reader.join(TIMEOUT)
+        if self.reader.is_alive() or self.proc.wait() != 0 or not self.out:
+            return None
+        lines = self.out[0].decode(errors="replace").strip().splitlines()
+        try:
+            return json.loads(lines[-1]) if lines else None
+        except ValueError:
+            return None
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        for f in (self.proc.stdin, self.proc.stdout):
+            try:
+                f.close()
+            except OSError:
+                pass
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
 @contextlib.contextmanager
 def second_core(kernel, args, callees, child_argv):
     """Within the block, ``kernel``'s first compile for ``args`` takes a second core: when the
@@ -79,39 +131,26 @@ def second_core(kernel, args, callees, child_argv):
     NUMBA_CACHE_DIR names and prints, last, a JSON map of their source directories to the cache
     directories it wrote) runs alongside, and ``callees`` (dispatchers) wait for it before they
     look in their cache. Yields True when a second process was started."""
-    if os.environ.get(ENV) == "0" or cores() < 2 or not is_cold(kernel, args):
+    from . import _jit
+
+    if (os.environ.get(ENV) == "0" or cores() < 2 or getattr(sys, "frozen", False)
+            or not is_cold(kernel, args)):
         yield False
         return
     try:
         mine = {_source_dir(d): Path(d._cache._cache_path) for d in callees}
-    except Exception:  # noqa: BLE001 - no disk cache (or other internals): compile as usual
+        second = _Second(child_argv, _jit.SOURCES)
+    except Exception:  # noqa: BLE001 - no disk cache (or other internals), no process: as usual
         yield False
         return
-    tmp = tempfile.mkdtemp(prefix="foldpath-compile-")
-    package_root = str(Path(__file__).resolve().parents[2])
-    env = dict(os.environ, NUMBA_CACHE_DIR=tmp,
-               PYTHONPATH=os.pathsep.join(filter(None, [package_root,
-                                                        os.environ.get("PYTHONPATH")])))
-    proc = subprocess.Popen([sys.executable, *child_argv], env=env, stdin=subprocess.DEVNULL,
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     joined = []
 
     def join():
-        if joined:
-            return
-        joined.append(True)
-        try:
-            out, _ = proc.communicate(timeout=TIMEOUT)
-        except subprocess.TimeoutExpired:  # stuck: this process compiles the callees itself
-            proc.kill()
-            proc.communicate()
-            return
-        if proc.returncode != 0 or not out.strip():
-            return
-        try:
-            _adopt(json.loads(out.strip().splitlines()[-1]), mine)
-        except (ValueError, OSError):  # nothing usable, or a cache this process cannot write
-            pass
+        if not joined:
+            joined.append(True)
+            theirs = second.result()
+            if theirs:
+                _adopt(theirs, mine)
 
     saved = [(d, d._cache) for d in callees]
     try:
@@ -121,11 +160,7 @@ def second_core(kernel, args, callees, child_argv):
     finally:
         for d, cache in saved:
             d._cache = cache
-        if proc.poll() is None:
-            proc.kill()
-        if not joined:
-            proc.communicate()  # reaps it (killed above if it was still running)
-        shutil.rmtree(tmp, ignore_errors=True)
+        second.close()
 
 
 def _source_dir(dispatcher) -> str:
@@ -133,26 +168,48 @@ def _source_dir(dispatcher) -> str:
 
 
 def _adopt(theirs: dict, mine: dict) -> None:
-    """Copy into each of ``mine`` (source directory → this process's cache directory) the cache
-    files of the functions it has no index for from ``theirs`` (the same, of the second
-    process). An index is read before its data files are listed and written after them, each
-    file by a rename, so no index is seen before the data it names."""
+    """Add to each of ``mine`` (source directory → this process's cache directory) the entries
+    of the second process's caches (``theirs``, the same map) that it lacks: each function's
+    entries read from the second process's index and data files and saved through numba's own
+    index of this cache, so they are numbered beside what it has. Under a lock on the cache
+    directory; anything unreadable is left out (numba then compiles it)."""
+    import numba
+    from numba.core.caching import IndexDataCacheFile
+
     for src, their_dir in theirs.items():
         own = mine.get(src)
         if own is None:
             continue
-        own.mkdir(parents=True, exist_ok=True)
-        for index in Path(their_dir).glob("*.nbi"):
-            if (own / index.name).exists():
-                continue
-            text = index.read_bytes()
-            stem = index.name[: -len(".nbi")]
-            for f in Path(their_dir).glob(f"{stem}.*.nbc"):
-                _write(own / f.name, f.read_bytes())
-            _write(own / index.name, text)
+        try:
+            own.mkdir(parents=True, exist_ok=True)
+            with _locked(own / ".foldpath-adopt.lock"):
+                for index in sorted(Path(their_dir).glob("*.nbi")):
+                    stem = index.name[: -len(".nbi")]
+                    with open(index, "rb") as f:
+                        if pickle.load(f) != numba.__version__:
+                            continue
+                        stamp, overloads = pickle.loads(f.read())
+                    src_file = IndexDataCacheFile(str(their_dir), stem, stamp)
+                    dst_file = IndexDataCacheFile(str(own), stem, stamp)
+                    have = dst_file._load_index()
+                    for key, name in overloads.items():
+                        if key not in have:
+                            dst_file.save(key, src_file._load_data(name))
+        except Exception:  # noqa: BLE001 - a cache this process cannot read or write: as usual
+            continue
 
 
-def _write(path: Path, data: bytes) -> None:
-    part = path.with_name(f".{path.name}.part")
-    part.write_bytes(data)
-    os.replace(part, path)
+@contextlib.contextmanager
+def _locked(path: Path):
+    """An exclusive lock on ``path`` (created) where the platform has ``fcntl``."""
+    try:
+        import fcntl
+    except ImportError:  # no POSIX locks: numba's own saves take none either
+        yield
+        return
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)

@@ -13,23 +13,32 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_adopt_copies_only_the_functions_this_process_has_no_index_for(tmp_path):
+def test_adopt_adds_the_entries_this_cache_lacks_beside_its_own(tmp_path):
+    from numba.core.caching import IndexDataCacheFile
+
     from foldpath.core._split import _adopt
 
     theirs, mine = tmp_path / "theirs", tmp_path / "mine"
     theirs.mkdir()
     mine.mkdir()
-    for name, data in [("f-3.py311.nbi", b"f index"), ("f-3.py311.1.nbc", b"f code"),
-                       ("f-3.py311.2.nbc", b"f code 2"), ("g-9.py311.nbi", b"their g index"),
-                       ("g-9.py311.1.nbc", b"their g code"), ("stray.txt", b"x")]:
-        (theirs / name).write_bytes(data)
-    (mine / "g-9.py311.nbi").write_bytes(b"my g index")
-    (mine / "g-9.py311.1.nbc").write_bytes(b"my g code")
+    stamp = (123.0, 456)
+    t_f = IndexDataCacheFile(str(theirs), "f-3.py311", stamp)
+    t_f.save("sig a", ("their code", "a"))
+    t_f.save("sig b", ("their code", "b"))
+    IndexDataCacheFile(str(theirs), "g-9.py311", stamp).save("sig c", ("their code", "c"))
+    m_f = IndexDataCacheFile(str(mine), "f-3.py311", stamp)
+    m_f.save("sig b", ("my code", "b"))  # this cache's own entry is kept
+    m_f.save("sig z", ("my code", "z"))
+    (theirs / "stray.txt").write_text("x")
     _adopt({"/src": str(theirs), "/elsewhere": str(theirs)}, {"/src": mine})
-    got = {p.name: p.read_bytes() for p in mine.iterdir()}
-    assert got == {"f-3.py311.nbi": b"f index", "f-3.py311.1.nbc": b"f code",
-                   "f-3.py311.2.nbc": b"f code 2", "g-9.py311.nbi": b"my g index",
-                   "g-9.py311.1.nbc": b"my g code"}
+    m_f = IndexDataCacheFile(str(mine), "f-3.py311", stamp)
+    m_g = IndexDataCacheFile(str(mine), "g-9.py311", stamp)
+    assert [m_f.load(k) for k in ("sig a", "sig b", "sig z")] == [
+        ("their code", "a"), ("my code", "b"), ("my code", "z")]
+    assert m_g.load("sig c") == ("their code", "c")
+    # three entries of f, three data files: the adopted one numbered beside this cache's two
+    assert len(list(mine.glob("f-3.py311.*.nbc"))) == 3
+    assert not (mine / "stray.txt").exists()
 
 
 def test_no_second_process_for_a_kernel_already_compiled(monkeypatch):
@@ -51,17 +60,19 @@ import json, sys
 import numpy as np
 from foldpath.api import load
 from foldpath.core import _driver
+from foldpath.core.integrate import compile_drivers
 from foldpath.protein.fold import FoldParams, fold
-r = fold(load(sys.argv[1]), FoldParams())
+compile_drivers(plain_only=True, serial=True, blocks=False)  # on two cores
 stats = {n: [sum(getattr(_driver, n).stats.cache_hits.values()),
              sum(getattr(_driver, n).stats.cache_misses.values())] for n in _driver.HALF}
+r = fold(load(sys.argv[1]), FoldParams())
 np.save(sys.argv[2], r.run.frames)
 print(json.dumps(stats))
 """
 
 
 @pytest.mark.integration
-def test_a_cold_compile_on_two_cores_loads_the_second_process_kernels_and_folds_the_same(tmp_path):
+def test_cold_compiles_on_two_cores_load_the_second_process_kernels_and_fold_the_same(tmp_path):
     from foldpath.api import load
     from foldpath.protein.fold import FoldParams, fold
 
@@ -74,7 +85,7 @@ def test_a_cold_compile_on_two_cores_loads_the_second_process_kernels_and_folds_
                           str(tmp_path / "frames.npy")], env=env, capture_output=True, text=True,
                          check=True)
     stats = json.loads(out.stdout.strip().splitlines()[-1])
-    # each callee the second process compiled was loaded from its cache files, none compiled here
+    # each callee the second process compiled was loaded from its cache entries, none compiled here
     assert stats == {"_guarded_step": [1, 0], "_slide": [1, 0]}
     # the same pathway as this process's driver (compiled, or loaded, in one process)
     here = fold(load(str(ROOT / "data" / "1BDD.pdb")), FoldParams())
@@ -130,6 +141,15 @@ def test_a_callee_comes_from_the_second_process_or_is_compiled_here(tmp_path, mo
         misses = sum(splitmod.g.stats.cache_misses.values())
         assert (hits, misses) == ((1, 0) if child == "works" else (0, 1))
         assert not _split.is_cold(splitmod.f, (1.0,))
+        # another signature, with g's index already in this cache: the second process's entry
+        # is added beside the one there
+        assert _split.is_cold(splitmod.f, (2,))
+        with _split.second_core(splitmod.f, (2,), [splitmod.g],
+                                ["-c", code.replace("g(1.0)", "g(2)"), str(src.resolve())]):
+            assert splitmod.f(2) == 5.0
+        hits = sum(splitmod.g.stats.cache_hits.values())
+        misses = sum(splitmod.g.stats.cache_misses.values())
+        assert (hits, misses) == ((2, 0) if child == "works" else (0, 2))
     sys.modules.pop("splitmod", None)
 
 
@@ -156,3 +176,71 @@ def test_a_second_process_that_hangs_is_given_up(tmp_path, monkeypatch):
             assert hangmod.f(1.0) == 3.0  # compiled here after half a second
         assert sum(hangmod.g.stats.cache_misses.values()) == 1
     sys.modules.pop("hangmod", None)
+
+
+def test_the_block_leaves_nothing_behind_and_a_failed_start_compiles_here(tmp_path, monkeypatch):
+    from foldpath.core import _split
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "leavemod.py").write_text(_MODULE)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    monkeypatch.delenv(_split.ENV, raising=False)
+    monkeypatch.setattr(_split, "cores", lambda: 2)
+    monkeypatch.syspath_prepend(str(src))
+    made = []
+    real_mkdtemp = _split.tempfile.mkdtemp
+    monkeypatch.setattr(_split.tempfile, "mkdtemp",
+                        lambda **kw: made.append(real_mkdtemp(dir=tmp_path, **kw)) or made[-1])
+    import numba
+
+    with monkeypatch.context() as m:
+        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
+        import leavemod
+
+        cache = leavemod.g._cache
+        with _split.second_core(leavemod.f, (1.0,), [leavemod.g],
+                                ["-c", _CHILD, str(src.resolve())]) as on:
+            assert on and leavemod.g._cache is not cache
+        assert leavemod.g._cache is cache  # restored before its callee was ever needed
+        assert made and not Path(made[0]).exists()  # the second process's cache removed
+
+        def no_process(*a, **k):
+            raise OSError("no more processes")
+
+        m.setattr(_split.subprocess, "Popen", no_process)
+        with _split.second_core(leavemod.f, (1.0,), [leavemod.g], ["-c", "pass"]) as on:
+            assert on is False
+            assert leavemod.f(1.0) == 3.0
+        assert len(made) == 2 and not Path(made[1]).exists()
+    sys.modules.pop("leavemod", None)
+
+
+def _half_process(tmp_path, digest):
+    from foldpath.core._split import DIGEST_ENV, TMP_PREFIX
+
+    cache = tmp_path / f"{TMP_PREFIX}x"
+    cache.mkdir()
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT), **{DIGEST_ENV: digest})
+    proc = subprocess.Popen([sys.executable, "-m", "foldpath.core._half", "{}"], env=env,
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL)
+    return proc, cache
+
+
+def test_the_second_process_refuses_other_kernel_sources_and_ends_without_the_first(tmp_path):
+    from foldpath.core import _jit
+
+    proc, cache = _half_process(tmp_path, "another digest")
+    out = proc.stdout.read()  # stdin kept open: its end would end the process too
+    assert proc.wait(timeout=120) == 2 and out == b""  # sources changed: it compiles nothing
+    proc.stdin.close()
+    proc.stdout.close()
+    # the same sources, but the first process goes (its end of stdin): it stops compiling
+    # and removes its cache directory
+    (tmp_path / "b").mkdir()
+    proc, cache = _half_process(tmp_path / "b", _jit.SOURCES)
+    proc.stdin.close()
+    assert proc.wait(timeout=120) == 3
+    assert not cache.exists()
+    proc.stdout.close()
