@@ -5,7 +5,9 @@ cache directories written, and ends (the kernel that calls them is never used).
 
     NUMBA_CACHE_DIR=DIR python -m foldpath.core._half '{"parallel": true}'
 
-(the argument: ``tiny_driver_inputs``' keywords).
+(the argument: ``tiny_driver_inputs``' keywords). It compiles nothing (exit 2) unless it imported
+the kernel sources the first process did (``FOLDPATH_KERNEL_SOURCES``, ``_jit.SOURCES``), and it
+ends (exit 3, its cache directory removed) when its stdin closes: the first process has gone.
 """
 
 import json
