@@ -23,8 +23,7 @@ from ._pairs import (count_new_overlaps, near_least, near_pairs, near_sublist, p
 from ._partial import partial_direction, sensed_ranges
 from ._steps import _max_abs, clamp_theta, shape_step
 from ._motion import (MAX_SUBSTEPS, cap_bead_move, lever_norms, slide_step_listed,
-                      superposed_max_move, superposed_rmsd, swept_clearance,
-                      swept_clearance_listed)
+                      superposed_max_move, superposed_rmsd, swept_clearance_listed)
 from ._escapes import begin_strategy, escape_accepted, walk_blocked, walk_leg
 from ._records import Geometry, Records
 from ._records import (CANCELLED, CONVERGED, CRAWL, ESCAPE_AUTO, ESCAPE_NONE, MAX_STEPS,
