@@ -6,6 +6,7 @@ input, allocates the records and returns a :class:`ChainRun`.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -614,8 +615,6 @@ def tiny_driver_inputs(parallel=None, tier=False, sensing=None, noise_std=0.0) -
 def _compile_chain_driver(**kw) -> None:
     """Compile (or load) the driver for ``tiny_driver_inputs(**kw)``: on a second core as well
     when it is cold (``_split``)."""
-    import json
-
     args = tiny_driver_inputs(**kw)
     callees = [getattr(_driver, name) for name in _driver.HALF]
     with _split.second_core(_driver._drive, _driver.drive_args(*args), callees,
