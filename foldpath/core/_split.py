@@ -103,7 +103,10 @@ class _Second:
     def result(self):
         """The JSON map the second process printed, or None (it failed or took too long)."""
         self.reader.join(TIMEOUT)
-        if self.reader.is_alive() or self.proc.wait() != 0 or not self.out:
+        if self.reader.is_alive():  # stuck: stop it taking the core this process now needs
+            self.proc.kill()
+            return None
+        if self.proc.wait() != 0 or not self.out:
             return None
         lines = self.out[0].decode(errors="replace").strip().splitlines()
         try:
@@ -115,6 +118,7 @@ class _Second:
         if self.proc.poll() is None:
             self.proc.kill()
         self.proc.wait()
+        self.reader.join(10.0)  # its pipe is at its end: the reader is done reading
         for f in (self.proc.stdin, self.proc.stdout):
             try:
                 f.close()
