@@ -104,116 +104,97 @@ def f(x):
     return g(x) + 1.0
 '''
 
-_CHILD = '''
+_CHILD = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
-import splitmod
-splitmod.g(1.0)  # compiled and saved in the cache NUMBA_CACHE_DIR names
+import {name} as mod
+mod.g(1.0)  # compiled and saved in the cache NUMBA_CACHE_DIR names
 print("noise")
-print(json.dumps({sys.argv[1]: splitmod.g._cache._cache_path}))
-'''
+print(json.dumps({{sys.argv[1]: mod.g._cache._cache_path}}))
+"""
+
+
+def _fresh_kernels(tmp_path, monkeypatch, name):
+    """(module, its folder): two cached kernels (f calls g) new to this process, cached in
+    tmp_path/mine, with a second process allowed; the module is forgotten after the test."""
+    import importlib
+
+    import numba
+
+    from foldpath.core import _split
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / f"{name}.py").write_text(_MODULE)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
+    monkeypatch.delenv(_split.ENV, raising=False)
+    monkeypatch.setattr(_split, "cores", lambda: 2)
+    monkeypatch.syspath_prepend(str(src))
+    mod = importlib.import_module(name)
+    monkeypatch.setitem(sys.modules, name, mod)  # removed again when the test ends
+    return mod, src.resolve()
 
 
 @pytest.mark.parametrize("child", ["works", "fails"])
 def test_a_callee_comes_from_the_second_process_or_is_compiled_here(tmp_path, monkeypatch, child):
     from foldpath.core import _split
 
-    src = tmp_path / "src"
-    src.mkdir()
-    (src / "splitmod.py").write_text(_MODULE)
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
-    monkeypatch.delenv(_split.ENV, raising=False)
-    monkeypatch.setattr(_split, "cores", lambda: 2)
-    monkeypatch.syspath_prepend(str(src))
-    code = _CHILD if child == "works" else "import sys; sys.exit(3)"
-    import numba
-
-    with monkeypatch.context() as m:
-        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
-        import splitmod
-
-        assert _split.is_cold(splitmod.f, (1.0,))
-        with _split.second_core(splitmod.f, (1.0,), [splitmod.g],
-                                ["-c", code, str(src.resolve())]) as on:
-            assert on
-            assert splitmod.f(1.0) == 3.0
-        hits = sum(splitmod.g.stats.cache_hits.values())
-        misses = sum(splitmod.g.stats.cache_misses.values())
-        assert (hits, misses) == ((1, 0) if child == "works" else (0, 1))
-        assert not _split.is_cold(splitmod.f, (1.0,))
-        # another signature, with g's index already in this cache: the second process's entry
-        # is added beside the one there
-        assert _split.is_cold(splitmod.f, (2,))
-        with _split.second_core(splitmod.f, (2,), [splitmod.g],
-                                ["-c", code.replace("g(1.0)", "g(2)"), str(src.resolve())]):
-            assert splitmod.f(2) == 5.0
-        hits = sum(splitmod.g.stats.cache_hits.values())
-        misses = sum(splitmod.g.stats.cache_misses.values())
-        assert (hits, misses) == ((2, 0) if child == "works" else (0, 2))
-    sys.modules.pop("splitmod", None)
+    mod, src = _fresh_kernels(tmp_path, monkeypatch, f"splitmod_{child}")
+    code = _CHILD.format(name=mod.__name__) if child == "works" else "import sys; sys.exit(3)"
+    assert _split.is_cold(mod.f, (1.0,))
+    with _split.second_core(mod.f, (1.0,), [mod.g], ["-c", code, str(src)]) as on:
+        assert on
+        assert mod.f(1.0) == 3.0
+    hits = sum(mod.g.stats.cache_hits.values())
+    misses = sum(mod.g.stats.cache_misses.values())
+    assert (hits, misses) == ((1, 0) if child == "works" else (0, 1))
+    assert not _split.is_cold(mod.f, (1.0,))
+    # another signature, with g's index already in this cache: the second process's entry is
+    # added beside the one there
+    assert _split.is_cold(mod.f, (2,))
+    with _split.second_core(mod.f, (2,), [mod.g],
+                            ["-c", code.replace("g(1.0)", "g(2)"), str(src)]):
+        assert mod.f(2) == 5.0
+    hits = sum(mod.g.stats.cache_hits.values())
+    misses = sum(mod.g.stats.cache_misses.values())
+    assert (hits, misses) == ((2, 0) if child == "works" else (0, 2))
 
 
 def test_a_second_process_that_hangs_is_given_up(tmp_path, monkeypatch):
     from foldpath.core import _split
 
-    src = tmp_path / "src"
-    src.mkdir()
-    (src / "hangmod.py").write_text(_MODULE)
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
-    monkeypatch.delenv(_split.ENV, raising=False)
-    monkeypatch.setattr(_split, "cores", lambda: 2)
+    mod, _ = _fresh_kernels(tmp_path, monkeypatch, "hangmod")
     monkeypatch.setattr(_split, "TIMEOUT", 0.5)
-    monkeypatch.syspath_prepend(str(src))
-    import numba
-
-    with monkeypatch.context() as m:
-        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
-        import hangmod
-
-        with _split.second_core(hangmod.f, (1.0,), [hangmod.g],
-                                ["-c", "import time; time.sleep(60)"]) as on:
-            assert on
-            assert hangmod.f(1.0) == 3.0  # compiled here after half a second
-        assert sum(hangmod.g.stats.cache_misses.values()) == 1
-    sys.modules.pop("hangmod", None)
+    with _split.second_core(mod.f, (1.0,), [mod.g], ["-c", "import time; time.sleep(60)"]) as on:
+        assert on
+        assert mod.f(1.0) == 3.0  # compiled here after half a second
+    assert sum(mod.g.stats.cache_misses.values()) == 1
 
 
 def test_the_block_leaves_nothing_behind_and_a_failed_start_compiles_here(tmp_path, monkeypatch):
     from foldpath.core import _split
 
-    src = tmp_path / "src"
-    src.mkdir()
-    (src / "leavemod.py").write_text(_MODULE)
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
-    monkeypatch.delenv(_split.ENV, raising=False)
-    monkeypatch.setattr(_split, "cores", lambda: 2)
-    monkeypatch.syspath_prepend(str(src))
+    mod, src = _fresh_kernels(tmp_path, monkeypatch, "leavemod")
     made = []
     real_mkdtemp = _split.tempfile.mkdtemp
     monkeypatch.setattr(_split.tempfile, "mkdtemp",
                         lambda **kw: made.append(real_mkdtemp(dir=tmp_path, **kw)) or made[-1])
-    import numba
+    cache = mod.g._cache
+    with _split.second_core(mod.f, (1.0,), [mod.g],
+                            ["-c", _CHILD.format(name="leavemod"), str(src)]) as on:
+        assert on and mod.g._cache is not cache
+    assert mod.g._cache is cache  # restored before its callee was ever needed
+    assert made and not Path(made[0]).exists()  # the second process's cache removed
 
-    with monkeypatch.context() as m:
-        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "mine"))
-        import leavemod
+    def no_process(*a, **k):
+        raise OSError("no more processes")
 
-        cache = leavemod.g._cache
-        with _split.second_core(leavemod.f, (1.0,), [leavemod.g],
-                                ["-c", _CHILD, str(src.resolve())]) as on:
-            assert on and leavemod.g._cache is not cache
-        assert leavemod.g._cache is cache  # restored before its callee was ever needed
-        assert made and not Path(made[0]).exists()  # the second process's cache removed
-
-        def no_process(*a, **k):
-            raise OSError("no more processes")
-
-        m.setattr(_split.subprocess, "Popen", no_process)
-        with _split.second_core(leavemod.f, (1.0,), [leavemod.g], ["-c", "pass"]) as on:
-            assert on is False
-            assert leavemod.f(1.0) == 3.0
-        assert len(made) == 2 and not Path(made[1]).exists()
-    sys.modules.pop("leavemod", None)
+    monkeypatch.setattr(_split.subprocess, "Popen", no_process)
+    with _split.second_core(mod.f, (1.0,), [mod.g], ["-c", "pass"]) as on:
+        assert on is False
+        assert mod.f(1.0) == 3.0
+    assert len(made) == 2 and not Path(made[1]).exists()
 
 
 def _half_process(tmp_path, digest):
