@@ -14,7 +14,6 @@ pairs. Asserts nothing.
 from __future__ import annotations
 
 import argparse
-import math
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -23,7 +22,7 @@ import numpy as np
 
 from foldpath.compare import experiment_targets
 from foldpath.protein import fold, load_chain, resolve
-from foldpath.protein.experiments import agreement, read_experiments, unit_contacts
+from foldpath.protein.experiments import agreement, read_experiments, unit_times
 from foldpath.protein.fold import FoldParams
 from study_attraction import parse_set
 
@@ -40,15 +39,8 @@ READINGS = {
 
 def scores(units, ids, contacts, first) -> dict:
     """{reading: (score, pairs)} of one protein's path."""
-    out = {}
-    for label, reduce in READINGS.items():
-        times = {}
-        for u in units:
-            idx = unit_contacts(ids, contacts, u)
-            formed = first[idx][first[idx] >= 0]
-            times[u.name] = (float(reduce(formed)) if len(formed) else math.nan, len(idx))
-        out[label] = agreement(units, times)
-    return out
+    return {label: agreement(units, unit_times(ids, contacts, first, units, reduce))
+            for label, reduce in READINGS.items()}
 
 
 def main() -> None:

@@ -32,6 +32,8 @@ import tempfile
 import threading
 from pathlib import Path
 
+from . import _jit
+
 ENV = "FOLDPATH_COMPILE_SPLIT"  # "0": never start a second process; "verbose": show its stderr
 DIGEST_ENV = "FOLDPATH_KERNEL_SOURCES"  # the sources this process imported, for the second one
 TMP_PREFIX = "foldpath-compile-"
@@ -135,8 +137,6 @@ def second_core(kernel, args, callees, child_argv):
     NUMBA_CACHE_DIR names and prints, last, a JSON map of their source directories to the cache
     directories it wrote) runs alongside, and ``callees`` (dispatchers) wait for it before they
     look in their cache. Yields True when a second process was started."""
-    from . import _jit
-
     if (os.environ.get(ENV) == "0" or cores() < 2 or getattr(sys, "frozen", False)
             or not is_cold(kernel, args)):
         yield False

@@ -114,16 +114,19 @@ def unit_contacts(residue_ids, contacts: np.ndarray, unit: Unit) -> np.ndarray:
     return np.flatnonzero(sel)
 
 
-def unit_times(residue_ids, contacts: np.ndarray, first_step: np.ndarray, units) -> dict:
-    """{unit name: (mean first-formation step or NaN, number of contacts)} for ``units``."""
-    return _times({u.name: unit_contacts(residue_ids, contacts, u) for u in units}, first_step)
+def unit_times(residue_ids, contacts: np.ndarray, first_step: np.ndarray, units,
+               reduce=np.mean) -> dict:
+    """{unit name: (mean first-formation step or NaN, number of contacts)} for ``units``;
+    ``reduce`` (of the formed contacts' steps) in place of the mean for another reading."""
+    return _times({u.name: unit_contacts(residue_ids, contacts, u) for u in units}, first_step,
+                  reduce)
 
 
-def _times(idx: dict, first_step: np.ndarray) -> dict:
+def _times(idx: dict, first_step: np.ndarray, reduce=np.mean) -> dict:
     out = {}
     for name, i in idx.items():
         formed = first_step[i][first_step[i] >= 0]
-        out[name] = (float(formed.mean()) if len(formed) else math.nan, int(len(i)))
+        out[name] = (float(reduce(formed)) if len(formed) else math.nan, int(len(i)))
     return out
 
 
