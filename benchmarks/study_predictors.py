@@ -3,7 +3,8 @@ the early and late units of an experiments file, scored as a pathway is (docs/ex
 
 Each predictor gives every unit a "time" from its native contacts (C-alpha < 7 Å, |i − j| ≥ 3):
 the four that `foldpath compare` prints (local-first, size-first, burial-first, energy-first)
-and others tried beside them. Prints one Markdown table (a column per protein, the overall score
+and others tried beside them, among them one native segment growing along the chain (a
+single-sequence-approximation model). Prints one Markdown table (a column per protein, the overall score
 pooled over pairs). Asserts nothing. Its output is in docs/notes/2026-12-21-burial-first.md.
 
     python benchmarks/study_predictors.py [--experiments FILE]
@@ -44,6 +45,72 @@ EXTRA = {
 }
 
 
+def _segment_energy(n, c, w):
+    """S[a, b]: the summed weight of the native contacts with both residues in a … b."""
+    m = np.zeros((n, n))
+    np.add.at(m, (c[:, 0], c[:, 1]), w)
+    return m[::-1, :].cumsum(0)[::-1, :].cumsum(1)
+
+
+def segment_growth_times(n, c, w):
+    """A contact's time under one growing native segment (the single-sequence approximation of
+    Muñoz-Eaton-type models, the torsion flow's own constraint made explicit: a contact is
+    formed once every residue between its two is native). F(a, b) = s·(b − a + 1) − S[a, b],
+    s set so that the native is at the midpoint (F(0, n − 1) = 0); the segment grows one
+    residue at a time along the path of the lowest highest F from a single residue to the
+    chain (a bottleneck path, by dynamic programming); a contact's time is the growth step at
+    which the segment first holds both its residues."""
+    big = _segment_energy(n, c, w)
+    s = big[0, n - 1] / n
+    f = s * (np.arange(n)[None, :] - np.arange(n)[:, None] + 1) - big
+    best = np.full((n, n), np.inf)
+    best[np.arange(n), np.arange(n)] = f[np.arange(n), np.arange(n)]
+    for length in range(2, n + 1):
+        for a in range(n - length + 1):
+            b = a + length - 1
+            best[a, b] = max(f[a, b], min(best[a + 1, b], best[a, b - 1]))
+    path, a, b = [], 0, n - 1
+    while a < b:
+        path.append((a, b))
+        a, b = (a + 1, b) if best[a + 1, b] <= best[a, b - 1] else (a, b - 1)
+    path.append((a, b))
+    t = np.full(len(c), np.nan)
+    for k, (a, b) in enumerate(path[::-1]):
+        t[np.isnan(t) & (c[:, 0] >= a) & (c[:, 1] <= b)] = k
+    return t
+
+
+def segment_thermal_times(n, c, w, beta_s=1.0):
+    """A contact's time under the same segments in equilibrium: the smallest segment length L at
+    which the Boltzmann weights exp(−β F) of the segments of length L (β·s = ``beta_s``) put half
+    or more of their weight on segments holding the contact."""
+    big = _segment_energy(n, c, w)
+    s = big[0, n - 1] / n
+    t = np.full(len(c), np.nan)
+    for length in range(1, n + 1):
+        a = np.arange(n - length + 1)
+        lw = -beta_s * (s * length - big[a, a + length - 1]) / s
+        cum = np.cumsum(np.exp(lw - lw.max()))
+        cum /= cum[-1]
+        for k in np.flatnonzero(np.isnan(t)):
+            lo, hi = max(c[k, 1] - length + 1, 0), min(c[k, 0], n - length)
+            if lo <= hi and cum[hi] - (cum[lo - 1] if lo else 0.0) >= 0.5:
+                t[k] = length
+    return t
+
+
+# name: per-contact times from (n residues, contacts c, −MJ energies e); a unit's time is the
+# mean over its contacts
+SEGMENT = {
+    "one native segment, bottleneck growth, contacts counted":
+        lambda n, c, e: segment_growth_times(n, c, np.ones(len(c))),
+    "one native segment, bottleneck growth, MJ energies":
+        lambda n, c, e: segment_growth_times(n, c, e),
+    **{f"one native segment in equilibrium, MJ energies, β·s = {b}":
+       (lambda b: lambda n, c, e: segment_thermal_times(n, c, e, b))(b) for b in (0.3, 1.0, 3.0)},
+}
+
+
 def nested_pairs(residue_ids, contacts, units, pdb: str) -> list[str]:
     """The (early, late) pairs of ``units`` whose late unit is nested in the early one."""
     idx = {u.name: contacts[unit_contacts(residue_ids, contacts, u)] for u in units}
@@ -63,7 +130,7 @@ def main() -> None:
     ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
     args = ap.parse_args()
     units = read_experiments(args.experiments)
-    names = list(BASELINE_LABELS.values()) + list(EXTRA)
+    names = list(BASELINE_LABELS.values()) + list(EXTRA) + list(SEGMENT)
     scores = {n: {} for n in names}
     nested = []
     for pdb, chain in experiment_targets(units):
@@ -81,6 +148,13 @@ def main() -> None:
             for u in us:
                 idx = unit_contacts(ch.residue_ids, c, u)
                 t[u.name] = (float(f(c, idx, e, nb)), len(idx)) if len(idx) else (math.nan, 0)
+            scores[n][pdb] = agreement(us, t)
+        for n, f in SEGMENT.items():
+            per = f(ch.n_residues, c, np.asarray(e, dtype=float))
+            t = {}
+            for u in us:
+                idx = unit_contacts(ch.residue_ids, c, u)
+                t[u.name] = (float(per[idx].mean()), len(idx)) if len(idx) else (math.nan, 0)
             scores[n][pdb] = agreement(us, t)
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]
     print("| predictor | " + " | ".join(proteins) + " | overall |")
