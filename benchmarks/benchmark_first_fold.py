@@ -1,10 +1,12 @@
 """The first fold's wall time in an empty numba cache, with the compile on two cores and on one.
 
 Each run is a fresh process (`foldpath fold data/1BDD.pdb` through the API, its own empty
-NUMBA_CACHE_DIR), the two settings alternating; prints each run's wall and CPU (user + sys of
-the process and its children) and the best of each setting.
+NUMBA_CACHE_DIR), the settings alternating; prints each run's wall and CPU (user + sys of the
+process and its children) and the best of each setting. ``--light`` compares instead the
+driver's final module optimised by one LLVM pipeline (the default, ``core/_finalopt.py``) and by
+numba's two (``FOLDPATH_LIGHT_DRIVER=0``), both on two cores.
 
-    python benchmarks/benchmark_first_fold.py --repeats 3
+    python benchmarks/benchmark_first_fold.py --repeats 3 [--light]
 """
 
 from __future__ import annotations
@@ -23,10 +25,11 @@ FOLD = ("from foldpath.api import load; from foldpath.protein.fold import FoldPa
         "r = fold(load(%r), FoldParams()); assert r.status == 'converged', r.status")
 
 
-def one(split: str, pdb: Path) -> tuple[float, float]:
-    """(wall s, CPU s) of a fold in a fresh process and an empty cache."""
+def one(settings: dict, pdb: Path) -> tuple[float, float]:
+    """(wall s, CPU s) of a fold in a fresh process and an empty cache, ``settings`` added to
+    its environment."""
     with tempfile.TemporaryDirectory(prefix="foldpath-first-") as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, FOLDPATH_COMPILE_SPLIT=split,
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, **settings,
                    PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT),
                                                             os.environ.get("PYTHONPATH")])))
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -43,14 +46,22 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--pdb", type=Path, default=ROOT / "data" / "1BDD.pdb")
+    ap.add_argument("--light", action="store_true",
+                    help="one LLVM pipeline for the driver against numba's two, on two cores")
     args = ap.parse_args(argv)
+    if args.light:
+        settings = (("one pipeline", {"FOLDPATH_COMPILE_SPLIT": "1"}),
+                    ("two pipelines", {"FOLDPATH_COMPILE_SPLIT": "1",
+                                       "FOLDPATH_LIGHT_DRIVER": "0"}))
+    else:
+        settings = (("two cores", {"FOLDPATH_COMPILE_SPLIT": "1"}),
+                    ("one core", {"FOLDPATH_COMPILE_SPLIT": "0"}))
     best = {}
     for r in range(args.repeats):
-        for split, label in (("1", "two cores"), ("0", "one core")):
-            wall, cpu = one(split, args.pdb)
+        for label, env in settings:
+            wall, cpu = one(env, args.pdb)
             best[label] = min(best.get(label, wall), wall)
-            print(f"run {r + 1}, compile on {label:9s}: {wall:5.1f} s wall, {cpu:5.1f} s CPU",
-                  flush=True)
+            print(f"run {r + 1}, {label:13s}: {wall:5.1f} s wall, {cpu:5.1f} s CPU", flush=True)
     print("best: " + ", ".join(f"{k} {v:.1f} s" for k, v in best.items()))
     return 0
 

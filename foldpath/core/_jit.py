@@ -24,6 +24,8 @@ import numba  # noqa: E402
 import numba.extending  # noqa: E402
 from numba.experimental import structref  # noqa: E402
 
+from . import _finalopt  # noqa: E402,F401  (the driver's final LLVM pipeline)
+
 STAMP = "foldpath-kernels.sha256"
 
 
