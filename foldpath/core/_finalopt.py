@@ -8,8 +8,10 @@ ninety kernels once per step) the second pipeline is 2-3 s of its first compile,
 tail that no second process can share (``_split``), and buys no measurable run time: the
 driver's own code is the loop's bookkeeping, and the arithmetic that matters lives in callees
 already vectorised in their own libraries. The libraries named in ``LIGHT`` (the driver;
-``_driver.compile_half``, which is compiled only to put its callees in the cache; the stall test
-and the escape's kernels, called once per stall window or escape) get the first pipeline only.
+``_driver.compile_half``, which is compiled only to put its callees in the cache; the guarded and
+the sliding step, whose own code is bookkeeping round kernels compiled on their own; the stall
+test and the escape's kernels, called once per stall window or escape) get the first pipeline
+only.
 Not every library: with all of them on one pipeline the compile is 1-5 s shorter but 1BDD's
 and tenascin's runs 10-25 % longer: for the kernels a step spends its time in, the second
 pipeline still pays. No floating-point result changes: without fastmath neither pipeline reassociates
@@ -26,10 +28,11 @@ from __future__ import annotations
 import os
 
 ENV = "FOLDPATH_LIGHT_DRIVER"
-# numba library names (the functions' names): the driver; its compile-only twin; the rare path,
-# called once per stall window or escape
-LIGHT = frozenset({"_drive", "compile_half", "_stall_test", "_begin_escape", "_judge_escape",
-                   "_roll_back"})
+# numba library names (the functions' names): the driver; its compile-only twin; the guarded
+# and the sliding step, which the second process compiles (bookkeeping round callees compiled
+# on their own); the rare path, called once per stall window or escape
+LIGHT = frozenset({"_drive", "compile_half", "_guarded_step", "_slide", "_stall_test",
+                   "_begin_escape", "_judge_escape", "_roll_back"})
 
 
 def _install() -> bool:
