@@ -2,8 +2,8 @@
 
 numba compiles every kernel into a library of its own, fully optimised. A kernel that calls
 others then links their LLVM IR into its own module and optimises the whole again, twice: a
-"cheap" O3 module pipeline (inlining, so that reference counts can be pruned), then the full O3
-one with SLP vectorisation. For the chain driver (``_driver._drive``: the loop that calls about
+"cheap" O3 module pipeline (inlining, so that reference counts can be pruned), then the O3
+pipeline again on the pruned module. For the chain driver (``_driver._drive``: the loop that calls about
 ninety kernels once per step) the second pipeline is 2-3 s of its first compile, in the serial
 tail that no second process can share (``_split``), and buys no measurable run time: the
 driver's own code is the loop's bookkeeping, and the arithmetic that matters lives in callees
@@ -11,11 +11,10 @@ already vectorised in their own libraries. The libraries named in ``LIGHT`` (the
 ``_driver.compile_half``, which is compiled only to put its callees in the cache; the guarded and
 the sliding step, whose own code is bookkeeping round kernels compiled on their own; the stall
 test and the escape's kernels, called once per stall window or escape) get the first pipeline
-only.
-Not every library: with all of them on one pipeline the compile is 1-5 s shorter but 1BDD's
-and tenascin's runs 10-25 % longer: for the kernels a step spends its time in, the second
-pipeline still pays. No floating-point result changes: without fastmath neither pipeline reassociates
-or contracts arithmetic (the golden outputs hold it).
+only. Not every library: with all of them on one pipeline the compile is 1-5 s shorter but
+1BDD's and tenascin's runs 10-25 % longer: for the kernels a step spends its time in, the
+second pipeline still pays. No floating-point result changes: without fastmath neither pipeline
+reassociates or contracts arithmetic (the golden outputs hold it).
 
 This reaches into numba's ``CPUCodeLibrary._optimize_final_module``; with a numba whose
 internals differ, nothing is changed and every library gets numba's own two pipelines, as with
