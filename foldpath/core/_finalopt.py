@@ -14,7 +14,9 @@ test and the escape's kernels, called once per stall window or escape) get the f
 only. Not every library: with all of them on one pipeline the compile is 1-5 s shorter but
 1BDD's and tenascin's runs 10-25 % longer: for the kernels a step spends its time in, the
 second pipeline still pays. No floating-point result changes: without fastmath neither pipeline
-reassociates or contracts arithmetic (the golden outputs hold it).
+reassociates or contracts arithmetic (the golden outputs hold it). numba names a library after
+its function alone, so another package's numba function of one of these names, in the same
+process, gets one pipeline too: the same results, its code optimised once.
 
 This reaches into numba's ``CPUCodeLibrary._optimize_final_module``; with a numba whose
 internals differ, nothing is changed and every library gets numba's own two pipelines, as with
