@@ -22,7 +22,7 @@ from foldpath.compare import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import (BASELINE_LABELS, agreement, baseline_times,
-                                          read_experiments, unit_contacts)
+                                          read_experiments, unit_contacts, unit_times)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -150,12 +150,8 @@ def main() -> None:
                 t[u.name] = (float(f(c, idx, e, nb)), len(idx)) if len(idx) else (math.nan, 0)
             scores[n][pdb] = agreement(us, t)
         for n, f in SEGMENT.items():
-            per = f(ch.n_residues, c, np.asarray(e, dtype=float))
-            t = {}
-            for u in us:
-                idx = unit_contacts(ch.residue_ids, c, u)
-                t[u.name] = (float(per[idx].mean()), len(idx)) if len(idx) else (math.nan, 0)
-            scores[n][pdb] = agreement(us, t)
+            per = f(ch.n_residues, c, np.asarray(e, dtype=float))  # ≥ 0, one per contact
+            scores[n][pdb] = agreement(us, unit_times(ch.residue_ids, c, per, us))
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]
     print("| predictor | " + " | ".join(proteins) + " | overall |")
     print("|---|" + "---|" * (len(proteins) + 1))
