@@ -152,6 +152,21 @@ def _checks(p: "FoldParams") -> list:
     ]
 
 
+def _whole_numbers(p: "FoldParams") -> None:
+    """Every ``int`` field as a Python int: a whole float (40000.0, 4e4, numpy's integers, a
+    value read from JSON) is taken as the int it is; anything else is a ParameterError, not a
+    TypeError deep inside the run."""
+    for f in fields(p):
+        if f.type != "int":
+            continue
+        v = getattr(p, f.name)
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{f.name} must be a whole number, not {v!r}")
+        if not (isinstance(v, (int, np.integer)) or (math.isfinite(v) and float(v).is_integer())):
+            raise ParameterError(f"{f.name} must be a whole number, not {v!r}")
+        object.__setattr__(p, f.name, int(v))
+
+
 _ESCAPE_NAMES = tuple(e for e in ESCAPES if e not in ("auto", "none"))
 
 
@@ -290,6 +305,7 @@ class FoldParams:
         group="attraction", choices=BURIAL_WEIGHTS)
 
     def __post_init__(self):
+        _whole_numbers(self)
         for ok, msg in _checks(self):
             if not ok:
                 raise ParameterError(msg)

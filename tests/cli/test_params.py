@@ -3,7 +3,9 @@ FoldParams field with that default, an option of fold, batch and compare whose u
 that default, and --preset thesis gives the thesis's values."""
 
 import dataclasses
+import math
 
+import numpy as np
 import pytest
 
 from foldpath.cli import build_parser
@@ -167,3 +169,16 @@ def test_motion_and_preset_thesis():
     args = build_parser().parse_args(["fold", "x.pdb", "--preset", "thesis"])
     assert fold_params(args, preset_sep=True).min_separation == 2
     assert fold_params(args, preset_sep=False).min_separation == 3  # compare's preset
+
+
+@pytest.mark.parametrize("name", [f.name for f in FIELDS if f.type == "int"])
+def test_whole_number_fields_take_whole_floats_and_refuse_the_rest(name):
+    """A whole float (from JSON, 4e4) is the int it is; a fraction, NaN, a bool or text is a
+    ParameterError naming the field, never a TypeError inside the run."""
+    v = getattr(FoldParams(), name) + 1
+    p = FoldParams(**{name: float(v)})
+    assert type(getattr(p, name)) is int and getattr(p, name) == v
+    assert type(getattr(FoldParams(**{name: np.int32(v)}), name)) is int
+    for bad in (v + 0.5, math.nan, True, str(v)):
+        with pytest.raises(ParameterError, match=f"{name} must be a whole number"):
+            FoldParams(**{name: bad})
