@@ -196,10 +196,15 @@ def test_escape_bookkeeping_equals_a_plain_reference(chains, seed, window, fract
 
 
 def test_work_budget_ends_the_run_at_its_best_stall(chains):
-    """1TEN spends ~17 000 work steps on its escapes by default; with a budget of 3000 the run
-    ends with status max_work, within budget, on a state of its own path, and says so."""
-    res = fold(chains("1TEN"), FoldParams(max_work=3000, fallback="none", **THESIS))
-    assert res.status == "max_work" and res.run.work_steps <= 3000
+    """1TEN (γ alone) escapes on its way to the native; with half the work it spends as the
+    budget the run ends with status max_work, within budget, on a state of its own path, and
+    says so. (How much work it spends depends on the machine's floating point: a few thousand
+    steps on one, 17 000 on another, so the budget is taken from its own run.)"""
+    free = fold(chains("1TEN"), FoldParams(fallback="none", **THESIS))
+    assert free.run.escapes and free.run.work_steps > free.run.steps
+    budget = free.run.work_steps // 2
+    res = fold(chains("1TEN"), FoldParams(max_work=budget, fallback="none", **THESIS))
+    assert res.status == "max_work" and res.run.work_steps <= budget
     assert res.run.steps <= res.run.work_steps and res.run.frame_steps[-1] == res.run.steps
     assert any("max_work" in n for n in res.notes)
     assert FoldParams().escape_policy().max_work == 2 * FoldParams().max_steps

@@ -52,14 +52,25 @@ def test_default_path_is_a_motion(pid, checked):
     assert s["motion"]["min_swept_clearance"] > 0
 
 
+# default paths with escapes; which of them roll an attempt back depends on the machine's floating
+# point (2PTL's did on one machine, on another its two flips were kept and 2CI2's and barnase's
+# were rolled back)
+ROLLBACK_CANDIDATES = ("2PTL", "2CI2", "1A2P", "1TEN")
+
+
 @pytest.mark.integration
 def test_escapes_and_rollbacks_keep_the_guarantee(checked):
-    """2PTL needs escapes (flip, walk) with rolled-back attempts: the recorded path stays a
-    motion, because a rolled-back attempt is cut out and the path resumes at its stall, a state
-    already on the path."""
-    s, models, c = checked("2PTL")
-    esc = s["escapes"]
-    assert any(not e["accepted"] for e in esc) and {"flip", "random-walk"} & {e["strategy"] for e in esc}
+    """A path with escapes (flip, walk) and rolled-back attempts stays a motion, because a
+    rolled-back attempt is cut out and the path resumes at its stall, a state already on the
+    path: checked on the first of ROLLBACK_CANDIDATES whose default path rolls one back."""
+    for pid in ROLLBACK_CANDIDATES:
+        s, models, c = checked(pid)
+        esc = s["escapes"]
+        if any(not e["accepted"] for e in esc):
+            break
+    else:
+        pytest.fail(f"no default path of {ROLLBACK_CANDIDATES} rolled an escape attempt back")
+    assert {"flip", "random-walk"} & {e["strategy"] for e in esc}
     assert c["max_move"].max() <= 1.0 + 2e-3 and c["closest"].min() > TWO_RHO - 2e-3
     for e in esc:  # each escape starts from a state on the recorded path
         assert e["step"] <= s["steps"]
