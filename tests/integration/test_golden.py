@@ -1,13 +1,16 @@
 """Outputs held byte-identical across refactors (issue: kernels by concept).
 
 tests/golden.json holds the sha256 of every result file a refactor must not change: for 1BDD,
-1GB1 and 2PTL the fold folder's summary.json (timings, versions and parameters removed; the
-parameters are held by name, so a parameter added later with its default changes nothing), formation_table.csv,
-contacts.csv, series.csv, profile.csv and trajectory.pdb; starts.csv of a 48-start 1BDD batch;
-runs.csv of a robot-chain and of a free-robot sweep, with the environment they were recorded in
-(numba, numpy, Python, machine: another one skips the test, since floating point may differ).
-Record anew (only when a change of results is intended, and say so in the commit, or in a new
-environment before a refactor) with FOLDPATH_RECORD_GOLDEN=1.
+1GB1, 2PTL and a 250-bead synthetic bundle (the long chains' pair loop) the fold folder's
+summary.json (timings, versions and parameters removed; the parameters are held by name, so a
+parameter added later with its default changes nothing), formation_table.csv, contacts.csv,
+series.csv, profile.csv and trajectory.pdb; starts.csv of a 48-start 1BDD batch; runs.csv of a
+robot-chain and of a free-robot sweep, with the environment they were recorded in (numba,
+numpy, Python, the C library and the CPU as LLVM names it: libm's and OpenBLAS's code, and so
+the last bits, differ between CPUs, and a path with escapes follows them), one record per
+environment; an environment without a record skips the test. Record anew (only when a change of
+results is intended, and say so in the commit, or in a new environment before a refactor) with
+FOLDPATH_RECORD_GOLDEN=1, which replaces this environment's record and keeps the others.
 """
 
 import hashlib
@@ -19,6 +22,8 @@ import pytest
 
 from foldpath.cli import main
 from foldpath.protein.energetics import THESIS
+from foldpath.protein.output import write_chain_pdb
+from foldpath.protein.synthetic import helix_bundle
 
 pytestmark = pytest.mark.integration
 
@@ -58,6 +63,15 @@ def _outputs(tmp: Path, data_dir: Path, params: dict) -> dict:
         params[pdb] = _parameters(d / "summary.json")
         for f in FOLD_FILES:
             out[f"{pdb}/{f}"] = _sha((d / f).read_bytes())
+    # a chain of PARALLEL_FROM beads or more: the blocked pair loop by diagonals, over threads
+    long = tmp / "bundle250.pdb"
+    write_chain_pdb(helix_bundle(250), long)
+    d = tmp / "bundle250"
+    assert main(["fold", str(long), "--out", str(d), "--quiet", *THESIS_ATTRACTION]) == 0
+    out["bundle250/summary.json"] = _summary_sha(d / "summary.json")
+    params["bundle250"] = _parameters(d / "summary.json")
+    for f in FOLD_FILES:
+        out[f"bundle250/{f}"] = _sha((d / f).read_bytes())
     b = tmp / "batch"
     assert main(["batch", str(data_dir / "1BDD.pdb"), "--starts", "48", "--out", str(b), "--quiet",
                  *THESIS_ATTRACTION]) == 0
@@ -75,24 +89,29 @@ def _env() -> dict:
     numerical libraries and Python."""
     import platform
 
+    import llvmlite.binding as ll
     import numba
     import numpy as np
 
     return {"numba": numba.__version__, "numpy": np.__version__,
-            "python": platform.python_version(), "machine": platform.machine()}
+            "python": platform.python_version(), "machine": platform.machine(),
+            "libc": " ".join(platform.libc_ver()), "cpu": ll.get_host_cpu_name()}
 
 
 def test_outputs_are_byte_identical_to_the_recorded_ones(tmp_path, data_dir):
     params = {}
+    records = json.loads(GOLDEN.read_text())["records"]
     if os.environ.get("FOLDPATH_RECORD_GOLDEN"):
         got = _outputs(tmp_path, data_dir, params)
-        GOLDEN.write_text(json.dumps({"environment": _env(), "sha256": got, "parameters": params},
-                                     indent=1, sort_keys=True) + "\n")
-        pytest.skip("recorded tests/golden.json")
-    recorded = json.loads(GOLDEN.read_text())
-    if recorded["environment"] != _env():
-        pytest.skip(f"golden outputs were recorded with {recorded['environment']}, this is {_env()}: "
-                    "record them anew (FOLDPATH_RECORD_GOLDEN=1) before a refactor")
+        records = [r for r in records if r["environment"] != _env()]
+        records.append({"environment": _env(), "sha256": got, "parameters": params})
+        GOLDEN.write_text(json.dumps({"records": records}, indent=1, sort_keys=True) + "\n")
+        pytest.skip("recorded this environment's outputs in tests/golden.json")
+    recorded = next((r for r in records if r["environment"] == _env()), None)
+    if recorded is None:
+        pytest.skip(f"no golden outputs recorded for {_env()} (recorded: "
+                    f"{[r['environment'] for r in records]}): record them "
+                    "(FOLDPATH_RECORD_GOLDEN=1) before a refactor")
     got = _outputs(tmp_path, data_dir, params)
     want = recorded["sha256"]
     assert sorted(got) == sorted(want)
