@@ -9,6 +9,9 @@ import math
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ._jit import inner, jit
 from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
@@ -25,6 +28,23 @@ STRIP = 512  # beads per strip of the fast block kernel, so that a strip's array
 FAST_LO, FAST_HI = 1e-12, 1e12
 NEAR_BLOCK = 8  # beads per bounding sphere of near_pairs
 MIN_BAND_PAIRS = 4096  # pairs per band of block_bounds at least (but one band, or N_BLOCKS)
+
+
+@intrinsic
+def _least(typingctx, a, b):
+    """min(a, b) of two floats as LLVM's ``minnum``: ``b if b < a else a`` wherever neither is
+    NaN (a NaN operand gives the other one), bitwise, except that ±0 ties may give either zero.
+
+    A diagonal kernel's ``low[m] = b if b < low[m] else low[m]`` stores only where b is smaller,
+    which LLVM vectorises with masked stores (``vmaskmovpd``: on AMD Zen a dozen or more cycles
+    each, most of the pair loop's time); the stored ``minnum`` is one plain vector store."""
+    def codegen(context, builder, signature, args):
+        f64 = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(f64, [f64, f64]),
+                                            "llvm.minnum.f64")
+        return builder.call(fn, args)
+
+    return numba.types.float64(numba.types.float64, numba.types.float64), codegen
 
 
 @jit
@@ -287,8 +307,11 @@ def _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, m0,
         d2 = x2[m] - x2[j]
         e = d0 * d0 + d1 * d1 + d2 * d2 - rr
         pos = e > 0.0
-        low[m] = e if e < low[m] else low[m]
-        prd[m] *= e if pos else 1.0
+        # both stores unconditional (see _least): low[m] = e if e < low[m] else low[m] (e is
+        # never −0.0, a difference of squares), and prd[m] times e if pos else 1.0 (max(0.0, e)
+        # is e when pos, else 0.0, plus 1.0 when not pos: the same factor, bitwise)
+        low[m] = _least(low[m], e)
+        prd[m] = prd[m] * (max(0.0, e) + (1.0 - np.float64(pos)))
         c = 2.0 / e if pos else 0.0
         c0 = c * d0
         c1 = c * d1
@@ -313,8 +336,8 @@ def _diag(x0, x1, x2, rad, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, k, m0, m1):
         r = rad[m] + rad[j]
         e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
         pos = e > 0.0
-        low[m] = e if e < low[m] else low[m]
-        prd[m] *= e if pos else 1.0
+        low[m] = _least(low[m], e)  # as in _diag_uniform
+        prd[m] = prd[m] * (max(0.0, e) + (1.0 - np.float64(pos)))
         c = 2.0 / e if pos else 0.0
         c0 = c * d0
         c1 = c * d1
