@@ -279,44 +279,75 @@ def write_chain_pdb(ch, path: str | Path) -> None:
 MODELS_AT_ONCE = 64  # models formatted together by _write_models: ~6 MB of text at 1000 residues
 
 
-def fixed3(x) -> np.ndarray | None:
-    """``"%8.3f" % v`` of every value of ``x`` as ASCII bytes, shape ``x.shape + (8,)``; None when
-    a value does not fit eight characters (≥ 9999.9995, ≤ −999.9995, or not finite).
+# a PDB coordinate field is eight characters (columns 31–38, 39–46, 47–54): "%8.3f" while the
+# value fits, fewer decimals for a value further from the origin (an extended long chain's early
+# frames lie more than 1000 Å from the native's centre)
+PDB_DECIMALS = (3, 2, 1)
 
-    The same bytes as Python's formatting, which rounds the exact binary value to three decimals
-    (half to even): v·1000 rounded to the nearest integer agrees with it except where v·1000 lies
-    within rounding error of a half, and those few values are formatted by Python itself."""
+
+def pdb_coordinate(v: float) -> str:
+    """One coordinate as its eight-character PDB field: ``"%8.3f" % v`` where that is eight
+    characters, else with two or one decimals; wider (as % widens it) only from ±1e6 Å or when
+    not finite."""
+    for d in PDB_DECIMALS:
+        text = "%8.*f" % (d, v)
+        if len(text) == 8:
+            return text
+    return "%8.3f" % v
+
+
+def pdb_coordinates(x) -> np.ndarray | None:
+    """:func:`pdb_coordinate` of every value of ``x`` as ASCII bytes, shape ``x.shape + (8,)``;
+    None when a value does not fit eight characters even with one decimal (or is not finite)."""
     x = np.asarray(x, dtype=float)
-    if not np.all(np.isfinite(x)) or np.any(x >= 9999.9995) or np.any(x <= -999.9995):
+    if not np.all(np.isfinite(x)) or np.any(np.abs(x) >= 1e7):
         return None
-    s = x * 1000.0
+    out = np.empty(x.shape + (8,), dtype=np.uint8)
+    flat, rows = x.ravel(), out.reshape(-1, 8)
+    left = np.arange(flat.size)
+    for d in PDB_DECIMALS:
+        text, fits = _fixed(flat[left], d)
+        rows[left[fits]] = text[fits]
+        left = left[~fits]
+        if not left.size:
+            return out
+    return None
+
+
+def _fixed(x, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """``"%.<d>f" % v`` of every value of the 1-d array ``x`` (finite, |v| < 1e7) right-aligned in
+    eight ASCII bytes, (n, 8), and whether it fits eight characters (n,) (the bytes of one that
+    does not are not that text).
+
+    The same bytes as Python's formatting, which rounds the exact binary value to d decimals
+    (half to even): v·10^d rounded to the nearest integer agrees with it except where v·10^d lies
+    within rounding error of a half, and those few values are formatted by Python itself."""
+    s = x * 10.0 ** d
     q = np.rint(s)
-    halfway = np.flatnonzero(np.abs(np.abs(s - np.trunc(s)) - 0.5) < 1e-6)
-    if len(halfway):
-        q = q.ravel()
-        for i in halfway:
-            q[i] = float(("%.3f" % x.flat[i]).replace(".", ""))
-        q = q.reshape(x.shape)
+    for i in np.flatnonzero(np.abs(np.abs(s - np.trunc(s)) - 0.5) < 1e-6):
+        q[i] = float(("%.*f" % (d, x[i])).replace(".", ""))
     a = np.abs(q).astype(np.int64)
     out = np.full(x.shape + (8,), ord(" "), dtype=np.uint8)
-    for k in (5, 6, 7):  # the three decimals
-        out[..., k] = 48 + (a // 10 ** (7 - k)) % 10
-    out[..., 4] = ord(".")
-    whole = a // 1000
-    out[..., 3] = 48 + whole % 10
-    digits = 1 + (whole >= 10) + (whole >= 100) + (whole >= 1000)
-    for k in (1, 2, 3):
+    for k in range(d):  # the decimals, last column first
+        out[:, 7 - k] = 48 + (a // 10 ** k) % 10
+    dot = 7 - d
+    out[:, dot] = ord(".")
+    whole = a // 10 ** d
+    digits = 1 + sum((whole >= 10 ** k).astype(np.int64) for k in range(1, 8))
+    for k in range(dot):
         more = digits > k
-        out[..., 3 - k][more] = (48 + (whole // 10 ** k) % 10)[more]
-    neg = np.nonzero(np.signbit(x))  # Python writes −0.000 for a negative value that rounds to 0
-    out[neg + (3 - digits[neg],)] = ord("-")
-    return out
+        out[:, dot - 1 - k][more] = (48 + (whole // 10 ** k) % 10)[more]
+    neg = np.signbit(x)  # Python writes −0.000 for a negative value that rounds to 0
+    fits = digits + neg + 1 + d <= 8
+    i = np.flatnonzero(neg & fits)
+    out[i, dot - 1 - digits[i]] = ord("-")
+    return out, fits
 
 
-def _atom_layout(ch) -> tuple[np.ndarray | None, int, str]:
+def _atom_layout(ch) -> tuple[np.ndarray | None, int, list]:
     """Each C-alpha's ATOM line as bytes with blank coordinates, (p, line length) uint8 (None
-    when the lines' heads differ in length), where its coordinates start, and the same lines as
-    a %-template for :func:`_write_chunk`'s plain formatting."""
+    when the lines' heads differ in length), where its coordinates start, and the lines' (head,
+    tail) for :func:`_write_chunk`'s plain formatting."""
     tail = "  1.00  0.00           C\n"
     heads = []
     for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
@@ -324,19 +355,20 @@ def _atom_layout(ch) -> tuple[np.ndarray | None, int, str]:
         icode = rid[len(num):] or " "
         heads.append(f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}"
                      f"{int(num) % 10000:4d}{icode[:1]}   ")
-    template = "".join(h.replace("%", "%%") + "%8.3f%8.3f%8.3f" + tail for h in heads)
+    plain = [(h, tail) for h in heads]
     lines = [(h + " " * 24 + tail).encode() for h in heads]
     w = len(heads[0].encode())
     if len({len(line) for line in lines}) != 1:
-        return None, w, template
-    return np.frombuffer(b"".join(lines), dtype=np.uint8).reshape(len(lines), -1), w, template
+        return None, w, plain
+    return np.frombuffer(b"".join(lines), dtype=np.uint8).reshape(len(lines), -1), w, plain
 
 
 def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") -> None:
     """A multi-model C-alpha PDB of ``models`` (an iterable of (p, 3) arrays, Å) at ``steps``.
 
     The models are laid out MODELS_AT_ONCE at a time as columns of bytes (the same text as
-    ``%8.3f`` formatting, about twice as fast), so only that many are held at once."""
+    :func:`pdb_coordinate` formatting each value, about twice as fast), so only that many are
+    held at once."""
     layout = _atom_layout(ch)
     with open(path, "wb") as fh:
         fh.write(f"REMARK   1 {remark}\n{header}".encode())
@@ -354,14 +386,16 @@ def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") 
 
 
 def _write_chunk(fh, layout, chunk, steps, m) -> int:
-    """Write models m + 1 … m + len(chunk); returns the last model number. Coordinates wider
-    than eight characters (or ATOM heads of unequal length) take the plain formatting, which
-    widens them as % does."""
-    rows, w, template = layout
+    """Write models m + 1 … m + len(chunk); returns the last model number. Coordinates as
+    :func:`pdb_coordinate` writes them; ATOM heads of unequal length, or a coordinate past ±1e5 Å
+    or not finite, take the plain formatting, value by value."""
+    rows, w, plain = layout
     coords = np.stack(chunk)
-    digits = fixed3(coords) if rows is not None else None
+    digits = pdb_coordinates(coords) if rows is not None else None
     if digits is None:
-        texts = [(template % tuple(x.ravel().tolist())).encode() for x in coords]
+        texts = ["".join(h + pdb_coordinate(a) + pdb_coordinate(b) + pdb_coordinate(c) + t
+                         for (h, t), (a, b, c) in zip(plain, x.tolist())).encode()
+                 for x in coords]
     else:
         block = np.empty((len(coords),) + rows.shape, dtype=np.uint8)
         block[:] = rows

@@ -51,24 +51,59 @@ def test_pdb_files_hold_the_native_and_every_stored_frame(folded):
     assert steps == list(res.run.frame_steps) and steps[1] == 25
 
 
+WIDE = [-999.9995, -999.99949, -1000.0, -1234.5, -1234.565, -9999.994, -9999.996, 9999.9995,
+        10000.0, 12345.675, 99999.994, 99999.996, -99999.94, 999999.94, -5000.005, 50000.005,
+        -50000.05, 500000.05, -999.9996, 9999.9996]
 EDGES = [0.0, -0.0, 0.0005, -0.0005, 0.00049999, 2.5e-4, -2.5e-4, 1.0005, 2.0005, 9.9995, -9.9995,
          0.1235, 12.3455, 999.9994, 999.9996, -999.9994, 9999.9994, 1e-300, -1e-300, 123.4565]
 
 
-def test_fixed3_is_percent_8_3f_byte_for_byte():
+def _field(v):
+    """A PDB coordinate field as the PDB format has it: %8.3f, fewer decimals where that does
+    not fit eight characters."""
+    for d in (3, 2, 1):
+        text = "%8.*f" % (d, v)
+        if len(text) == 8:
+            return text
+    return "%8.3f" % v
+
+
+def test_pdb_coordinates_are_percent_formatting_byte_for_byte():
     rng = np.random.default_rng(3)
-    values = np.concatenate([EDGES, rng.normal(0, 40, 20000), rng.uniform(-999.9, 9999.9, 20000),
-                             np.round(rng.uniform(-900, 900, 20000), 4)])  # many exact halves
-    got = O.fixed3(values.reshape(-1, 4, 5)).reshape(-1, 8)
-    want = ["%8.3f" % v for v in values]
+    values = np.concatenate([EDGES, WIDE, rng.normal(0, 40, 20000), rng.uniform(-999.9, 9999.9, 20000),
+                             np.round(rng.uniform(-900, 900, 20000), 4),  # many exact halves
+                             rng.uniform(-99999.9, 999999.9, 20000),
+                             np.round(rng.uniform(-9000, 90000, 20000), 3)])
+    got = O.pdb_coordinates(values.reshape(-1, 4, 5)).reshape(-1, 8)
+    want = [_field(v) for v in values]
     assert [bytes(r).decode() for r in got] == want
-    for wide in (9999.9995, -999.9995, 1e5, np.nan, np.inf):
-        assert O.fixed3(np.array([1.0, wide])) is None
+    assert [O.pdb_coordinate(v) for v in values] == want
+    inside = (values > -999.9995) & (values < 9999.9995)
+    assert [w for w, i in zip(want, inside) if i] == ["%8.3f" % v for v in values[inside]]
+    for wide in (1e6, -1e5, np.nan, np.inf):
+        assert O.pdb_coordinates(np.array([1.0, wide])) is None
+
+
+def test_far_coordinates_keep_their_columns_for_other_readers(chains, tmp_path):
+    """A long chain's early frames lie beyond −999.9995 Å, where %8.3f takes nine characters and
+    runs into the next field: those are written with fewer decimals, and Biopython's parser (the
+    fixed PDB columns) reads every coordinate back to their precision."""
+    from Bio.PDB import PDBParser
+
+    ch = chains("1BDD")
+    far = ch.coords * 40.0 - 1500.0
+    assert far.min() < -999.9995 and far.max() > 9999.9995 - 2e4
+    O._write_models(tmp_path / "far.pdb", ch, [ch.coords, far], [0, 1], "R")
+    models = list(PDBParser(QUIET=True).get_structure("t", tmp_path / "far.pdb"))
+    got = np.array([a.coord for a in models[1].get_atoms()])
+    np.testing.assert_allclose(got, far, atol=0.0051)
+    np.testing.assert_allclose(np.array([a.coord for a in models[0].get_atoms()]), ch.coords,
+                               atol=0.00051)
 
 
 def test_trajectory_text_is_the_plain_formatting(chains, tmp_path):
-    """The column layout against formatting every line with Python's %, models that do not
-    fit eight characters included (those widen, as % does)."""
+    """The column layout against formatting every line with Python's %, a model that does not
+    fit %8.3f included (fewer decimals there)."""
     ch = chains("1BDD")
     rng = np.random.default_rng(0)
     models = [ch.coords + rng.normal(0, s, ch.coords.shape) for s in (0.0, 1.0, 30.0)] * 50
@@ -79,7 +114,7 @@ def test_trajectory_text_is_the_plain_formatting(chains, tmp_path):
         lines += [f"MODEL     {m:4d}\n", f"REMARK   2 STEP {m - 1}\n"]
         for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
             lines.append(f"ATOM  {i + 1:5d}  CA  {name:>3s} {ch.chain_id}{int(rid):4d}    "
-                         f"{x[i, 0]:8.3f}{x[i, 1]:8.3f}{x[i, 2]:8.3f}  1.00  0.00           C\n")
+                         f"{_field(x[i, 0])}{_field(x[i, 1])}{_field(x[i, 2])}  1.00  0.00           C\n")
         lines.append("TER\nENDMDL\n")
     assert (tmp_path / "t.pdb").read_text() == "".join(lines) + "END\n"
 
