@@ -287,8 +287,8 @@ PDB_DECIMALS = (3, 2, 1)
 
 def pdb_coordinate(v: float) -> str:
     """One coordinate as its eight-character PDB field: ``"%8.3f" % v`` where that is eight
-    characters, else with two or one decimals; wider (as % widens it) only from ±1e6 Å or when
-    not finite."""
+    characters, else with two or one decimals; wider (as % widens it) only where even one
+    decimal does not fit (from −1e5 or 1e6 Å)."""
     for d in PDB_DECIMALS:
         text = "%8.*f" % (d, v)
         if len(text) == 8:
@@ -387,8 +387,8 @@ def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") 
 
 def _write_chunk(fh, layout, chunk, steps, m) -> int:
     """Write models m + 1 … m + len(chunk); returns the last model number. Coordinates as
-    :func:`pdb_coordinate` writes them; ATOM heads of unequal length, or a coordinate past ±1e5 Å
-    or not finite, take the plain formatting, value by value."""
+    :func:`pdb_coordinate` writes them; ATOM heads of unequal length, or a coordinate that does
+    not fit eight characters or is not finite, take the plain formatting, value by value."""
     rows, w, plain = layout
     coords = np.stack(chunk)
     digits = pdb_coordinates(coords) if rows is not None else None

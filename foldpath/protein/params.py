@@ -160,9 +160,9 @@ def _whole_numbers(p: "FoldParams") -> None:
         if f.type != "int":
             continue
         v = getattr(p, f.name)
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise ParameterError(f"{f.name} must be a whole number, not {v!r}")
-        if not (isinstance(v, (int, np.integer)) or (math.isfinite(v) and float(v).is_integer())):
+        whole = isinstance(v, (int, np.integer)) or (
+            isinstance(v, (float, np.floating)) and math.isfinite(v) and float(v).is_integer())
+        if isinstance(v, (bool, np.bool_)) or not whole:
             raise ParameterError(f"{f.name} must be a whole number, not {v!r}")
         object.__setattr__(p, f.name, int(v))
 
