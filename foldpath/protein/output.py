@@ -344,23 +344,24 @@ def _fixed(x, d: int) -> tuple[np.ndarray, np.ndarray]:
     return out, fits
 
 
+ATOM_TAIL = "  1.00  0.00           C\n"  # an ATOM line after its coordinates
+
+
 def _atom_layout(ch) -> tuple[np.ndarray | None, int, list]:
     """Each C-alpha's ATOM line as bytes with blank coordinates, (p, line length) uint8 (None
-    when the lines' heads differ in length), where its coordinates start, and the lines' (head,
-    tail) for :func:`_write_chunk`'s plain formatting."""
-    tail = "  1.00  0.00           C\n"
+    when the lines' heads differ in length), where its coordinates start, and the lines' heads
+    (up to the coordinates) for :func:`_write_chunk`'s plain formatting."""
     heads = []
     for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
         num = rid.rstrip("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
         icode = rid[len(num):] or " "
         heads.append(f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}"
                      f"{int(num) % 10000:4d}{icode[:1]}   ")
-    plain = [(h, tail) for h in heads]
-    lines = [(h + " " * 24 + tail).encode() for h in heads]
+    lines = [(h + " " * 24 + ATOM_TAIL).encode() for h in heads]
     w = len(heads[0].encode())
     if len({len(line) for line in lines}) != 1:
-        return None, w, plain
-    return np.frombuffer(b"".join(lines), dtype=np.uint8).reshape(len(lines), -1), w, plain
+        return None, w, heads
+    return np.frombuffer(b"".join(lines), dtype=np.uint8).reshape(len(lines), -1), w, heads
 
 
 def _write_models(path: Path, ch, models, steps, remark: str, header: str = "") -> None:
@@ -389,12 +390,12 @@ def _write_chunk(fh, layout, chunk, steps, m) -> int:
     """Write models m + 1 … m + len(chunk); returns the last model number. Coordinates as
     :func:`pdb_coordinate` writes them; ATOM heads of unequal length, or a coordinate that does
     not fit eight characters or is not finite, take the plain formatting, value by value."""
-    rows, w, plain = layout
+    rows, w, heads = layout
     coords = np.stack(chunk)
     digits = pdb_coordinates(coords) if rows is not None else None
     if digits is None:
-        texts = ["".join(h + pdb_coordinate(a) + pdb_coordinate(b) + pdb_coordinate(c) + t
-                         for (h, t), (a, b, c) in zip(plain, x.tolist())).encode()
+        texts = ["".join(h + pdb_coordinate(a) + pdb_coordinate(b) + pdb_coordinate(c) + ATOM_TAIL
+                         for h, (a, b, c) in zip(heads, x.tolist())).encode()
                  for x in coords]
     else:
         block = np.empty((len(coords),) + rows.shape, dtype=np.uint8)

@@ -53,25 +53,25 @@ def _parameters(path: Path) -> dict:
 THESIS_ATTRACTION = [f"--{k.replace('_', '-')}={v}" for k, v in THESIS.items()]
 
 
+def _fold_outputs(out: dict, params: dict, name: str, pdb: Path, tmp: Path) -> None:
+    """Fold ``pdb`` under the thesis's attraction; the hashes of its folder's files into ``out``
+    and its parameters into ``params``, under ``name``."""
+    d = tmp / name
+    assert main(["fold", str(pdb), "--out", str(d), "--quiet", *THESIS_ATTRACTION]) == 0
+    out[f"{name}/summary.json"] = _summary_sha(d / "summary.json")
+    params[name] = _parameters(d / "summary.json")
+    for f in FOLD_FILES:
+        out[f"{name}/{f}"] = _sha((d / f).read_bytes())
+
+
 def _outputs(tmp: Path, data_dir: Path, params: dict) -> dict:
     out = {}
     for pdb in ("1BDD", "1GB1", "2PTL"):
-        d = tmp / pdb
-        assert main(["fold", str(data_dir / f"{pdb}.pdb"), "--out", str(d), "--quiet",
-                     *THESIS_ATTRACTION]) == 0
-        out[f"{pdb}/summary.json"] = _summary_sha(d / "summary.json")
-        params[pdb] = _parameters(d / "summary.json")
-        for f in FOLD_FILES:
-            out[f"{pdb}/{f}"] = _sha((d / f).read_bytes())
+        _fold_outputs(out, params, pdb, data_dir / f"{pdb}.pdb", tmp)
     # a chain of PARALLEL_FROM beads or more: the blocked pair loop by diagonals, over threads
     long = tmp / "bundle250.pdb"
     write_chain_pdb(helix_bundle(250), long)
-    d = tmp / "bundle250"
-    assert main(["fold", str(long), "--out", str(d), "--quiet", *THESIS_ATTRACTION]) == 0
-    out["bundle250/summary.json"] = _summary_sha(d / "summary.json")
-    params["bundle250"] = _parameters(d / "summary.json")
-    for f in FOLD_FILES:
-        out[f"bundle250/{f}"] = _sha((d / f).read_bytes())
+    _fold_outputs(out, params, "bundle250", long, tmp)
     b = tmp / "batch"
     assert main(["batch", str(data_dir / "1BDD.pdb"), "--starts", "48", "--out", str(b), "--quiet",
                  *THESIS_ATTRACTION]) == 0
