@@ -135,9 +135,14 @@ def pose_angles(rotation: np.ndarray) -> np.ndarray:
 
 def _kabsch(mobile: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotation R and translation t minimising |mobile @ R.T + t − target|."""
-    mc = mobile.mean(axis=0)
     tc = target.mean(axis=0)
-    h = (mobile - mc).T @ (target - tc)
+    return _kabsch_centred(mobile, tc, target - tc)
+
+
+def _kabsch_centred(mobile: np.ndarray, tc: np.ndarray, centred: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_kabsch` onto a target given by its centroid ``tc`` and ``centred`` = target − tc."""
+    mc = mobile.mean(axis=0)
+    h = (mobile - mc).T @ centred
     u, _, vt = np.linalg.svd(h)
     d = np.sign(np.linalg.det(vt.T @ u.T))
     corr = np.diag([1.0, 1.0, d])
@@ -192,6 +197,22 @@ def superpose(mobile: np.ndarray, target: np.ndarray) -> np.ndarray:
     target = np.asarray(target, dtype=float)
     rot, t = _kabsch(mobile, target)
     return mobile @ rot.T + t
+
+
+def superposer(target: np.ndarray):
+    """``superpose(·, target)`` as a function of the mobile coordinates alone, the target's
+    centroid computed once (the same numbers as :func:`superpose`, for many frames onto one
+    native)."""
+    target = np.asarray(target, dtype=float)
+    tc = target.mean(axis=0)
+    centred = target - tc
+
+    def onto(mobile: np.ndarray) -> np.ndarray:
+        mobile = np.asarray(mobile, dtype=float)
+        rot, t = _kabsch_centred(mobile, tc, centred)
+        return mobile @ rot.T + t
+
+    return onto
 
 
 def rmsd(a: np.ndarray, b: np.ndarray, align: bool = True) -> float:

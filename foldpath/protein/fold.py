@@ -79,7 +79,9 @@ class FoldResult:
     def frames_superposed(self):
         """The stored frames one at a time, as :meth:`trajectory` holds them (no more than one
         frame's coordinates at once: a long chain's trajectory runs to hundreds of MB)."""
-        return (self.frame_coords(f) for f in range(len(self.run.frames)))
+        nt = self.chain.n_residues - 2
+        onto = G.superposer(self.chain.coords)
+        return (onto(G.local_coords(self.chain.lengths, w[:nt], w[nt:])) for w in self.run.frames)
 
     def table_dict(self) -> dict:
         """{"a1": mean, "a1-a3": mean or None, …} over every element pair."""

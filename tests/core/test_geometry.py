@@ -69,6 +69,25 @@ def test_superpose_recovers_rigid_motion():
     assert G.rmsd(y, x, align=False) > 1.0
 
 
+def test_superposer_is_superpose_onto_one_target_number_for_number():
+    """The trajectory's frames are superposed with the target centred once: the same numbers as
+    superpose() frame by frame, and Biopython's superposition to rounding."""
+    from Bio.SVDSuperimposer import SVDSuperimposer
+
+    rng = np.random.default_rng(2)
+    target = rng.normal(size=(50, 3)) * 10 + 30.0
+    onto = G.superposer(target)
+    sup = SVDSuperimposer()
+    for _ in range(20):
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        x = target @ q.T + rng.normal(size=3) * 40 + rng.normal(size=(50, 3)) * rng.uniform(0.1, 5)
+        got = onto(x)
+        assert np.array_equal(got, G.superpose(x, target))
+        sup.set(target, x)
+        sup.run()
+        assert np.allclose(got, sup.get_transformed(), atol=1e-9)
+
+
 # property tests (hypothesis)
 
 
