@@ -246,6 +246,10 @@ def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
         prd[m] = 1.0
     total = 0.0
     rr = (rad[0] + rad[0]) * (rad[0] + rad[0]) if p > 0 else 0.0
+    beads = (x0, x1, x2)  # the diagonals' arrays by role (a tuple is passed as its members)
+    fa = (fa0, fa1, fa2)
+    fb = (fb0, fb1, fb2)
+    lp = (low, prd)
     for s0 in range(0, n, STRIP):
         s1 = min(s0 + STRIP, n)
         for k in range(k0, k1):
@@ -253,9 +257,9 @@ def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
             if e1 <= s0:
                 break
             if uniform:
-                _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, s0, e1)
+                _diag_uniform(beads, fa, fb, lp, rr, k, s0, e1)
             else:
-                _diag(x0, x1, x2, rad, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, k, s0, e1)
+                _diag(beads, rad, fa, fb, lp, k, s0, e1)
             if (k - k0) % CHECK_ROWS == CHECK_ROWS - 1:
                 inside = True  # an elementwise test (vectorised), then the rare scalar pass
                 for m in range(s0, s1):
@@ -297,8 +301,15 @@ def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
 
 
 @inner
-def _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, m0, m1):
-    """The pairs (m, m + k), m0 ≤ m < m1, all radii equal (see :func:`_pair_block_fast`)."""
+def _diag_uniform(beads, fa, fb, lp, rr, k, m0, m1):
+    """The pairs (m, m + k), m0 ≤ m < m1, all radii equal (see :func:`_pair_block_fast`):
+    ``beads`` the coordinate columns (x, y, z), ``fa`` and ``fb`` the force columns of the pairs'
+    first and second beads, ``lp`` the least excess and the running product of each first bead,
+    ``rr`` (2ρ)²."""
+    x0, x1, x2 = beads
+    fa0, fa1, fa2 = fa
+    fb0, fb1, fb2 = fb
+    low, prd = lp
     uk = numba.uint64(k)
     for m in range(numba.uint64(m0), numba.uint64(m1)):
         j = m + uk
@@ -325,8 +336,13 @@ def _diag_uniform(x0, x1, x2, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, rr, k, m0,
 
 
 @inner
-def _diag(x0, x1, x2, rad, fa0, fa1, fa2, fb0, fb1, fb2, low, prd, k, m0, m1):
-    """The pairs (m, m + k), m0 ≤ m < m1 (see :func:`_pair_block_fast`)."""
+def _diag(beads, rad, fa, fb, lp, k, m0, m1):
+    """The pairs (m, m + k), m0 ≤ m < m1, as :func:`_diag_uniform` with each bead's radius
+    ``rad``."""
+    x0, x1, x2 = beads
+    fa0, fa1, fa2 = fa
+    fb0, fb1, fb2 = fb
+    low, prd = lp
     uk = numba.uint64(k)
     for m in range(numba.uint64(m0), numba.uint64(m1)):
         j = m + uk
