@@ -16,7 +16,6 @@ two points can be missed, and a run that stopped elsewhere can still carry one.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.distance import pdist
 
 from ..core import geometry as G
 from .structure import Chain
@@ -40,6 +39,8 @@ def threading(chain: Chain, w: np.ndarray, radius: float, n_sub: int = 40,
     goal = chain.torsions if goal is None else np.asarray(goal, dtype=float)
     if w.shape != goal.shape:
         raise ValueError(f"w must have 2p−5 = {goal.shape[0]} angles")
+    from scipy.spatial.distance import pdist  # here: scipy.spatial takes 0.2 s to import
+
     i, j = np.triu_indices(p, 1)  # pdist's condensed order
     mask = j - i >= beta_separation
     i, j = i[mask], j[mask]
