@@ -335,9 +335,10 @@ def _text(items: list, width: int) -> np.ndarray:
 
 @functools.cache
 def _tables():
-    """The look-up tables of :func:`_fixed3`, built once: the four bytes before the point of a
-    whole part 0 … 9999 (``"   7"``) and of −0 … −999 (``"  -7"``), 20 000 little-endian uint32
-    (rows 10 000 + k; −1000 and beyond do not fit), and the three decimals 000 … 999, uint32."""
+    """The look-up tables of :func:`_fixed3`, built once, each entry the little-endian number
+    of its bytes (uint64, to be shifted into place): the four bytes before the point of a whole
+    part 0 … 9999 (``"   7"``, rows k) and of −0 … −999 (``"  -7"``, rows 10 000 + k; −1000 and
+    beyond do not fit), 20 000 rows, and the three decimals 000 … 999, 1000 rows."""
     whole = np.zeros((20000, 4), dtype=np.uint8)
     whole[:10000] = _text([b"%4d" % k for k in range(10000)], 4)
     whole[10000:11000] = _text([b"%4s" % (b"-%d" % k) for k in range(1000)], 4)
