@@ -6,6 +6,8 @@ Units: Å and radians. θ lies in (0, π], φ in [0, 2π).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from . import _kinematics as K
@@ -199,7 +201,7 @@ def superpose(mobile: np.ndarray, target: np.ndarray) -> np.ndarray:
     return mobile @ rot.T + t
 
 
-def superposer(target: np.ndarray):
+def superposer(target: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """``superpose(·, target)`` as a function of the mobile coordinates alone, the target's
     centroid computed once (the same numbers as :func:`superpose`, for many frames onto one
     native)."""

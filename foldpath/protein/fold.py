@@ -65,12 +65,15 @@ class FoldResult:
     def steps(self) -> int:
         return self.run.steps
 
+    def _beads(self, w: np.ndarray) -> np.ndarray:
+        """The beads (p, 3), Å, of torsions ``w`` in the chain's own frame."""
+        nt = self.chain.n_residues - 2
+        return G.local_coords(self.chain.lengths, w[:nt], w[nt:])
+
     def frame_coords(self, frame: int | None = None) -> np.ndarray:
         """C-alpha coordinates (p, 3), Å, of a stored frame, superposed on the native."""
-        w = self.run.frames[-1 if frame is None else frame]
-        nt = self.chain.n_residues - 2
-        x = G.local_coords(self.chain.lengths, w[:nt], w[nt:])
-        return G.superpose(x, self.chain.coords)
+        return G.superpose(self._beads(self.run.frames[-1 if frame is None else frame]),
+                           self.chain.coords)
 
     def trajectory(self) -> np.ndarray:
         """All stored frames (F, p, 3), Å, each superposed on the native."""
@@ -79,9 +82,8 @@ class FoldResult:
     def frames_superposed(self):
         """The stored frames one at a time, as :meth:`trajectory` holds them (no more than one
         frame's coordinates at once: a long chain's trajectory runs to hundreds of MB)."""
-        nt = self.chain.n_residues - 2
         onto = G.superposer(self.chain.coords)
-        return (onto(G.local_coords(self.chain.lengths, w[:nt], w[nt:])) for w in self.run.frames)
+        return (onto(self._beads(w)) for w in self.run.frames)
 
     def table_dict(self) -> dict:
         """{"a1": mean, "a1-a3": mean or None, …} over every element pair."""

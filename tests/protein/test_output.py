@@ -12,6 +12,7 @@ import pytest
 
 from foldpath.protein import FoldParams, fold, load_chain
 from foldpath.protein import output as O
+from foldpath.protein import pdbtext
 
 
 @pytest.fixture(scope="module")
@@ -74,14 +75,14 @@ def test_pdb_coordinates_are_percent_formatting_byte_for_byte():
                              np.round(rng.uniform(-900, 900, 20000), 4),  # many exact halves
                              rng.uniform(-99999.9, 999999.9, 20000),
                              np.round(rng.uniform(-9000, 90000, 20000), 3)])
-    got = O.pdb_coordinates(values.reshape(-1, 4, 5)).reshape(-1, 8)
+    got = pdbtext.pdb_coordinates(values.reshape(-1, 4, 5)).reshape(-1, 8)
     want = [_field(v) for v in values]
     assert [bytes(r).decode() for r in got] == want
-    assert [O.pdb_coordinate(v) for v in values] == want
+    assert [pdbtext.pdb_coordinate(v) for v in values] == want
     inside = (values > -999.9995) & (values < 9999.9995)
     assert [w for w, i in zip(want, inside) if i] == ["%8.3f" % v for v in values[inside]]
     for wide in (1e6, -1e5, np.nan, np.inf):
-        assert O.pdb_coordinates(np.array([1.0, wide])) is None
+        assert pdbtext.pdb_coordinates(np.array([1.0, wide])) is None
 
 
 def test_far_coordinates_keep_their_columns_for_other_readers(chains, tmp_path):
