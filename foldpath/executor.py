@@ -169,7 +169,7 @@ def _run_dask(client, scheduler, fn, shared, chunks, record) -> None:
     if client is None:
         try:
             own = client = Client(scheduler, timeout=30)
-        except (OSError, TimeoutError) as e:
+        except (OSError, TimeoutError, ValueError) as e:  # ValueError: not an address
             raise ParameterError(f"cannot connect to the Dask scheduler {scheduler} ({e})")
     try:
         shared_f = client.scatter(list(shared), broadcast=True)

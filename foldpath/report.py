@@ -141,7 +141,7 @@ def build_report(folders: list[str | Path], out: str | Path) -> Path:
     folders = [Path(f) for f in folders]
     kinds = [folder_kind(f) for f in folders]
     out = Path(out)
-    with atomic_dir(out) as tmp:
+    with atomic_dir(out, "report", folders) as tmp:
         figdir = tmp / "figures"
         parts_html, parts_md, players = [], [], 0
         for n, (folder, kind) in enumerate(zip(folders, kinds)):

@@ -56,7 +56,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except FoldpathError as e:
-        print(f"foldpath: error: {e}", file=sys.stderr)
+        print(f"foldpath: error: {' '.join(str(e).split())}", file=sys.stderr)  # one line
+        return 2
+    except OSError as e:  # a file or folder that cannot be read or written: its name and why
+        if isinstance(e, BrokenPipeError):
+            return 0
+        where = e.filename if e.filename is not None else "(file)"
+        print(f"foldpath: error: {where}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    except UnicodeDecodeError as e:
+        print(f"foldpath: error: an input is not a text file ({e.reason} at byte {e.start})",
+              file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("foldpath: interrupted", file=sys.stderr)

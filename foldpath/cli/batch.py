@@ -12,6 +12,7 @@ def cmd_batch(args) -> int:
     from ..errors import ParameterError
     from ..plot import write_batch_figures
     from ..protein.batch import BatchSpec, run_batch
+    from ..protein.output import check_folder_path
     from ..protein.stats import format_sequence_table, load_stats
 
     targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
@@ -26,6 +27,7 @@ def cmd_batch(args) -> int:
             out = Path(args.out) / chain.pdb_id if many else Path(args.out)
         else:
             out = Path("foldpath-out") / f"{chain.pdb_id}-batch"
+        check_folder_path(out)
         run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
                   progress=not args.quiet, figures=write_batch_figures)
         if not args.quiet:
@@ -38,9 +40,11 @@ def cmd_batch(args) -> int:
 
 
 def cmd_stats(args) -> int:
+    from ..protein.io import reading
     from ..protein.stats import format_sequence_table, load_stats
 
-    table, summary = load_stats(args.dir)
+    with reading(args.dir):
+        table, summary = load_stats(args.dir)
     print(format_sequence_table(table))
     if summary:
         print(f"status: {summary.get('status_counts')}, needing escapes: "

@@ -27,6 +27,9 @@ def cmd_compare(args) -> int:
         raise ParameterError("name at least one structure (or --list FILE, or --experiments FILE)")
     params = fold_params(args, preset_sep=False)
     out = Path(args.out)
+    from ..protein.output import check_folder_path
+
+    check_folder_path(out)  # before the folds, not after them
     log = (lambda m: print(m, file=sys.stderr)) if not args.quiet else None
     rows = compare_proteins(targets, params, starts=args.starts, out=out, workers=args.workers,
                             progress=not args.quiet, log=log, units=units)
@@ -34,7 +37,12 @@ def cmd_compare(args) -> int:
     if not args.quiet:
         print(markdown_table(rows))
         print(f"Wrote {out}/compare.csv and {out}/compare.md")
-    return 0 if any(r.status != "unavailable" for r in rows) else 2
+    if all(r.status == "unavailable" for r in rows):  # nothing compared: say why, per input
+        for r in rows:
+            note = " ".join(str(r.note).split())
+            print(f"foldpath: error: {note if r.pdb in note else f'{r.pdb}: {note}'}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def register(sub) -> None:

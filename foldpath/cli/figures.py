@@ -7,11 +7,13 @@ from pathlib import Path
 
 def cmd_plot(args) -> int:
     from ..plot import FoldRecord, save_batch_figures, save_fold_figures
-    from ..protein.io import folder_kind
+    from ..protein.io import folder_kind, reading
 
     folder = Path(args.dir)
     kind = folder_kind(folder)
-    files = save_fold_figures(FoldRecord.from_dir(folder), folder) if kind == "fold" else save_batch_figures(folder)
+    with reading(folder):
+        files = (save_fold_figures(FoldRecord.from_dir(folder), folder) if kind == "fold"
+                 else save_batch_figures(folder))
     if not args.quiet:
         print("Wrote " + ", ".join(str(f) for f in files))
     return 0
@@ -20,7 +22,10 @@ def cmd_plot(args) -> int:
 def cmd_report(args) -> int:
     from ..report import build_report
 
-    out = build_report(args.dirs, args.out)
+    from ..protein.io import reading
+
+    with reading(*args.dirs):
+        out = build_report(args.dirs, args.out)
     print(f"Wrote {out}/report.html and {out}/report.md")
     return 0
 

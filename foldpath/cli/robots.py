@@ -7,6 +7,29 @@ from pathlib import Path
 from .options import values_list
 
 
+def _check(args) -> None:
+    """A ParameterError naming the first option out of range, before anything runs."""
+    import math
+
+    from ..errors import ParameterError
+
+    least = 5 if args.scenario == "chain" else 2  # a chain's torsions need five beads
+    checks = [
+        (args.runs is None or args.runs >= 1, "--runs must be ≥ 1"),
+        (args.seed >= 0, "--seed must be ≥ 0"),
+        (args.robots is None or args.robots >= least, f"--robots must be ≥ {least} ({args.scenario})"),
+        (args.max_steps >= 1, "--max-steps must be ≥ 1"),
+        (args.workers is None or args.workers >= 1, "--workers must be ≥ 1"),
+        (args.tightness is None or (math.isfinite(args.tightness) and args.tightness > 0),
+         "--tightness must be finite and > 0"),
+        (all(math.isfinite(v) and v >= 0 for v in args.values or ()),
+         "--values must be finite and ≥ 0"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise ParameterError(message)
+
+
 def cmd_robots(args) -> int:
     if args.scenario == "figures":
         from ..robot_figures import run_figures
@@ -18,6 +41,7 @@ def cmd_robots(args) -> int:
             print((out / "trends.csv").read_text().rstrip())
             print(f"Wrote {out}/ (index.html, figures.csv, trends.csv, fig*.png/.svg; sweeps/)")
         return 0
+    _check(args)
     args.runs = args.runs or 100
     if args.scenario == "independent":
         from ..robotics.independent import ExperimentSpec, run_experiment
@@ -32,6 +56,9 @@ def cmd_robots(args) -> int:
         spec = ExperimentSpec(experiment=args.experiment, runs=args.runs, seed=args.seed, p=args.robots or 15,
                               max_steps=args.max_steps, values=args.values or ())
     out = Path(args.out) if args.out else Path("foldpath-out") / f"robots-{args.scenario}-{args.experiment}"
+    from ..protein.output import check_folder_path
+
+    check_folder_path(out)
     from ..plot import write_sweep_figure
 
     run_experiment(spec, out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,

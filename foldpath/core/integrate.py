@@ -90,14 +90,14 @@ class StepRule:
     def __post_init__(self):
         if self.rule not in RULES:
             raise ValueError(f"unknown step rule {self.rule!r} ({', '.join(RULES)})")
-        if not (self.step_deg > 0 and self.near_goal > 0 and self.dt > 0 and self.gamma_tol > 0):
-            raise ValueError("step sizes and tolerances must be positive")
+        for name in ("step_deg", "near_goal", "dt", "gamma_tol", "sub_step", "reach"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name} must be finite and > 0, not {getattr(self, name)!r}")
+        for name in ("bead_cap", "lever_power", "rmsd_tol"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
+                raise ValueError(f"{name} must be finite and ≥ 0, not {getattr(self, name)!r}")
         if self.max_steps < 0 or self.max_halvings < 0 or self.slide_after < 0:
             raise ValueError("max_steps, max_halvings and slide_after must be ≥ 0")
-        if not (self.bead_cap >= 0 and self.sub_step > 0 and self.lever_power >= 0):
-            raise ValueError("bead_cap and lever_power must be ≥ 0 and sub_step > 0")
-        if not self.rmsd_tol >= 0:
-            raise ValueError("rmsd_tol must be ≥ 0 Å")
 
     @property
     def barrier_margin(self) -> float:
@@ -152,6 +152,10 @@ class EscapePolicy:
             raise ValueError(f"auto_order takes strategies of {', '.join(ESCAPES)} but auto and none")
         if self.stall_window < 1 or not (0 <= self.stall_fraction < 1):
             raise ValueError("stall_window must be ≥ 1 and stall_fraction in [0, 1)")
+        if not (math.isfinite(self.walk_step_deg) and self.walk_step_deg > 0):
+            raise ValueError(f"walk_step_deg must be finite and > 0, not {self.walk_step_deg!r}")
+        if self.seed < 0 or self.walk_steps < 0 or self.n_flip < 0 or self.max_escapes < 0:
+            raise ValueError("seed, walk_steps, n_flip and max_escapes must be ≥ 0")
 
 
 @dataclass(frozen=True)

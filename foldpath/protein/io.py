@@ -10,6 +10,7 @@ back reads it through here.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 from pathlib import Path
@@ -18,11 +19,25 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["FOLD_TABLES", "folder_kind", "read_models", "read_summary",
+__all__ = ["FOLD_TABLES", "folder_kind", "reading", "read_models", "read_summary",
            "read_fold_frame", "read_fold_frames",
            "read_fold_arrays", "read_starts", "read_batch_identity", "read_profile", "write_fold"]
 
 FOLD_TABLES = ("formation_table.csv", "contacts.csv", "series.csv", "profile.csv")
+
+
+@contextlib.contextmanager
+def reading(*folders):
+    """Read result folders: a file that is there but damaged (truncated, empty, not what
+    foldpath writes) becomes one ParameterError naming the folders, not a traceback from the
+    parser that met it."""
+    try:
+        yield
+    except (ValueError, KeyError, IndexError, AttributeError, TypeError) as e:
+        # ValueError covers json's and pandas' parse errors and a text that is not a number
+        why = " ".join(str(e).split())  # the parser's message on one line
+        raise ParameterError(f"a file is damaged or not as foldpath writes it ({type(e).__name__}: "
+                             f"{why})", ", ".join(str(f) for f in folders)) from e
 
 
 def folder_kind(folder: Path) -> str:
@@ -91,7 +106,7 @@ def read_fold_arrays(folder: Path) -> dict:
     sses = [(name, ids.index(a), ids.index(b)) for name, (a, b) in summary["elements"].items()]
     with open(folder / "series.csv") as fh:
         rows = list(csv.DictReader(fh))
-    series = {key: np.array([float(r[key]) for r in rows])
+    series = {key: np.array([float(r[key]) if r[key] else np.nan for r in rows])  # empty: NaN
               for key in ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q")}
     con, first = [], []
     with open(folder / "contacts.csv") as fh:

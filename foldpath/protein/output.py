@@ -19,33 +19,73 @@ from .contacts import element_of, pretty, sse_label
 from .fold import FoldResult
 from .pdbtext import pdb_coordinate, pdb_coordinates
 
-__all__ = ["atomic_dir", "check_replaceable", "summary_dict", "write_fold_files", "table_frame",
+__all__ = ["atomic_dir", "check_folder_path", "check_replaceable", "written_kind", "summary_dict", "write_fold_files", "table_frame",
            "format_table", "fold_line", "format_seconds", "short_summary", "SHORT_ABOVE"]
 
 
 FOLDER_MARKS = ("summary.json", "report.html")  # a folder holding one was written by foldpath
+KINDS = {"fold": "a fold's results", "batch": "a batch's results", "report": "a report"}
 
 
-def check_replaceable(target: str | Path) -> None:
-    """An error unless ``target`` is new, an empty folder or a folder foldpath wrote (it holds
-    one of FOLDER_MARKS): an output folder is replaced whole, so ``--out`` must never name a
-    file or a folder of the user's own (``--out .`` in a home folder)."""
+def written_kind(folder: Path) -> str | None:
+    """What foldpath wrote into ``folder``: "batch" (starts.csv or batch.json), "fold"
+    (summary.json) or "report" (report.html); None for none of them."""
+    if (folder / "starts.csv").exists() or (folder / "batch.json").exists():
+        return "batch"
+    if (folder / "summary.json").exists():
+        return "fold"
+    if (folder / "report.html").exists():
+        return "report"
+    return None
+
+
+def check_folder_path(target: str | Path) -> None:
+    """An error when the output folder ``target`` cannot be made: it, or the nearest of its
+    parents that exists, is a file (checked before a command's work, not after it)."""
     target = Path(target)
-    if not target.exists():
+    for path in (Path(os.path.abspath(target)), *Path(os.path.abspath(target)).parents):
+        if path.exists():
+            if not path.is_dir():
+                raise ParameterError("the output folder exists and is a file; give a new folder"
+                                     if path == Path(os.path.abspath(target)) else
+                                     f"{path} is a file, not a folder; give another output folder",
+                                     str(target))
+            return
+
+
+def check_replaceable(target: str | Path, kind: str = "fold", inputs=()) -> None:
+    """An error unless ``target`` is new, an empty folder or a folder foldpath wrote of the same
+    ``kind`` ("fold" or "report"), and neither one of ``inputs`` (the folders a report reads)
+    nor a folder holding one: an output folder is replaced whole, so ``--out`` must never name
+    a file, a folder of the user's own (``--out .`` in a home folder), a batch's results or the
+    results being read."""
+    target = Path(target)
+    here = Path(os.path.abspath(target))
+    for folder in inputs:
+        there = Path(os.path.abspath(folder))
+        if here == there or here in there.parents:
+            raise ParameterError(f"the output folder {'is' if here == there else 'holds'} the "
+                                 f"folder read ({folder}) and would be replaced whole; give "
+                                 "another folder", str(target))
+    check_folder_path(target)
+    if not target.exists() or not any(target.iterdir()):
         return
-    if not target.is_dir():
-        raise ParameterError("the output folder exists and is a file; give a new folder", str(target))
-    if any(target.iterdir()) and not any((target / m).exists() for m in FOLDER_MARKS):
+    have = written_kind(target)
+    if have is None:
         raise ParameterError("the output folder holds files foldpath did not write (no "
                              f"{' or '.join(FOLDER_MARKS)}) and would be replaced whole; give a "
                              "new or empty folder", str(target))
+    if have != kind:
+        raise ParameterError(f"the output folder holds {KINDS[have]}, which {KINDS[kind]} would "
+                             "replace whole; give a new or empty folder", str(target))
 
 
 @contextlib.contextmanager
-def atomic_dir(target: str | Path):
-    """Yield a temporary folder; on success it replaces ``target``, on error it vanishes.
-    ``target`` must pass :func:`check_replaceable`, checked before anything is written."""
-    check_replaceable(target)
+def atomic_dir(target: str | Path, kind: str = "fold", inputs=()):
+    """Yield a temporary folder; on success it replaces ``target``, on error it vanishes (and
+    the folder it was to replace stays). ``target`` must pass :func:`check_replaceable` (with
+    ``kind`` and ``inputs``), checked before anything is written."""
+    check_replaceable(target, kind, inputs)
     target = Path(os.path.abspath(target))  # "." or "out/..": a name to put the folder beside
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
@@ -54,14 +94,19 @@ def atomic_dir(target: str | Path):
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; a results folder is an ordinary folder
     try:
         yield tmp
+        old = None
+        if target.exists():
+            old = target.parent / f".{target.name}.old-{os.getpid()}"
+            os.replace(target, old)
+        try:
+            os.replace(tmp, target)
+        except BaseException:
+            if old is not None:
+                os.replace(old, target)
+            raise
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    old = None
-    if target.exists():
-        old = target.parent / f".{target.name}.old-{os.getpid()}"
-        os.replace(target, old)
-    os.replace(tmp, target)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
 

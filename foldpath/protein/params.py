@@ -124,12 +124,14 @@ def option_name(f) -> str:
 def _checks(p: "FoldParams") -> list:
     """(ok, message) of every check the core records do not make themselves."""
     return [
-        (p.max_steps >= 0, "max_steps must be ≥ 0"),
-        (p.cutoff > 0, "cutoff must be > 0 Å"),
+        (p.max_steps >= 1, "max_steps must be ≥ 1"),
+        (math.isfinite(p.cutoff) and p.cutoff > 0, "cutoff must be finite and > 0 Å"),
         (p.min_separation >= 1, "min_separation must be ≥ 1"),
         (p.radius >= 0, "radius must be ≥ 0 Å"),
         (p.beta_separation >= 2, "beta_separation must be ≥ 2"),
         (0 < p.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
+        (math.isfinite(p.start_phi_deg), "start φ must be a finite number of degrees"),
+        (p.seed >= 0, "seed must be ≥ 0"),
         (p.frame_stride >= 0, "frame stride must be ≥ 1 (0: automatic)"),
         (p.fallback in FALLBACKS, f"fallback must be one of {', '.join(FALLBACKS)}"),
         (p.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
@@ -139,7 +141,8 @@ def _checks(p: "FoldParams") -> list:
         (p.unfold_weights in UNFOLD_WEIGHTS,
          f"unfold_weights must be one of {', '.join(UNFOLD_WEIGHTS)}"),
         (p.unfold_alongside >= -1, "unfold_alongside must be ≥ -1 (-1: one after the other)"),
-        (p.contact_scale >= 0, "contact_scale must be ≥ 0 deg²/Å² (0: off)"),
+        (math.isfinite(p.contact_scale) and p.contact_scale >= 0,
+         "contact_scale must be finite and ≥ 0 deg²/Å² (0: off)"),
         (math.isfinite(p.contact_range) and p.contact_range >= 0,
          "contact_range must be finite and ≥ 0 Å (0: none, the harmonic tier)"),
         (p.burial_weights in BURIAL_WEIGHTS,
@@ -356,9 +359,15 @@ class FoldParams:
             e = contact_energies(residue_names, contacts)
             if self.burial_weights == "mj":
                 counts = e / e.mean()
-        return angle_weights(contacts, len(coords), self.angle_burial, self.angle_span,
-                             self.angle_stiffness, coords, burial_counts=counts,
-                             energy=self.angle_energy, energies=e)
+        with np.errstate(over="ignore", invalid="ignore"):
+            c = angle_weights(contacts, len(coords), self.angle_burial, self.angle_span,
+                              self.angle_stiffness, coords, burial_counts=counts,
+                              energy=self.angle_energy, energies=e)
+        if c is not None and not (np.all(np.isfinite(c)) and np.all(c > 0)):
+            raise ParameterError("the per-angle weights overflow (--angle-burial, --angle-span, "
+                                 "--angle-stiffness and --angle-energy raise counts to their "
+                                 "power): give smaller exponents")
+        return c
 
     def unfold_angle_weights(self, contacts: np.ndarray, coords: np.ndarray, residue_names=None):
         """The fallback unfolding's per-angle weights in γ (``unfold_weights``), None when

@@ -156,7 +156,7 @@ def test_every_field_is_an_api_keyword():
 def test_bad_values_are_named_by_their_options():
     with pytest.raises(ParameterError, match="--unfold-phase-work must be ≥ 1"):
         _params(["fold", "x.pdb", "--unfold-phase-work", "0"])
-    with pytest.raises(ParameterError, match="--rmsd-tol must be ≥ 0"):
+    with pytest.raises(ParameterError, match="--rmsd-tol must be finite and ≥ 0"):
         _params(["fold", "x.pdb", "--rmsd-tol", "-1"])
     with pytest.raises(ParameterError, match="--bead-cap must be > 0"):
         _params(["fold", "x.pdb", "--bead-cap", "0"])
