@@ -85,6 +85,24 @@ def fold(chain_or_path, start=None, params: FoldParams | None = None, **override
     return Pathway.from_result(res)
 
 
+def _numeric_phi(phi, where: str):
+    """The Φ table with its ``phi`` column as numbers (an empty cell: no value); a cell that is
+    not a number is an error naming its row."""
+    import pandas as pd
+
+    from .errors import ParameterError
+
+    values = pd.to_numeric(phi["phi"], errors="coerce")
+    bad = values.isna() & phi["phi"].notna() & (phi["phi"].astype(str).str.strip() != "")
+    if bad.any():
+        row = int(bad.to_numpy().nonzero()[0][0])
+        raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {phi['phi'].iloc[row]!r} is "
+                             "not a number", where)
+    out = phi.copy()
+    out["phi"] = values
+    return out
+
+
 class Pathway:
     """One folding pathway: its summary, tables, trajectory and figures, held in memory.
 
@@ -206,10 +224,18 @@ class Pathway:
             raise ParameterError(f"cannot read Φ-values: {e}", str(phi_file))
         if not {"residue", "phi"} <= set(phi.columns):
             raise ParameterError("a Φ file needs the columns residue and phi", str(phi_file))
+        phi = _numeric_phi(phi, str(phi_file))
         m = self.profile().merge(phi, on="residue").dropna(subset=["fraction", "phi"])
         if len(m) < 3:
+            known = set(self.profile()["residue"])
+            away = [r for r in phi["residue"] if r not in known]
             raise ParameterError(f"only {len(m)} residue(s) with both a Φ-value and native "
-                                 "contacts; need 3", str(phi_file))
+                                 "contacts; need 3" + (f" ({len(away)} of the file's residues are "
+                                 f"not in the chain, e.g. {away[0]})" if away else ""),
+                                 str(phi_file))
+        if m["phi"].nunique() < 2:
+            raise ParameterError("every Φ-value of the residues compared is the same: no "
+                                 "correlation to compute", str(phi_file))
         from .protein.experiments import contact_count_correlation
 
         base = contact_count_correlation(self.profile(), phi)

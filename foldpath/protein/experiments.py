@@ -61,7 +61,11 @@ def read_experiments(path: str | Path) -> list[Unit]:
     path = Path(path)
     if not path.is_file():
         raise ParameterError("no such experiments file", str(path))
-    lines = [(n, l) for n, l in enumerate(path.read_text().splitlines(), start=1)
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # -sig: a spreadsheet's byte-order mark
+    except UnicodeDecodeError:
+        raise ParameterError("not a text file (an experiments file is CSV text)", str(path))
+    lines = [(n, l) for n, l in enumerate(text.splitlines(), start=1)
              if l.strip() and not l.lstrip().startswith("#")]
     if not lines:
         raise ParameterError("the experiments file is empty", str(path))
@@ -88,6 +92,8 @@ def read_experiments(path: str | Path) -> list[Unit]:
             raise ParameterError(f"residues {rec['residues']!r}: {e}", where)
         units.append(Unit(rec["pdb"], rec["chain"], rec["unit"], ranges, stage,
                           rec.get("evidence", ""), rec.get("source", "")))
+    if not units:
+        raise ParameterError("the experiments file has a header but no units", str(path))
     return units
 
 

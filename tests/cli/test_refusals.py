@@ -17,8 +17,10 @@ def run_cli(args, capsys):
 
 
 def _one_line(err):
-    lines = err.strip().splitlines()
-    return len(lines) == 1 and "Traceback" not in err
+    """One line of error; the first fold of a cold cache also says it compiles, on stderr."""
+    lines = [line for line in err.strip().splitlines()
+             if not line.startswith(("foldpath: compiling", "foldpath: kernels ready"))]
+    return len(lines) == 1 and lines[0].startswith("foldpath: error: ") and "Traceback" not in err
 
 
 def _snapshot(folder):
@@ -126,3 +128,34 @@ def test_robots_options_out_of_range_are_one_line(args, says, tmp_path, capsys):
                             "--out", tmp_path / "o", "--quiet"], capsys)
     assert code == 2 and _one_line(err) and says in err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("text, says", [
+    ("residue,phi\n10,0.5\n11,abc\n12,0.3\n20,0.1\n", "residue 11: Φ 'abc' is not a number"),
+    ("residue,phi\n1000,0.5\n1001,0.2\n1002,0.3\n", "not in the chain, e.g. 1000"),
+    ("residue,phi\n10,0.5\n11,0.5\n12,0.5\n20,0.5\n30,0.5\n", "every Φ-value"),
+])
+def test_a_phi_file_that_cannot_be_compared_says_why(text, says, data_dir, tmp_path, capsys):
+    phi = tmp_path / "phi.csv"
+    phi.write_text(text)
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "o"],
+                           capsys)
+    assert code == 2 and _one_line(err) and says in err and str(phi) in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_experiments_file_with_a_byte_order_mark_reads_and_without_rows_is_refused(data_dir, tmp_path):
+    from foldpath.errors import ParameterError
+    from foldpath.protein.experiments import read_experiments
+
+    rows = [l for l in (data_dir / "experiments.csv").read_text().splitlines() if not l.startswith("#")]
+    plain, marked, header, binary = (tmp_path / n for n in ("a.csv", "b.csv", "c.csv", "d.csv"))
+    plain.write_text("\n".join(rows[:4]) + "\n")
+    marked.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    header.write_text(rows[0] + "\n")
+    binary.write_bytes(bytes(range(256)))
+    assert read_experiments(marked) == read_experiments(plain) and len(read_experiments(plain)) == 3
+    with pytest.raises(ParameterError, match="header but no units"):
+        read_experiments(header)
+    with pytest.raises(ParameterError, match="not a text file"):
+        read_experiments(binary)
