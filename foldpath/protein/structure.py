@@ -577,6 +577,30 @@ def _elements(text, fmt, picked, chain_of, ids, coords, breaks) -> tuple[list, s
     return sses, "the C-alpha trace" if sses else "none"
 
 
+def _repeated_numbers(text: str, chains: set) -> list[str]:
+    """Notes for residue numbers a PDB file's first model uses twice in one of ``chains``: two
+    C-alpha records under one (chain, number, insertion code) and one alternate location. The
+    parser keeps one residue per number, so the trace would silently lose the other (and show a
+    gap)."""
+    seen, repeats = {}, []
+    for n, line in enumerate(text.splitlines(), start=1):
+        if line.startswith("ENDMDL"):
+            break
+        if not line.startswith(("ATOM  ", "HETATM")) or line[12:16].strip() != "CA":
+            continue
+        key = (line[21], line[22:26].strip(), line[26].strip())
+        if key[0] not in chains:
+            continue
+        at = (key, line[16])
+        if at in seen and not any(k == key for k, _ in repeats):
+            repeats.append((key, (seen[at], n)))
+        seen.setdefault(at, n)
+    return [f"residue number {c}:{num}{ic} is used twice (C-alpha records at lines {a} and {b}): "
+            "the parser keeps one residue per number, so the other is left out; renumber the file "
+            "to fold both" for (c, num, ic), (a, b) in repeats[:3]] + (
+        [f"{len(repeats) - 3} more residue numbers used twice"] if len(repeats) > 3 else [])
+
+
 def load_chain(
     path: str | Path,
     chain: str | None = None,
@@ -652,6 +676,8 @@ def load_chain(
                          "by a virtual link of that length")
         else:
             notes.append(f"chains joined {b.left} → {b.right} by a virtual link of {b.length:.1f} Å")
+    if fmt == "pdb":
+        notes += _repeated_numbers(text, {c.id for c in picked})
     names = tuple(r.get_resname().strip().upper() for r in res)
     seq = "".join(table.get(n, "X") for n in names)
     if ligands:

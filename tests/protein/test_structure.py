@@ -340,3 +340,19 @@ def test_an_insertion_code_that_is_not_a_letter_is_not_a_traceback(tmp_path, dat
                          for l in lines))
     ch = load_chain(f)
     assert ch.n_residues == 60 and ch.residue_ids[28:31] == ("29", "30?", "31")
+
+
+def test_a_residue_number_used_twice_is_noted(data_dir, tmp_path):
+    """The parser keeps one residue per number: a file that numbers two residues alike loses
+    one, and the note says which number and where, instead of only a chain break."""
+    lines = (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+    renumbered = [l[:22] + "  10" + l[26:] if l.startswith("ATOM  ") and int(l[22:26]) == 11 else l
+                  for l in lines]
+    bad = tmp_path / "twice.pdb"
+    bad.write_text("".join(renumbered))
+    ch = load_chain(bad)
+    assert ch.n_residues == load_chain(data_dir / "1BDD.pdb").n_residues - 1
+    twice = [n for n in ch.notes if "used twice" in n]
+    assert len(twice) == 1 and "A:10" in twice[0]
+    assert not any("used twice" in n for n in load_chain(data_dir / "1BDD.pdb").notes)
+    assert not any("used twice" in n for n in load_chain(data_dir / "1UBQ.pdb").notes)
