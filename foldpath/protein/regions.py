@@ -42,6 +42,8 @@ def parse_regions(text: str, chain: Chain) -> list[SSE]:
         if not m:
             raise SelectionError(f"region {item!r}: range must be START-END")
         lo, hi = _rkey(m.group(1)), _rkey(m.group(2))
+        if hi < lo:
+            raise SelectionError(f"region {item!r} ends before it starts", chain.source)
         run = residue_run([_rkey(r) for r in chain.residue_ids], lo, hi)
         if not run:
             raise SelectionError(f"region {item!r} holds no residue of the chain", chain.source)
@@ -58,7 +60,15 @@ def thesis_preset() -> dict:
 def apply_regions(chain: Chain, regions: str | None = None, preset: str | None = None) -> Chain:
     """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
     if regions:
-        return chain.with_sses(parse_regions(regions, chain), "--regions")
+        sses = parse_regions(regions, chain)
+        ids = chain.residue_ids
+        asked = {k.strip(): v.strip() for k, v in (t.split("=", 1) for t in regions.split(",")
+                                                    if "=" in t)}
+        cut = [f"{s.name}={asked[s.name]} as {ids[s.start]}-{ids[s.end]}" for s in sses
+               if asked[s.name] != f"{ids[s.start]}-{ids[s.end]}"]
+        note = (f"--regions beyond the chain's residues, taken as the residues there: "
+                f"{', '.join(cut)}") if cut else None
+        return chain.with_sses(sses, "--regions", note)
     if preset is None:
         return chain
     if preset not in PRESETS:

@@ -85,6 +85,13 @@ def test_regions_override_and_errors(chains):
         apply_regions(ch, regions="nonsense")
     other = apply_regions(chains("1UBQ"), preset="thesis")
     assert other.sse_source == "file records" and other.notes
+    with pytest.raises(SelectionError, match="ends before it starts"):
+        apply_regions(ch, regions="a1=19-10")
+    assert not any("--regions" in n for n in c2.notes)  # inside the chain: no note
+    past = apply_regions(ch, regions="a1=50-70, a2 = 10-19")  # 1BDD's residues are 1-60
+    assert [(s.name, s.start, s.end) for s in past.sses] == [("a1", 49, 59), ("a2", 9, 18)]
+    assert [n for n in past.notes if "--regions" in n] == [
+        "--regions beyond the chain's residues, taken as the residues there: a1=50-70 as 50-60"]
 
 
 def test_formation_table_and_sequence_by_hand():
