@@ -96,8 +96,9 @@ class StepRule:
         for name in ("bead_cap", "lever_power", "rmsd_tol"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be finite and ≥ 0, not {getattr(self, name)!r}")
-        if self.max_steps < 0 or self.max_halvings < 0 or self.slide_after < 0:
-            raise ValueError("max_steps, max_halvings and slide_after must be ≥ 0")
+        for name in ("max_steps", "max_halvings", "slide_after"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be ≥ 0, not {getattr(self, name)!r}")
 
     @property
     def barrier_margin(self) -> float:
@@ -150,12 +151,15 @@ class EscapePolicy:
             raise ValueError(f"unknown escape strategy {self.strategy!r}: {', '.join(ESCAPES)}")
         if not self.auto_order or any(a not in ESCAPES or a in ("auto", "none") for a in self.auto_order):
             raise ValueError(f"auto_order takes strategies of {', '.join(ESCAPES)} but auto and none")
-        if self.stall_window < 1 or not (0 <= self.stall_fraction < 1):
-            raise ValueError("stall_window must be ≥ 1 and stall_fraction in [0, 1)")
+        if self.stall_window < 1:
+            raise ValueError(f"stall_window must be ≥ 1, not {self.stall_window!r}")
+        if not 0 <= self.stall_fraction < 1:
+            raise ValueError(f"stall_fraction must lie in [0, 1), not {self.stall_fraction!r}")
         if not (math.isfinite(self.walk_step_deg) and self.walk_step_deg > 0):
             raise ValueError(f"walk_step_deg must be finite and > 0, not {self.walk_step_deg!r}")
-        if self.seed < 0 or self.walk_steps < 0 or self.n_flip < 0 or self.max_escapes < 0:
-            raise ValueError("seed, walk_steps, n_flip and max_escapes must be ≥ 0")
+        for name in ("seed", "walk_steps", "n_flip", "max_escapes", "crawl_windows"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be ≥ 0, not {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True)
