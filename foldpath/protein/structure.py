@@ -640,9 +640,12 @@ def load_chain(
         raise SelectionError(f"model {model} does not exist (the file has {len(models)})", where)
     table = _amino_acid_table()
     picked = _pick_chains(models[model - 1], chain, table, where)
-    res, chain_of, ligands = [], [], []
+    res, chain_of, ligands, narrowed = [], [], [], []
     for c in picked:
         r = _chain_residues(c, table, residues, where, ligands)
+        if residues is not None and [_rkey(_rid(r[0])), _rkey(_rid(r[-1]))] != list(
+                parse_residue_range(residues)):
+            narrowed.append(f"{c.id}:{_rid(r[0])}-{_rid(r[-1])}")
         res += r
         chain_of += [c.id] * len(r)
     ids = [_rid(r) for r in res]
@@ -654,6 +657,9 @@ def load_chain(
     if np.abs(coords).max() > MAX_COORD:
         raise StructureError("C-alpha coordinates beyond ±9999 Å", where)
     notes = []
+    if narrowed:
+        notes.append(f"--residues {residues} reaches beyond the residues with a C-alpha: folding "
+                     f"{', '.join(narrowed)}")
     breaks = _links(coords, labels, chain_of, ids, gaps, where) if len(res) > 1 else []
     if gaps == "longest" and any(b.kind == "gap" for b in breaks):
         cuts = [-1] + [b.index for b in breaks if b.kind == "gap"] + [len(res) - 1]

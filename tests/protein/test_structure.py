@@ -356,3 +356,12 @@ def test_a_residue_number_used_twice_is_noted(data_dir, tmp_path):
     assert len(twice) == 1 and "A:10" in twice[0]
     assert not any("used twice" in n for n in load_chain(data_dir / "1BDD.pdb").notes)
     assert not any("used twice" in n for n in load_chain(data_dir / "1UBQ.pdb").notes)
+
+
+def test_a_residue_range_beyond_the_chain_is_narrowed_with_a_note(data_dir):
+    whole = load_chain(data_dir / "1BDD.pdb", residues="0-1000")
+    assert whole.n_residues == 60
+    assert [n for n in whole.notes if n.startswith("--residues")] == [
+        "--residues 0-1000 reaches beyond the residues with a C-alpha: folding A:1-60"]
+    inside = load_chain(data_dir / "1BDD.pdb", residues="5-50")
+    assert inside.n_residues == 46 and not any(n.startswith("--residues") for n in inside.notes)
