@@ -85,6 +85,24 @@ def fold(chain_or_path, start=None, params: FoldParams | None = None, **override
     return Pathway.from_result(res)
 
 
+def read_phi(phi_file):
+    """A Φ file (CSV: ``residue`` in the structure's numbering, ``phi``) as a DataFrame, its
+    ``phi`` column numbers; a ParameterError naming the file when it cannot be read, lacks a
+    column or holds a cell that is not a number (``foldpath fold --phi`` reads it before the
+    fold)."""
+    import pandas as pd
+
+    from .errors import ParameterError
+
+    try:
+        phi = pd.read_csv(phi_file, comment="#", dtype={"residue": str})
+    except (OSError, ValueError) as e:  # ValueError: pandas' parse errors, a binary file
+        raise ParameterError(f"cannot read Φ-values: {' '.join(str(e).split())}", str(phi_file))
+    if not {"residue", "phi"} <= set(phi.columns):
+        raise ParameterError("a Φ file needs the columns residue and phi", str(phi_file))
+    return _numeric_phi(phi, str(phi_file))
+
+
 def _numeric_phi(phi, where: str):
     """The Φ table with its ``phi`` column as numbers (an empty cell: no value); a cell that is
     not a number is an error naming its row."""
@@ -213,18 +231,11 @@ class Pathway:
 
         ``phi_file``: CSV with columns ``residue`` (the structure's numbering) and ``phi``.
         """
-        import pandas as pd
         from scipy import stats
 
         from .errors import ParameterError
 
-        try:
-            phi = pd.read_csv(phi_file, comment="#", dtype={"residue": str})
-        except (OSError, ValueError) as e:
-            raise ParameterError(f"cannot read Φ-values: {e}", str(phi_file))
-        if not {"residue", "phi"} <= set(phi.columns):
-            raise ParameterError("a Φ file needs the columns residue and phi", str(phi_file))
-        phi = _numeric_phi(phi, str(phi_file))
+        phi = read_phi(phi_file)
         m = self.profile().merge(phi, on="residue").dropna(subset=["fraction", "phi"])
         if len(m) < 3:
             known = set(self.profile()["residue"])

@@ -40,6 +40,10 @@ def cmd_fold(args) -> int:
     params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
     check_replaceable(out)  # before the fold, not after it
+    if args.phi:
+        from ..api import read_phi
+
+        read_phi(args.phi)  # a Φ file that cannot be read: before the fold too
     with warnings.catch_warnings(), ProgressLine(enabled=not (args.quiet or args.json)) as line:
         warnings.simplefilter("ignore")
         res = fold(chain, params, start=start, progress=line)

@@ -54,6 +54,8 @@ def read_list(path: str) -> list[str]:
         lines = Path(path).read_text().splitlines()
     except OSError as e:
         raise ParameterError(f"cannot read the list ({e.strerror})", path)
+    except UnicodeDecodeError:
+        raise ParameterError("not a text file (a list is one ID or path per line)", path)
     items = [ln.split("#", 1)[0].strip() for ln in lines]
     items = [i for i in items if i]
     if not items:

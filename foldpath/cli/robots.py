@@ -22,8 +22,8 @@ def _check(args) -> None:
         (args.workers is None or args.workers >= 1, "--workers must be ≥ 1"),
         (args.tightness is None or (math.isfinite(args.tightness) and args.tightness > 0),
          "--tightness must be finite and > 0"),
-        (all(math.isfinite(v) and v >= 0 for v in args.values or ()),
-         "--values must be finite and ≥ 0"),
+        (all(v >= 0 for v in args.values or ()),  # NaN fails; inf: an unlimited range
+         "--values must be numbers ≥ 0 (inf allowed)"),
     ]
     for ok, message in checks:
         if not ok:

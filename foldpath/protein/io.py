@@ -106,6 +106,8 @@ def read_fold_arrays(folder: Path) -> dict:
     sses = [(name, ids.index(a), ids.index(b)) for name, (a, b) in summary["elements"].items()]
     with open(folder / "series.csv") as fh:
         rows = list(csv.DictReader(fh))
+    if any(None in r.values() for r in rows):  # csv gives None for the fields a row lacks
+        raise ValueError("series.csv: a row has fewer fields than its header (truncated)")
     series = {key: np.array([float(r[key]) if r[key] else np.nan for r in rows])  # empty: NaN
               for key in ("gamma", "log_beta", "log_phi_hat", "phi_check", "k", "Q")}
     con, first = [], []

@@ -25,6 +25,9 @@ def data_dir() -> Path:
     return Path(env) if env else Path(str(files("foldpath") / "data"))
 
 
+_RANGE = r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)"  # START-END, PDB numbers with insertion codes
+
+
 def parse_regions(text: str, chain: Chain) -> list[SSE]:
     """``"a1=9-18,a2=24-38"`` (PDB residue numbers, inclusive) → SSEs of ``chain``."""
     out = []
@@ -38,15 +41,14 @@ def parse_regions(text: str, chain: Chain) -> list[SSE]:
         if name in seen:
             raise SelectionError(f"region {name!r} given twice")
         seen.add(name)
-        m = re.fullmatch(r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)", rng)
+        m = re.fullmatch(_RANGE, rng)
         if not m:
             raise SelectionError(f"region {item!r}: range must be START-END")
         lo, hi = _rkey(m.group(1)), _rkey(m.group(2))
-        if hi < lo:
-            raise SelectionError(f"region {item!r} ends before it starts", chain.source)
         run = residue_run([_rkey(r) for r in chain.residue_ids], lo, hi)
-        if not run:
-            raise SelectionError(f"region {item!r} holds no residue of the chain", chain.source)
+        if not run:  # (numbers need not rise along a chain: the order is the file's)
+            why = "ends before it starts" if hi < lo else "holds no residue of the chain"
+            raise SelectionError(f"region {item!r} {why}", chain.source)
         out.append(SSE(name, *run))
     if not out:
         raise SelectionError("--regions is empty")
@@ -57,6 +59,12 @@ def thesis_preset() -> dict:
     return json.loads((data_dir() / "presets" / "thesis.json").read_text())
 
 
+def _ends(rng: str) -> tuple:
+    """The residue keys of a region's START-END text, as parse_regions reads them."""
+    m = re.fullmatch(_RANGE, rng)
+    return _rkey(m.group(1)), _rkey(m.group(2))
+
+
 def apply_regions(chain: Chain, regions: str | None = None, preset: str | None = None) -> Chain:
     """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
     if regions:
@@ -65,7 +73,7 @@ def apply_regions(chain: Chain, regions: str | None = None, preset: str | None =
         asked = {k.strip(): v.strip() for k, v in (t.split("=", 1) for t in regions.split(",")
                                                     if "=" in t)}
         cut = [f"{s.name}={asked[s.name]} as {ids[s.start]}-{ids[s.end]}" for s in sses
-               if asked[s.name] != f"{ids[s.start]}-{ids[s.end]}"]
+               if _ends(asked[s.name]) != (_rkey(ids[s.start]), _rkey(ids[s.end]))]
         note = (f"--regions beyond the chain's residues, taken as the residues there: "
                 f"{', '.join(cut)}") if cut else None
         return chain.with_sses(sses, "--regions", note)

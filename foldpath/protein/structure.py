@@ -586,7 +586,7 @@ def _repeated_numbers(text: str, chains: set) -> list[str]:
     for n, line in enumerate(text.splitlines(), start=1):
         if line.startswith("ENDMDL"):
             break
-        if not line.startswith(("ATOM  ", "HETATM")) or line[12:16].strip() != "CA":
+        if not line.startswith(("ATOM  ", "HETATM")) or line[12:16] != " CA ":  # "CA  ": Ca²⁺
             continue
         key = (line[21], line[22:26].strip(), line[26].strip())
         if key[0] not in chains:

@@ -120,7 +120,7 @@ def test_a_damaged_batch_folder_is_one_line(damage, folds, tmp_path, capsys):
 @pytest.mark.parametrize("args, says", [
     (["chain", "--robots", "4"], "--robots must be ≥ 5"),
     (["independent", "--seed", "-1"], "--seed must be ≥ 0"),
-    (["chain", "--values", "-1"], "--values must be finite and ≥ 0"),
+    (["chain", "--values", "-1"], "--values must be numbers ≥ 0"),
     (["independent", "--tightness", "nan"], "--tightness must be finite and > 0"),
 ])
 def test_robots_options_out_of_range_are_one_line(args, says, tmp_path, capsys):
@@ -159,3 +159,22 @@ def test_an_experiments_file_with_a_byte_order_mark_reads_and_without_rows_is_re
         read_experiments(header)
     with pytest.raises(ParameterError, match="not a text file"):
         read_experiments(binary)
+
+
+def test_a_truncated_series_is_damage_not_missing_cells(folds, tmp_path, capsys):
+    import shutil
+
+    fold = tmp_path / "fold"
+    shutil.copytree(folds / "fold", fold)
+    lines = (fold / "series.csv").read_text().splitlines()
+    (fold / "series.csv").write_text("\n".join(lines[:-1] + [lines[-1][:8]]) + "\n")
+    code, _, err = run_cli(["plot", fold, "--quiet"], capsys)
+    assert code == 2 and _one_line(err) and "truncated" in err
+
+
+def test_robots_take_an_unlimited_sensing_range(tmp_path, capsys):
+    code, _, err = run_cli(["robots", "independent", "--experiment", "range", "--values", "15,inf",
+                            "--runs", "2", "--robots", "10", "--tightness", "100", "--max-steps",
+                            "50", "--workers", "1", "--out", tmp_path / "o", "--quiet"], capsys)
+    assert code == 0, err
+    assert "inf" in (tmp_path / "o" / "summary.csv").read_text()

@@ -8,6 +8,7 @@ from foldpath.protein import (
     fold,
     formation_sequence,
     formation_table,
+    load_chain,
     native_contacts,
     pretty,
 )
@@ -88,6 +89,7 @@ def test_regions_override_and_errors(chains):
     with pytest.raises(SelectionError, match="ends before it starts"):
         apply_regions(ch, regions="a1=19-10")
     assert not any("--regions" in n for n in c2.notes)  # inside the chain: no note
+    assert not any("--regions" in n for n in apply_regions(ch, regions="a1=09-019").notes)
     past = apply_regions(ch, regions="a1=50-70, a2 = 10-19")  # 1BDD's residues are 1-60
     assert [(s.name, s.start, s.end) for s in past.sses] == [("a1", 49, 59), ("a2", 9, 18)]
     assert [n for n in past.notes if "--regions" in n] == [
@@ -324,3 +326,17 @@ def test_a_blank_chain_id_is_named_in_messages(data_dir, tmp_path):
         np.testing.assert_array_equal(load_chain(f, chain=name).coords, ch.coords)
     with pytest.raises(SelectionError, match="no chain with a blank ID \\(chains: 'A'\\)"):
         load_chain(data_dir / "1UBQ.pdb", chain=" ")
+
+
+def test_a_region_follows_the_file_order_where_numbers_do_not_rise(data_dir, tmp_path):
+    """Numbers need not rise along a chain (a tag or domain numbered apart): a region from a
+    higher number to a lower one is the run between them in file order."""
+    lines = (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+    moved = [l[:22] + f"{int(l[22:26]) + 100:4d}" + l[26:]
+             if l.startswith("ATOM  ") and int(l[22:26]) <= 10 else l for l in lines]
+    f = tmp_path / "renumbered.pdb"
+    f.write_text("".join(moved))
+    ch = apply_regions(load_chain(f), regions="a1=105-15")
+    assert [(s.start, s.end) for s in ch.sses] == [(4, 14)]
+    with pytest.raises(SelectionError, match="ends before it starts"):
+        apply_regions(load_chain(f), regions="a1=30-20")

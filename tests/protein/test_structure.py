@@ -356,6 +356,10 @@ def test_a_residue_number_used_twice_is_noted(data_dir, tmp_path):
     assert len(twice) == 1 and "A:10" in twice[0]
     assert not any("used twice" in n for n in load_chain(data_dir / "1BDD.pdb").notes)
     assert not any("used twice" in n for n in load_chain(data_dir / "1UBQ.pdb").notes)
+    ion = "HETATM 9999 CA    CA A  10      10.000  10.000  10.000  1.00  0.00          CA\n"
+    with_ion = tmp_path / "ion.pdb"
+    with_ion.write_text("".join(lines[:-2] + [ion] + lines[-2:]))  # a calcium ion numbered 10
+    assert not any("used twice" in n for n in load_chain(with_ion).notes)
 
 
 def test_a_residue_range_beyond_the_chain_is_narrowed_with_a_note(data_dir):
