@@ -30,8 +30,15 @@ _RANGE = r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)"  # START-END, PDB numbers with ins
 
 def parse_regions(text: str, chain: Chain) -> list[SSE]:
     """``"a1=9-18,a2=24-38"`` (PDB residue numbers, inclusive) → SSEs of ``chain``."""
-    out = []
+    return _regions(text, chain)[0]
+
+
+def _regions(text: str, chain: Chain) -> tuple[list[SSE], list[str]]:
+    """:func:`parse_regions`, and the regions that reach beyond the chain's residues, each as
+    "NAME=ASKED as FIRST-LAST" (the residues taken)."""
+    out, cut = [], []
     seen = set()
+    keys = [_rkey(r) for r in chain.residue_ids]
     for item in filter(None, (t.strip() for t in (text or "").split(","))):
         if "=" not in item:
             raise SelectionError(f"region {item!r} is not NAME=START-END (e.g. a1=9-18)")
@@ -45,35 +52,27 @@ def parse_regions(text: str, chain: Chain) -> list[SSE]:
         if not m:
             raise SelectionError(f"region {item!r}: range must be START-END")
         lo, hi = _rkey(m.group(1)), _rkey(m.group(2))
-        run = residue_run([_rkey(r) for r in chain.residue_ids], lo, hi)
+        run = residue_run(keys, lo, hi)
         if not run:  # (numbers need not rise along a chain: the order is the file's)
             why = "ends before it starts" if hi < lo else "holds no residue of the chain"
             raise SelectionError(f"region {item!r} {why}", chain.source)
         out.append(SSE(name, *run))
+        if (keys[run[0]], keys[run[1]]) != (lo, hi):
+            ids = chain.residue_ids
+            cut.append(f"{name}={rng} as {ids[run[0]]}-{ids[run[1]]}")
     if not out:
         raise SelectionError("--regions is empty")
-    return out  # the user's order names the table's rows
+    return out, cut  # the user's order names the table's rows
 
 
 def thesis_preset() -> dict:
     return json.loads((data_dir() / "presets" / "thesis.json").read_text())
 
 
-def _ends(rng: str) -> tuple:
-    """The residue keys of a region's START-END text, as parse_regions reads them."""
-    m = re.fullmatch(_RANGE, rng)
-    return _rkey(m.group(1)), _rkey(m.group(2))
-
-
 def apply_regions(chain: Chain, regions: str | None = None, preset: str | None = None) -> Chain:
     """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
     if regions:
-        sses = parse_regions(regions, chain)
-        ids = chain.residue_ids
-        asked = {k.strip(): v.strip() for k, v in (t.split("=", 1) for t in regions.split(",")
-                                                    if "=" in t)}
-        cut = [f"{s.name}={asked[s.name]} as {ids[s.start]}-{ids[s.end]}" for s in sses
-               if _ends(asked[s.name]) != (_rkey(ids[s.start]), _rkey(ids[s.end]))]
+        sses, cut = _regions(regions, chain)
         note = (f"--regions beyond the chain's residues, taken as the residues there: "
                 f"{', '.join(cut)}") if cut else None
         return chain.with_sses(sses, "--regions", note)
