@@ -96,7 +96,11 @@ def run_indexed(
         with open(path, "r+b") as fh:
             fh.truncate(valid)
     todo = [i for i in range(n) if i not in rows]
-    workers = max(1, workers or os.cpu_count() or 1)
+    if not workers:
+        from .core.cpus import cores  # those this process may use, not the machine's count
+
+        workers = cores()
+    workers = max(1, workers)
     bar = _progress(len(todo), progress, desc)
     with open(path, "a") as fh:
         def record(results):
@@ -146,18 +150,38 @@ def _run_pool(fn, shared, todo, workers, rows, record) -> None:
         left = [i for i in todo if i not in rows]
         if not left:
             return
+        ex = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
         try:
-            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as ex:
-                futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(left, workers)]
-                for f in as_completed(futs):
-                    record(f.result())
+            futs = [ex.submit(_run_chunk, fn, shared, c) for c in _chunks(left, workers)]
+            for f in as_completed(futs):
+                record(f.result())
+            ex.shutdown(wait=True)
             return
-        except BrokenProcessPool:
+        except BrokenProcessPool as e:
+            ex.shutdown(wait=True)
             missing = sum(i not in rows for i in todo)
             if attempt == POOL_RETRIES:
-                raise
+                raise BrokenProcessPool(
+                    f"worker processes died in {POOL_RETRIES + 1} pools in a row, {missing} "
+                    "start(s) not run (a script that starts a pool needs the "
+                    "`if __name__ == \"__main__\":` guard: its workers import it)") from e
             print(f"foldpath: a worker process died; running its {missing} unfinished start(s) "
                   f"again in a fresh pool", file=sys.stderr, flush=True)
+        except BaseException:
+            _stop(ex)  # interrupted (Ctrl-C, a task's error): the workers' starts are not waited for
+            raise
+
+
+def _stop(ex: ProcessPoolExecutor) -> None:
+    """End a pool now: queued tasks cancelled, running workers terminated and reaped (a plain
+    ``shutdown`` would wait for every running start to finish)."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(10)
 
 
 def _run_dask(client, scheduler, fn, shared, chunks, record) -> None:

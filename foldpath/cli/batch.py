@@ -70,7 +70,7 @@ def register(sub) -> None:
     g.add_argument("--starts", type=int, default=250, help="number of perturbed starts (default 250)")
     g.add_argument("--magnitude", type=magnitude, default=4 * math.pi,
                    help="total perturbation M in radians; '4pi' and '720deg' work (default 4pi)")
-    g.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    g.add_argument("--workers", type=int, default=None, help="local processes (default: one per core this process may use)")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786")
     g.add_argument("--out", metavar="DIR", help="results folder (default foldpath-out/<ID>-batch/)")
     g.add_argument("--quiet", action="store_true", help="no progress bar, no table")
