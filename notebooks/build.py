@@ -36,7 +36,8 @@ NOTEBOOKS = {
              "print('θ (deg) of α2:', np.degrees(chain.theta[24:30]).round(1))\n"
              "print('φ (deg) of α2:', np.degrees(chain.phi[24:30]).round(1))\n"
              "[(s.name, s.start + 1, s.end + 1) for s in chain.sses]"),
-        code("res = fold(chain, FoldParams(min_separation=2))\n"
+        code("from foldpath.protein.energetics import THESIS  # the thesis's attraction, γ alone\n"
+             "res = fold(chain, FoldParams(min_separation=2, **THESIS))\n"
              "print(res.status, res.steps, 'steps, RMSD', round(res.final_rmsd, 3), 'Å, run', round(res.run_seconds * 1e3, 1), 'ms')\n"
              "from foldpath.protein.output import format_table\nprint(format_table(res))\n"
              "print('Sequence:', ', '.join(pretty(s) for s in res.sequence))"),
@@ -52,12 +53,13 @@ NOTEBOOKS = {
            "rule |i−j| ≥ 2 and regions (`--preset thesis`)."),
         code(SETUP),
         code("from foldpath.protein import load_chain, apply_regions, FoldParams\n"
+             "from foldpath.protein.energetics import THESIS  # the thesis's attraction, γ alone\n"
              "from foldpath.protein.batch import BatchSpec, run_batch\n"
              "from foldpath.protein.stats import load_stats\n"
              "chain = apply_regions(load_chain(DATA / '1GB1.pdb'), preset='thesis')\n"
              "N = 20 if SMALL else 248\n"
              "from foldpath.plot import write_batch_figures\n"
-             "out = run_batch(chain, BatchSpec(starts=N, seed=1, params=FoldParams(min_separation=2)), OUT / 'gb1', progress=False, figures=write_batch_figures)\n"
+             "out = run_batch(chain, BatchSpec(starts=N, seed=1, params=FoldParams(min_separation=2, **THESIS)), OUT / 'gb1', progress=False, figures=write_batch_figures)\n"
              "table, summary = load_stats(out)\nprint(table)\nsummary['status_counts']"),
         md("Thesis, Table 4.4 (248 starts): four sequences, all with the pair order "
            "`α-β2, β3-β4, β1-β2, β1-β4` and β1 first (65 / 22 / 11 / 2 %)."),
@@ -71,8 +73,9 @@ NOTEBOOKS = {
         code(SETUP),
         code("from foldpath.compare import compare_proteins, markdown_table\n"
              "from foldpath.protein import FoldParams\n"
+             "from foldpath.protein.energetics import THESIS  # the thesis's attraction, γ alone\n"
              "ids = ['1BDD', '1GB1'] if SMALL else ['1GB1', '1BDD', '1SRL', '1SHG', '1UBQ']\n"
-             "rows = compare_proteins([DATA / f'{i}.pdb' for i in ids], FoldParams(), starts=0 if SMALL else 50, out=OUT)\n"
+             "rows = compare_proteins([DATA / f'{i}.pdb' for i in ids], FoldParams(**THESIS), starts=0 if SMALL else 50, out=OUT)\n"
              "display(Markdown(markdown_table(rows)))"),
         md("τ is Kendall's τ-b over the items both sequences contain. 1BDD with the file's HELIX "
            "regions reproduces Table 4.5's `α1, α3, α2, …`; with the thesis's own regions (Table 4.1) it "
@@ -160,6 +163,7 @@ NOTEBOOKS = {
            "per point, seed 1."),
         code(SETUP),
         code("from foldpath.protein import load_chain, apply_regions, FoldParams, pretty\n"
+             "from foldpath.protein.energetics import THESIS  # γ alone, as these were measured\n"
              "from foldpath.protein.batch import BatchSpec, run_batch\n"
              "from foldpath.protein.stats import read_starts, sequence_counts\n"
              "MAGS = {'π': math.pi, '4π': 4*math.pi} if SMALL else {'π': math.pi, '2π': 2*math.pi, '4π': 4*math.pi, '8π': 8*math.pi, '20π': 20*math.pi}\n"
@@ -168,7 +172,7 @@ NOTEBOOKS = {
              "    ch = apply_regions(load_chain(DATA / f'{pid}.pdb'), preset='thesis')\n"
              "    for sep in (2, 3):\n"
              "        for label, M in MAGS.items():\n"
-             "            out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'{pid}-{sep}-{label}', progress=False)\n"
+             "            out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep, **THESIS)), OUT / f'{pid}-{sep}-{label}', progress=False)\n"
              "            seqs, total = sequence_counts(read_starts(out))\n"
              "            pairs = {' '.join(s for s in seq.split() if '-' in s) for seq, _, _ in seqs}\n"
              "            rows.append(dict(protein=pid, sep=sep, M=label, converged=total, n_sequences=len(seqs),\n"
@@ -180,7 +184,7 @@ NOTEBOOKS = {
         code("ch = load_chain(DATA / '1BDD.pdb')\nrows2 = []\n"
              "for sep in (2, 3):\n"
              "    for label, M in MAGS.items():\n"
-             "        out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep)), OUT / f'file-{sep}-{label}', progress=False)\n"
+             "        out = run_batch(ch, BatchSpec(starts=N, seed=1, magnitude=M, params=FoldParams(min_separation=sep, **THESIS)), OUT / f'file-{sep}-{label}', progress=False)\n"
              "        seqs, total = sequence_counts(read_starts(out))\n"
              "        rows2.append(dict(sep=sep, M=label, n_sequences=len(seqs), top=', '.join(pretty(s) for s in seqs[0][0].split()),\n"
              "                          top_pct=round(seqs[0][2], 1), second=', '.join(pretty(s) for s in seqs[1][0].split()) if len(seqs) > 1 else '',\n"
@@ -193,7 +197,7 @@ NOTEBOOKS = {
              "        ax.plot(d.M, d.n_sequences, marker='o', label=f'|i−j| ≥ {sep}')\n"
              "    ax.set_title(pid); ax.set_xlabel('total magnitude M (rad)'); ax.set_ylabel('distinct sequences'); ax.legend()\n"
              "fig.tight_layout(); plt.show()"),
-        md("**Reading** (under the continuous default). With |i−j| ≥ 3 the order moves little; with "
+        md("**Reading** (continuous rule, the thesis's attraction γ alone). With |i−j| ≥ 3 the order moves little; with "
            "|i−j| ≥ 2 (what `--preset thesis` uses) a total magnitude of a few π splits protein A "
            "between the two sequences of Table 4.3 (helix 1 or helix 3 first, α2-α3 always before "
            "α1-α3), and larger M adds rarer helix orders. foldpath's batch default is therefore "

@@ -11,6 +11,7 @@ sys.path.insert(0, str(NB))
 pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 import build  # noqa: E402
+import nbformat  # noqa: E402
 
 pytestmark = pytest.mark.integration
 
@@ -23,3 +24,13 @@ def test_notebook_executes_small(name, monkeypatch):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
     assert (NB / f"{name}.ipynb").exists(), "the executed full-size notebook is committed"
+
+
+@pytest.mark.parametrize("name", sorted(build.NOTEBOOKS))
+def test_the_committed_notebook_has_the_cells_the_builder_executes(name):
+    """The test above executes build.py's cells: they must be the committed notebook's own, or
+    what is tested is not what a reader runs."""
+    committed = nbformat.read(NB / f"{name}.ipynb", as_version=4)
+    built = build.build(name, execute=False)
+    assert [(c.cell_type, c.source) for c in built.cells] == \
+        [(c.cell_type, c.source) for c in committed.cells]
