@@ -11,9 +11,11 @@ never depend on the worker count because every task draws from its own seed.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import shutil
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -23,7 +25,7 @@ from typing import Callable
 
 from .errors import ParameterError
 
-__all__ = ["run_indexed", "read_rows", "check_identity"]
+__all__ = ["run_indexed", "read_rows", "check_identity", "new_folder"]
 
 
 def read_rows(path: Path, header: str) -> tuple[dict[int, str], int]:
@@ -65,6 +67,38 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
         tmp = f.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(ident, indent=2) + "\n")
         os.replace(tmp, f)
+
+
+@contextlib.contextmanager
+def new_folder(out: Path, table: str):
+    """Within the block, a run into ``out``: when the block fails and ``out`` did not exist before
+    it, and its ``table`` CSV holds no finished row, the folders it made are removed again, its
+    parents too (a batch whose Dask scheduler cannot be reached leaves nothing behind). A folder that existed, or holds
+    finished rows (which a rerun resumes from), is kept."""
+    top = None  # the outermost folder this run creates (out, or a parent of it)
+    for d in [out, *out.parents]:
+        if d.exists():
+            break
+        top = d
+    try:
+        yield
+    except BaseException:
+        if top is not None and out.is_dir():
+            try:
+                done = bool(read_rows(out / table, _header(out / table))[0])
+            except (OSError, ParameterError):
+                done = False
+            if not done:
+                shutil.rmtree(top, ignore_errors=True)
+        raise
+
+
+def _header(path: Path) -> str:
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            return fh.readline()
+    except FileNotFoundError:
+        return ""
 
 
 def _chunks(todo: list[int], workers: int, most: int = 25) -> list[list[int]]:

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..executor import check_identity, read_rows, run_indexed
+from ..executor import check_identity, new_folder, read_rows, run_indexed
 from .contacts import first_reach
 from .fold import FoldParams, fold
 from .starts import perturbed_start, start_pool
@@ -148,13 +148,14 @@ def run_batch(
 
     ref = fold(chain, replace(spec.params, frame_stride=1))
     pool = start_pool(ref.run.frames, ref.run.frame_steps, ref.run.steps, spec.pool_fraction)
-    check_identity(out, ident)
     keys = element_keys(chain)
     header = ",".join(batch_columns(chain)) + "\n"
     path = out / "starts.csv"
-    rows = run_indexed(run_start, (chain, spec.params, pool, spec.seed, spec.magnitude, keys),
-                       spec.starts, path, header, workers=workers, client=client,
-                       scheduler=scheduler, progress=progress, desc="folding")
+    with new_folder(out, "starts.csv"):
+        check_identity(out, ident)
+        rows = run_indexed(run_start, (chain, spec.params, pool, spec.seed, spec.magnitude, keys),
+                           spec.starts, path, header, workers=workers, client=client,
+                           scheduler=scheduler, progress=progress, desc="folding")
     if all(i in rows for i in range(spec.starts)):  # complete: the statistics
         from .stats import write_stats
 

@@ -296,13 +296,15 @@ def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=No
     """Every (swept value, start) pair of ``spec`` through the shared resumable executor; then
     summary.csv, and ``figures(out, spec, summary)`` if given (the CLI passes
     ``foldpath.plot.write_sweep_figure``)."""
-    from ..executor import check_identity, run_indexed
+    from ..executor import check_identity, new_folder, run_indexed
 
     out = Path(out)
-    check_identity(out, spec.identity(), "experiment.json")
     n = len(spec.swept()) * spec.runs
-    run_indexed(task, (spec, scen), n, out / "runs.csv", ",".join(columns) + "\n", workers=workers,
-                client=client, scheduler=scheduler, progress=progress, desc=desc)
+    with new_folder(out, "runs.csv"):
+        check_identity(out, spec.identity(), "experiment.json")
+        run_indexed(task, (spec, scen), n, out / "runs.csv", ",".join(columns) + "\n",
+                    workers=workers, client=client, scheduler=scheduler, progress=progress,
+                    desc=desc)
     summ = summarize(out, spec)
     if figures is not None:
         figures(out, spec, summ)

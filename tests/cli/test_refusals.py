@@ -178,3 +178,25 @@ def test_robots_take_an_unlimited_sensing_range(tmp_path, capsys):
                             "50", "--workers", "1", "--out", tmp_path / "o", "--quiet"], capsys)
     assert code == 0, err
     assert "inf" in (tmp_path / "o" / "summary.csv").read_text()
+
+
+@pytest.mark.parametrize("command", [
+    ["batch", "1BDD", "--starts", "2"],
+    ["robots", "independent", "--experiment", "range", "--values", "15", "--runs", "1",
+     "--robots", "10", "--tightness", "100", "--max-steps", "5", "--workers", "1"],
+])
+def test_an_unreachable_dask_scheduler_leaves_nothing_behind(tmp_path, capsys, data_dir, command):
+    pytest.importorskip("dask.distributed")
+    if command[0] == "batch":
+        command = ["batch", data_dir / "1BDD.pdb", *command[2:]]
+    out = tmp_path / "new" / "o"
+    code, _, err = run_cli([*command, "--scheduler", "not-an-address", "--out", out, "--quiet"],
+                           capsys)
+    assert code == 2 and _one_line(err) and "not-an-address" in err, err
+    assert not (tmp_path / "new").exists()  # neither the folder nor the parent it made
+
+
+def test_no_command_is_a_usage_error_with_the_commands_listed(capsys):
+    code, out, err = run_cli([], capsys)
+    assert code == 2 and out == ""
+    assert "usage: foldpath" in err and "fold" in err and "batch" in err
