@@ -117,6 +117,9 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             names = {chain.pdb_id.upper(), str(t).upper()}
             mine = [u for u in units if u.pdb.upper() in names and u.chain in ("", chain.chain_id)]
             _score(row, res, mine)
+            if log:
+                for line in _unscored(chain, res, mine):
+                    log(line)
         if starts and out is not None:
             from .plot import write_batch_figures
 
@@ -150,6 +153,31 @@ def _score(row, res, units) -> None:
             baseline_times(ids, res.contacts, units, kind, res.chain.residue_names), times))[0])
     row.exp_units = ", ".join(f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name][0]) else round(times[u.name][0], 1)}"
                               for u in units)
+
+
+def _unscored(chain, res, units) -> list[str]:
+    """A note for each unit that cannot be timed on this chain: none of the file's rows name
+    it, a unit's residues are not in the folded chain, or they hold no native contact."""
+    from .protein.experiments import unit_contacts, unit_residues
+
+    where = f"{chain.pdb_id} chain {chain.chain_id or '-'}"
+    if not units:
+        return [f"{where}: no row of the experiments file names this chain: not scored"]
+    out = []
+    for u in units:
+        missing = [k for k, present in enumerate(unit_residues(chain.residue_ids, u)) if not present]
+        if missing:
+            ranges = ";".join(_range_text(r) for r in (u.ranges[k] for k in missing))
+            out.append(f"{where}: unit {u.name} ({ranges}): its residues are not in the folded "
+                       f"chain ({chain.residue_ids[0]}-{chain.residue_ids[-1]}): not scored")
+        elif not len(unit_contacts(chain.residue_ids, res.contacts, u)):
+            out.append(f"{where}: unit {u.name} holds no native contact: not scored")
+    return out
+
+
+def _range_text(rng) -> str:
+    (a, ai), (b, bi) = rng
+    return f"{a}{ai.strip()}-{b}{bi.strip()}"
 
 
 def _score_starts(row, res, df, units) -> None:

@@ -107,6 +107,12 @@ def _inside(keys, rng) -> np.ndarray:
     return out
 
 
+def unit_residues(residue_ids, unit: Unit) -> list[bool]:
+    """For each of a unit's ranges, whether the chain holds any residue of it."""
+    keys = [_rkey(r) for r in residue_ids]
+    return [bool(_inside(keys, rng).any()) for rng in unit.ranges]
+
+
 def unit_contacts(residue_ids, contacts: np.ndarray, unit: Unit) -> np.ndarray:
     """Indices (into ``contacts``) of the native contacts a unit covers."""
     keys = [_rkey(r) for r in residue_ids]

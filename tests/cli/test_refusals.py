@@ -200,3 +200,26 @@ def test_no_command_is_a_usage_error_with_the_commands_listed(capsys):
     code, out, err = run_cli([], capsys)
     assert code == 2 and out == ""
     assert "usage: foldpath" in err and "fold" in err and "batch" in err
+
+
+def test_compare_says_which_units_it_cannot_score(data_dir, tmp_path, capsys):
+    """A unit beyond the folded chain, one without a native contact and a structure no row names
+    are each a note on stderr; the units that can be timed are scored as before."""
+    exp = tmp_path / "exp.csv"
+    exp.write_text("pdb,chain,unit,residues,stage,evidence,source\n"
+                   "1BDD,,a1,10-19,early,,\n"
+                   "1BDD,,a3,42-55,late,,\n"
+                   "1BDD,,far,300-310,late,,\n"
+                   "1BDD,,tail,1-2,late,,\n")
+    code, out, err = run_cli(["compare", data_dir / "1BDD.pdb", data_dir / "1GB1.pdb",
+                              "--experiments", exp, "--out", tmp_path / "c", "--max-steps", "300"],
+                             capsys)
+    assert code == 0, err
+    assert "unit far (300-310): its residues are not in the folded chain" in err
+    assert "unit tail holds no native contact" in err
+    assert "1GB1 chain A: no row of the experiments file names this chain" in err
+    assert "unit a1" not in err and "unit a3" not in err
+    import pandas as pd
+
+    row = pd.read_csv(tmp_path / "c" / "compare.csv").set_index("pdb").loc["1BDD"]
+    assert row.exp_pairs == 1  # a1 before a3: the one pair both scored units make
