@@ -65,6 +65,19 @@ def _regions(text: str, chain: Chain) -> tuple[list[SSE], list[str]]:
     return out, cut  # the user's order names the table's rows
 
 
+def overlaps(sses, residue_ids) -> list[str]:
+    """Each two regions that share residues, as "A and B share FIRST-LAST (B's)": a residue in
+    several regions belongs to the last of them (``contacts.element_of``)."""
+    out = []
+    for k, a in enumerate(sses):
+        for b in sses[k + 1:]:
+            lo, hi = max(a.start, b.start), min(a.end, b.end)
+            if lo <= hi:
+                out.append(f"{a.name} and {b.name} share {residue_ids[lo]}-{residue_ids[hi]} "
+                           f"({b.name}'s)")
+    return out
+
+
 def thesis_preset() -> dict:
     return json.loads((data_dir() / "presets" / "thesis.json").read_text())
 
@@ -73,9 +86,15 @@ def apply_regions(chain: Chain, regions: str | None = None, preset: str | None =
     """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
     if regions:
         sses, cut = _regions(regions, chain)
-        note = (f"--regions beyond the chain's residues, taken as the residues there: "
-                f"{', '.join(cut)}") if cut else None
-        return chain.with_sses(sses, "--regions", note)
+        notes = []
+        if cut:
+            notes.append(f"--regions beyond the chain's residues, taken as the residues there: "
+                         f"{', '.join(cut)}")
+        shared = overlaps(sses, chain.residue_ids)
+        if shared:
+            notes.append(f"--regions overlap, a residue in two counts for the later: "
+                         f"{', '.join(shared)}")
+        return chain.with_sses(sses, "--regions", "; ".join(notes) or None)
     if preset is None:
         return chain
     if preset not in PRESETS:

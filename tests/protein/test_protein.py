@@ -94,6 +94,14 @@ def test_regions_override_and_errors(chains):
     assert [(s.name, s.start, s.end) for s in past.sses] == [("a1", 49, 59), ("a2", 9, 18)]
     assert [n for n in past.notes if "--regions" in n] == [
         "--regions beyond the chain's residues, taken as the residues there: a1=50-70 as 50-60"]
+    shared = apply_regions(ch, regions="a1=10-19,a2=15-30,a3=40-45,a4=29-41")
+    assert [n for n in shared.notes if "--regions" in n] == [
+        "--regions overlap, a residue in two counts for the later: a1 and a2 share 15-19 (a2's), "
+        "a2 and a4 share 29-30 (a4's), a3 and a4 share 40-41 (a4's)"]
+    from foldpath.protein.contacts import element_of
+
+    owner = element_of(ch.n_residues, shared.sses)
+    assert owner[14] == 1 and owner[13] == 0 and owner[39] == 3 and owner[41] == 2  # the later's
 
 
 def test_formation_table_and_sequence_by_hand():
