@@ -169,7 +169,8 @@ def _unscored(chain, res, units) -> list[str]:
         if missing:
             ranges = ";".join(_range_text(r) for r in (u.ranges[k] for k in missing))
             out.append(f"{where}: unit {u.name} ({ranges}): its residues are not in the folded "
-                       f"chain ({chain.residue_ids[0]}-{chain.residue_ids[-1]}): not scored")
+                       f"chain (residues {chain.residue_ids[0]} to {chain.residue_ids[-1]} in "
+                       f"file order): not scored")
         elif not len(unit_contacts(chain.residue_ids, res.contacts, u)):
             out.append(f"{where}: unit {u.name} holds no native contact: not scored")
     return out

@@ -26,3 +26,8 @@ class FetchError(FoldpathError):
 
 class ParameterError(FoldpathError):
     """A parameter out of range or a results folder made with other parameters."""
+
+
+class RunError(FoldpathError):
+    """A run that could not be completed although its input is good (its worker processes kept
+    dying); the CLI exits 1, not 2."""

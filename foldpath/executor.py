@@ -23,7 +23,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable
 
-from .errors import ParameterError
+from .errors import ParameterError, RunError
 
 __all__ = ["run_indexed", "read_rows", "check_identity", "new_folder"]
 
@@ -72,24 +72,31 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
 @contextlib.contextmanager
 def new_folder(out: Path, table: str):
     """Within the block, a run into ``out``: when the block fails and ``out`` did not exist before
-    it, and its ``table`` CSV holds no finished row, the folders it made are removed again, its
-    parents too (a batch whose Dask scheduler cannot be reached leaves nothing behind). A folder that existed, or holds
+    it, and its ``table`` CSV holds no finished row, ``out`` is removed again, and the parents
+    it made while they are empty (a batch whose Dask scheduler cannot be reached leaves nothing
+    behind; another run's folder beside it is never touched). A folder that existed, or holds
     finished rows (which a rerun resumes from), is kept."""
-    top = None  # the outermost folder this run creates (out, or a parent of it)
+    out = Path(os.path.abspath(out))  # as check_folder_path reads it: "x/../y" is y
+    made = []  # the folders this run creates: out, and its parents that are missing
     for d in [out, *out.parents]:
         if d.exists():
             break
-        top = d
+        made.append(d)
     try:
         yield
     except BaseException:
-        if top is not None and out.is_dir():
+        if made and out.is_dir():
             try:
                 done = bool(read_rows(out / table, _header(out / table))[0])
             except (OSError, ParameterError):
                 done = False
             if not done:
-                shutil.rmtree(top, ignore_errors=True)
+                shutil.rmtree(out, ignore_errors=True)
+                for d in made[1:]:  # a parent only while empty: another run may write there
+                    try:
+                        d.rmdir()
+                    except OSError:
+                        break
         raise
 
 
@@ -194,11 +201,14 @@ def _run_pool(fn, shared, todo, workers, rows, record) -> None:
         except BrokenProcessPool as e:
             ex.shutdown(wait=True)
             missing = sum(i not in rows for i in todo)
+            if not missing:
+                return
             if attempt == POOL_RETRIES:
-                raise BrokenProcessPool(
+                raise RunError(
                     f"worker processes died in {POOL_RETRIES + 1} pools in a row, {missing} "
-                    "start(s) not run (a script that starts a pool needs the "
-                    "`if __name__ == \"__main__\":` guard: its workers import it)") from e
+                    "start(s) not run (killed, or out of memory; a script that starts a pool "
+                    "needs the `if __name__ == \"__main__\":` guard, as its workers import it); "
+                    "run it again to do only the missing starts") from e
             print(f"foldpath: a worker process died; running its {missing} unfinished start(s) "
                   f"again in a fresh pool", file=sys.stderr, flush=True)
         except BaseException:

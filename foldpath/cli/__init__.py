@@ -12,7 +12,7 @@ import re
 import sys
 
 from .. import __version__
-from ..errors import FoldpathError
+from ..errors import FoldpathError, RunError
 from . import batch, compare, figures, fold, robots
 from .fold import EXAMPLES
 
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except FoldpathError as e:
         print(f"foldpath: error: {' '.join(str(e).split())}", file=sys.stderr)  # one line
-        return 2
+        return 1 if isinstance(e, RunError) else 2  # 2: the input or an option is wrong
     except OSError as e:  # a file or folder that cannot be read or written: its name and why
         if isinstance(e, BrokenPipeError):
             return 0

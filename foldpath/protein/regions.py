@@ -66,15 +66,22 @@ def _regions(text: str, chain: Chain) -> tuple[list[SSE], list[str]]:
 
 
 def overlaps(sses, residue_ids) -> list[str]:
-    """Each two regions that share residues, as "A and B share FIRST-LAST (B's)": a residue in
-    several regions belongs to the last of them (``contacts.element_of``)."""
-    out = []
-    for k, a in enumerate(sses):
-        for b in sses[k + 1:]:
-            lo, hi = max(a.start, b.start), min(a.end, b.end)
-            if lo <= hi:
-                out.append(f"{a.name} and {b.name} share {residue_ids[lo]}-{residue_ids[hi]} "
-                           f"({b.name}'s)")
+    """Each run of residues that lies in several regions, as "A and B share FIRST-LAST (B's)":
+    such a residue belongs to the last region that holds it (``contacts.element_of``)."""
+    holders = [[] for _ in residue_ids]
+    for s in sses:
+        for i in range(s.start, s.end + 1):
+            holders[i].append(s.name)
+    out, i = [], 0
+    while i < len(holders):
+        names = holders[i]
+        j = i
+        while j + 1 < len(holders) and holders[j + 1] == names:
+            j += 1
+        if len(names) > 1:
+            who = " and ".join([", ".join(names[:-1]), names[-1]])
+            out.append(f"{who} share {residue_ids[i]}-{residue_ids[j]} ({names[-1]}'s)")
+        i = j + 1
     return out
 
 
@@ -92,7 +99,7 @@ def apply_regions(chain: Chain, regions: str | None = None, preset: str | None =
                          f"{', '.join(cut)}")
         shared = overlaps(sses, chain.residue_ids)
         if shared:
-            notes.append(f"--regions overlap, a residue in two counts for the later: "
+            notes.append(f"--regions overlap, a residue in several counts for the last of them: "
                          f"{', '.join(shared)}")
         return chain.with_sses(sses, "--regions", "; ".join(notes) or None)
     if preset is None:

@@ -185,7 +185,7 @@ def test_robots_take_an_unlimited_sensing_range(tmp_path, capsys):
     ["robots", "independent", "--experiment", "range", "--values", "15", "--runs", "1",
      "--robots", "10", "--tightness", "100", "--max-steps", "5", "--workers", "1"],
 ])
-def test_an_unreachable_dask_scheduler_leaves_nothing_behind(tmp_path, capsys, data_dir, command):
+def test_a_malformed_dask_address_leaves_nothing_behind(tmp_path, capsys, data_dir, command):
     pytest.importorskip("dask.distributed")
     if command[0] == "batch":
         command = ["batch", data_dir / "1BDD.pdb", *command[2:]]

@@ -57,29 +57,77 @@ def test_the_default_pool_has_one_worker_per_usable_core(tmp_path, monkeypatch, 
 
 
 def fail_or_sleep(folder, i):
-    """Start 0 fails at once; start 1 writes its worker's pid and sleeps for a minute."""
+    """Start 1 writes its worker's pid and sleeps for a minute; start 0 fails once it has."""
+    pid_file = os.path.join(folder, "sleeper.pid")
     if i == 0:
+        for _ in range(600):
+            if os.path.exists(pid_file):
+                break
+            time.sleep(0.05)
         raise ValueError("start 0 is bad")
-    with open(os.path.join(folder, "sleeper.pid"), "w") as fh:
+    with open(pid_file + ".tmp", "w") as fh:
         fh.write(str(os.getpid()))
+    os.replace(pid_file + ".tmp", pid_file)
     time.sleep(60)
     return i, f"{i},{i * i}\n"
 
 
-def test_a_failing_start_ends_the_pool_without_waiting_for_the_others(tmp_path):
+def test_a_failing_start_ends_the_pool_without_waiting_for_the_others(tmp_path, monkeypatch):
     """The error reaches the caller while the other worker is still busy, and that worker is
     terminated, not left running (a plain pool shutdown would wait out its minute)."""
+    monkeypatch.setattr("foldpath.core.integrate.compile_drivers", lambda: None)
     t0 = time.monotonic()
     with pytest.raises(ValueError, match="start 0 is bad"):
         run_indexed(fail_or_sleep, (str(tmp_path),), 2, tmp_path / "rows.csv", "i,sq\n",
                     workers=2, progress=False)
     assert time.monotonic() - t0 < 45
-    pid_file = tmp_path / "sleeper.pid"
-    for _ in range(100):  # the sleeper may still be starting when start 0 fails
-        if pid_file.exists() and pid_file.read_text():
-            break
-        time.sleep(0.1)
-    if pid_file.exists():
-        pid = int(pid_file.read_text())
-        with pytest.raises(ProcessLookupError):
-            os.kill(pid, 0)
+    pid = int((tmp_path / "sleeper.pid").read_text())  # start 1 was running
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def always_die(i):
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def test_a_pool_that_keeps_breaking_is_one_error_saying_what_to_do(tmp_path, monkeypatch):
+    from foldpath.errors import RunError
+
+    monkeypatch.setattr("foldpath.core.integrate.compile_drivers", lambda: None)
+    with pytest.raises(RunError, match=r"died in 4 pools in a row, 3 start\(s\) not run"):
+        run_indexed(always_die, (), 3, tmp_path / "rows.csv", "i,sq\n", workers=2,
+                    progress=False)
+
+
+def test_a_failed_run_removes_only_what_it_made(tmp_path):
+    """The new folder and its new, empty parents go; a parent another run writes in stays, and
+    so does a folder that existed before."""
+    from foldpath.executor import new_folder
+
+    runs = tmp_path / "runs"
+    with pytest.raises(KeyError):
+        with new_folder(runs / "a", "rows.csv"):
+            (runs / "a").mkdir(parents=True)
+            (runs / "a" / "rows.csv").write_text("i,sq\n")  # the header, no finished row
+            (runs / "b").mkdir()  # another run's folder, begun meanwhile
+            (runs / "b" / "rows.csv").write_text("i,sq\n0,0\n")
+            raise KeyError("interrupted")
+    assert not (runs / "a").exists() and (runs / "b" / "rows.csv").exists()
+    with pytest.raises(KeyError):
+        with new_folder(tmp_path / "x" / ".." / "y", "rows.csv"):
+            (tmp_path / "y").mkdir()
+            raise KeyError("interrupted")
+    assert not (tmp_path / "y").exists() and not (tmp_path / "x").exists()
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    with pytest.raises(KeyError):
+        with new_folder(kept, "rows.csv"):
+            (kept / "rows.csv").write_text("i,sq\n")
+            raise KeyError("interrupted")
+    assert (kept / "rows.csv").exists()
+    with pytest.raises(KeyError):
+        with new_folder(tmp_path / "done", "rows.csv"):
+            (tmp_path / "done").mkdir()
+            (tmp_path / "done" / "rows.csv").write_text("i,sq\n0,0\n")  # one finished row
+            raise KeyError("interrupted")
+    assert (tmp_path / "done" / "rows.csv").exists()  # resumable: kept

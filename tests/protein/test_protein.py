@@ -96,12 +96,18 @@ def test_regions_override_and_errors(chains):
         "--regions beyond the chain's residues, taken as the residues there: a1=50-70 as 50-60"]
     shared = apply_regions(ch, regions="a1=10-19,a2=15-30,a3=40-45,a4=29-41")
     assert [n for n in shared.notes if "--regions" in n] == [
-        "--regions overlap, a residue in two counts for the later: a1 and a2 share 15-19 (a2's), "
-        "a2 and a4 share 29-30 (a4's), a3 and a4 share 40-41 (a4's)"]
+        "--regions overlap, a residue in several counts for the last of them: a1 and a2 share "
+        "15-19 (a2's), a2 and a4 share 29-30 (a4's), a3 and a4 share 40-41 (a4's)"]
     from foldpath.protein.contacts import element_of
 
     owner = element_of(ch.n_residues, shared.sses)
     assert owner[14] == 1 and owner[13] == 0 and owner[39] == 3 and owner[41] == 2  # the later's
+    three = apply_regions(ch, regions="a1=10-20,a2=15-25,a3=12-30")
+    note = next(n for n in three.notes if "overlap" in n)
+    assert note.endswith("a1 and a3 share 12-14 (a3's), a1, a2 and a3 share 15-20 (a3's), "
+                         "a2 and a3 share 21-25 (a3's)")
+    owner = element_of(ch.n_residues, three.sses)
+    assert set(owner[11:30]) == {2}  # every shared residue is a3's, as the note says
 
 
 def test_formation_table_and_sequence_by_hand():
