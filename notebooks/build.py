@@ -211,11 +211,13 @@ NOTEBOOKS = {
 }
 
 
-def build(name: str, execute: bool = True) -> nbformat.NotebookNode:
+def build(name: str, execute: bool = True, timeout: int = 1800) -> nbformat.NotebookNode:
+    """The notebook ``name``, executed unless ``execute`` is False; a cell still running after
+    ``timeout`` seconds is an error (nbclient's CellTimeoutError)."""
     nb = nbformat.v4.new_notebook(cells=NOTEBOOKS[name])
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     if execute:
-        NotebookClient(nb, timeout=1800, kernel_name="python3",
+        NotebookClient(nb, timeout=timeout, kernel_name="python3",
                        resources={"metadata": {"path": str(HERE)}}).execute()
     return nb
 

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.integration
 @pytest.mark.parametrize("name", sorted(build.NOTEBOOKS))
 def test_notebook_executes_small(name, monkeypatch):
     monkeypatch.setenv("FOLDPATH_NB_SMALL", "1")
-    nb = build.build(name)
+    nb = build.build(name, timeout=300)  # a cell takes under a minute here: a stuck one fails
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
     assert (NB / f"{name}.ipynb").exists(), "the executed full-size notebook is committed"
