@@ -2,12 +2,13 @@
 
 One module per command group registers its own subparser (``register(sub)``); the options they
 share live in ``options``. Bad input never shows a traceback: one line on stderr naming the file
-and the problem, exit 2.
+and the problem, exit 2 (``FOLDPATH_TRACEBACK=1`` raises instead, for a bug report).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 
@@ -47,6 +48,9 @@ def _joined(argv: list[str]) -> list[str]:
     return out
 
 
+TRACEBACK_ENV = "FOLDPATH_TRACEBACK"  # "1": an error raises with its traceback (for bug reports)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(_joined(sys.argv[1:] if argv is None else list(argv)))
@@ -55,21 +59,26 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except FoldpathError as e:
-        print(f"foldpath: error: {' '.join(str(e).split())}", file=sys.stderr)  # one line
-        return 1 if isinstance(e, RunError) else 2  # 2: the input or an option is wrong
-    except OSError as e:  # a file or folder that cannot be read or written: its name and why
-        if isinstance(e, BrokenPipeError):
-            return 0
-        where = e.filename if e.filename is not None else "(file)"
-        print(f"foldpath: error: {where}: {e.strerror or e}", file=sys.stderr)
-        return 2
-    except UnicodeDecodeError as e:
-        print(f"foldpath: error: an input is not a text file ({e.reason} at byte {e.start})",
-              file=sys.stderr)
-        return 2
+    except BrokenPipeError:  # the reader of our output went away: not an error
+        return 0
+    except (FoldpathError, OSError, UnicodeDecodeError):
+        if os.environ.get(TRACEBACK_ENV):  # a bug report: the whole chain of causes
+            raise
+        return _one_line_error(sys.exc_info()[1])
     except KeyboardInterrupt:
         print("foldpath: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
+
+
+def _one_line_error(e: BaseException) -> int:
+    """Print ``e`` as one line on stderr; the exit code (2: the input or an option is wrong)."""
+    if isinstance(e, FoldpathError):
+        print(f"foldpath: error: {' '.join(str(e).split())}", file=sys.stderr)  # one line
+        return 1 if isinstance(e, RunError) else 2
+    if isinstance(e, OSError):  # a file or folder that cannot be read or written: its name, why
+        where = e.filename if e.filename is not None else "(file)"
+        print(f"foldpath: error: {where}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    print(f"foldpath: error: an input is not a text file ({e.reason} at byte {e.start})",
+          file=sys.stderr)
+    return 2

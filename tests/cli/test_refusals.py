@@ -223,3 +223,22 @@ def test_compare_says_which_units_it_cannot_score(data_dir, tmp_path, capsys):
 
     row = pd.read_csv(tmp_path / "c" / "compare.csv").set_index("pdb").loc["1BDD"]
     assert row.exp_pairs == 1  # a1 before a3: the one pair both scored units make
+
+
+def test_the_traceback_variable_raises_the_error_with_its_causes(folds, tmp_path, capsys,
+                                                                  monkeypatch):
+    """FOLDPATH_TRACEBACK=1: the error a bug report needs, with the parser's error as its cause,
+    instead of the one line."""
+    import shutil
+
+    from foldpath.errors import ParameterError
+
+    fold = tmp_path / "fold"
+    shutil.copytree(folds / "fold", fold)
+    (fold / "summary.json").write_text("{not json")
+    code, _, err = run_cli(["plot", fold, "--quiet"], capsys)
+    assert code == 2 and _one_line(err)
+    monkeypatch.setenv("FOLDPATH_TRACEBACK", "1")
+    with pytest.raises(ParameterError) as info:
+        main(["plot", str(fold), "--quiet"])
+    assert isinstance(info.value.__cause__, ValueError)  # json's own error, kept as the cause
