@@ -54,7 +54,9 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
     if f.exists():
         try:
             old = json.loads(f.read_text())
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            old = None
+        if not isinstance(old, dict):
             raise ParameterError(f"{f} is damaged; remove the folder or use another --out")
         diff = sorted(k for k in set(old) | set(ident) if old.get(k) != ident.get(k))
         if diff:

@@ -20,8 +20,17 @@ from .fold import EXAMPLES
 __all__ = ["main", "build_parser"]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its errors in one line (the problem and where the help is) instead
+    of the whole usage before them; exit 2, as argparse's."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} "
+                     f"(see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="foldpath",
         description="Protein folding pathways on artificial potential functions (Ulutaş 2008): "
                     "fold a native structure's C-alpha chain from an extended or perturbed start "

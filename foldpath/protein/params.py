@@ -167,7 +167,12 @@ def _whole_numbers(p: "FoldParams") -> None:
             isinstance(v, (float, np.floating)) and math.isfinite(v) and float(v).is_integer())
         if isinstance(v, (bool, np.bool_)) or not whole:
             raise ParameterError(f"{f.name} must be a whole number, not {v!r}")
+        if abs(int(v)) > INT_LIMIT:  # the kernels hold it in 64 bits
+            raise ParameterError(f"{f.name} {int(v)} is too large (at most {INT_LIMIT})")
         object.__setattr__(p, f.name, int(v))
+
+
+INT_LIMIT = 2**62  # the largest whole-number parameter (kernels add to it in 64-bit integers)
 
 
 _ESCAPE_NAMES = tuple(e for e in ESCAPES if e not in ("auto", "none"))

@@ -242,3 +242,35 @@ def test_the_traceback_variable_raises_the_error_with_its_causes(folds, tmp_path
     with pytest.raises(ParameterError) as info:
         main(["plot", str(fold), "--quiet"])
     assert isinstance(info.value.__cause__, ValueError)  # json's own error, kept as the cause
+
+
+@pytest.mark.parametrize("args, says", [
+    (["fold", "1BDD", "--frames", "1.5"], "argument --frames"),
+    (["fold"], "required: PDB_OR_ID"),
+    (["bogus"], "invalid choice: 'bogus'"),
+])
+def test_an_option_argparse_refuses_is_one_line_pointing_at_the_help(capsys, args, says):
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and len(err.strip().splitlines()) == 1
+    assert says in err and "--help)" in err and "usage:" not in err
+
+
+def test_a_whole_number_too_large_for_the_kernels_is_refused_before_the_fold(data_dir, tmp_path,
+                                                                             capsys):
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--frames", str(10**20), "--out",
+                            tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "--frames" in err and "too large" in err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("text", ["[1, 2]", "\"text\"", "\xff\xfe"])
+def test_a_batch_json_that_is_not_a_record_is_damage(data_dir, tmp_path, capsys, text):
+    out = tmp_path / "b"
+    out.mkdir()
+    (out / "batch.json").write_bytes(text.encode("latin-1"))
+    code, _, err = run_cli(["batch", data_dir / "1BDD.pdb", "--starts", "2", "--workers", "1",
+                            "--max-steps", "50", "--out", out, "--quiet"], capsys)
+    assert code == 2 and _one_line(err) and "batch.json is damaged" in err
+    assert sorted(p.name for p in out.iterdir()) == ["batch.json"]
