@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
+import warnings
 from dataclasses import fields, replace
 from pathlib import Path
 
@@ -116,9 +117,24 @@ def _numeric_phi(phi, where: str):
         row = int(bad.to_numpy().nonzero()[0][0])
         raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {phi['phi'].iloc[row]!r} is "
                              "not a number", where)
+    inf = ~np.isfinite(values) & values.notna()
+    if inf.any():
+        row = int(inf.to_numpy().nonzero()[0][0])
+        raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {phi['phi'].iloc[row]!r} is "
+                             "not finite", where)
+    twice = phi["residue"].astype(str).str.strip()
+    twice = twice[twice.duplicated()]
+    if len(twice):
+        raise ParameterError(f"residue {twice.iloc[0]} has two rows (one Φ-value per residue)",
+                             where)
     out = phi.copy()
     out["phi"] = values
     return out
+
+
+def _finite_or_none(x: float):
+    """A correlation as JSON can hold it: None where it is undefined (a constant column)."""
+    return float(x) if np.isfinite(x) else None
 
 
 class Pathway:
@@ -249,11 +265,15 @@ class Pathway:
                                  "correlation to compute", str(phi_file))
         from .protein.experiments import contact_count_correlation
 
-        base = contact_count_correlation(self.profile(), phi)
-        return {"n": int(len(m)), "spearman": float(stats.spearmanr(m["fraction"], m["phi"])[0]),
-                "pearson": float(stats.pearsonr(m["fraction"], m["phi"])[0]),
-                "contact_count_spearman": base["spearman"],
-                "contact_count_pearson": base["pearson"]}
+        with warnings.catch_warnings():  # a constant profile (Q never reached 0.5): no value
+            warnings.simplefilter("ignore")
+            base = contact_count_correlation(self.profile(), phi)
+            spearman = stats.spearmanr(m["fraction"], m["phi"])[0]
+            pearson = stats.pearsonr(m["fraction"], m["phi"])[0]
+        return {"n": int(len(m)), "spearman": _finite_or_none(spearman),
+                "pearson": _finite_or_none(pearson),
+                "contact_count_spearman": _finite_or_none(base["spearman"]),
+                "contact_count_pearson": _finite_or_none(base["pearson"])}
 
     # -- files and figures
     def save(self, folder) -> Path:

@@ -39,7 +39,8 @@ def cmd_fold(args) -> int:
                            gaps=args.gaps)
     params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
-    check_replaceable(out)  # before the fold, not after it
+    inputs = [f for f in (chain.source, args.phi, args.start_pdb) if f and Path(f).exists()]
+    check_replaceable(out, "fold", inputs)  # before the fold; never a folder holding its input
     if args.phi:
         from ..api import read_phi
 
@@ -52,9 +53,13 @@ def cmd_fold(args) -> int:
         from ..api import Pathway
 
         phi = Pathway.from_result(res).phi_correlation(args.phi)
-    write_fold(res, out, extra=_figures if args.plots else None)
-    if phi:
-        (out / "phi_correlation.json").write_text(json.dumps(phi, indent=2) + "\n")
+    def extra(res, folder):  # inside the folder before it is moved into place
+        if phi:
+            (folder / "phi_correlation.json").write_text(json.dumps(phi, indent=2) + "\n")
+        if args.plots:
+            _figures(res, folder)
+
+    write_fold(res, out, extra=extra)
     if args.json:
         print(json.dumps(summary_dict(res), indent=2))
         return 0
@@ -77,10 +82,15 @@ def cmd_fold(args) -> int:
         print(fold_line(res))
         if phi:
             print(f"Formation profile at Q = 0.5 against Φ ({phi['n']} residues): Spearman "
-                  f"{phi['spearman']:+.2f}, Pearson {phi['pearson']:+.2f}; contact-count "
-                  f"baseline Spearman {phi['contact_count_spearman']:+.2f}")
+                  f"{_signed(phi['spearman'])}, Pearson {_signed(phi['pearson'])}; contact-count "
+                  f"baseline Spearman {_signed(phi['contact_count_spearman'])}")
         print(f"Wrote {out}/")
     return 0
+
+
+def _signed(x) -> str:
+    """A correlation with its sign; "undefined" where it is None (a constant profile)."""
+    return "undefined" if x is None else f"{x:+.2f}"
 
 
 def _figures(res, folder) -> None:

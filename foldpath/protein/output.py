@@ -55,8 +55,8 @@ def check_folder_path(target: str | Path) -> None:
 
 def check_replaceable(target: str | Path, kind: str = "fold", inputs=()) -> None:
     """An error unless ``target`` is new, an empty folder or a folder foldpath wrote of the same
-    ``kind`` ("fold" or "report"), and neither one of ``inputs`` (the folders a report reads)
-    nor a folder holding one: an output folder is replaced whole, so ``--out`` must never name
+    ``kind`` ("fold" or "report"), and neither one of ``inputs`` (the folders a report reads, the
+    files a fold reads) nor a folder holding one: an output folder is replaced whole, so ``--out`` must never name
     a file, a folder of the user's own (``--out .`` in a home folder), a batch's results or the
     results being read."""
     target = Path(target)
@@ -64,9 +64,9 @@ def check_replaceable(target: str | Path, kind: str = "fold", inputs=()) -> None
     for folder in inputs:
         there = Path(os.path.abspath(folder))
         if here == there or here in there.parents:
-            raise ParameterError(f"the output folder {'is' if here == there else 'holds'} the "
-                                 f"folder read ({folder}) and would be replaced whole; give "
-                                 "another folder", str(target))
+            raise ParameterError(f"the output folder {'is' if here == there else 'holds'} an "
+                                 f"input ({folder}) and would be replaced whole; give another "
+                                 "folder", str(target))
     check_folder_path(target)
     if not target.exists() or not any(target.iterdir()):
         return

@@ -61,7 +61,7 @@ def test_a_fold_does_not_replace_a_batch_nor_a_report_its_input(folds, data_dir,
     assert "Formation table" not in out  # refused before folding
     for target in (fold, folds):  # the folder read, and a folder holding it
         code, _, err = run_cli(["report", fold, "--out", target], capsys)
-        assert code == 2 and _one_line(err) and "the folder read" in err
+        assert code == 2 and _one_line(err) and "an input" in err
     assert (_snapshot(batch), _snapshot(fold)) == kept
 
 
@@ -274,3 +274,48 @@ def test_a_batch_json_that_is_not_a_record_is_damage(data_dir, tmp_path, capsys,
                             "--max-steps", "50", "--out", out, "--quiet"], capsys)
     assert code == 2 and _one_line(err) and "batch.json is damaged" in err
     assert sorted(p.name for p in out.iterdir()) == ["batch.json"]
+
+
+def test_a_fold_never_replaces_a_folder_holding_its_own_input(folds, tmp_path, capsys, data_dir):
+    """A fold folder of ours that now also holds the PDB file (or the Φ file) being read: the
+    fold would have replaced it whole, input included."""
+    import shutil
+
+    target = tmp_path / "fold"
+    shutil.copytree(folds / "fold", target)
+    shutil.copy(data_dir / "1BDD.pdb", target / "1BDD.pdb")
+    shutil.copy(data_dir / "phi" / "1GB1.csv", target / "phi.csv")
+    before = _snapshot(target)
+    for extra in ([], ["--phi", target / "phi.csv"]):
+        pdb = target / "1BDD.pdb" if not extra else data_dir / "1BDD.pdb"
+        code, _, err = run_cli(["fold", pdb, *extra, "--out", target, "--max-steps", "5"],
+                               capsys)
+        assert code == 2 and _one_line(err) and "an input" in err, err
+        assert _snapshot(target) == before
+
+
+@pytest.mark.parametrize("rows, says", [
+    (["10,0.5", "11,inf", "12,0.2"], "not finite"),
+    (["10,0.5", "11,0.4", "10,0.2", "13,0.1"], "residue 10 has two rows"),
+])
+def test_a_phi_file_with_an_infinite_value_or_a_residue_twice_is_refused(data_dir, tmp_path,
+                                                                         capsys, rows, says):
+    phi = tmp_path / "phi.csv"
+    phi.write_text("residue,phi\n" + "\n".join(rows) + "\n")
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "o"],
+                           capsys)
+    assert code == 2 and _one_line(err) and says in err and str(phi) in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_undefined_phi_correlation_is_null_in_valid_json(data_dir, tmp_path, capsys):
+    """A path that never reaches Q = 0.5 has a constant profile: its correlations are undefined,
+    written as null (NaN is not JSON) and printed as such, with no warning on stderr."""
+    code, out, err = run_cli(["fold", data_dir / "1GB1.pdb", "--max-steps", "20", "--phi",
+                              data_dir / "phi" / "1GB1.csv", "--out", tmp_path / "o"], capsys)
+    assert code == 0, err
+    got = json.loads((tmp_path / "o" / "phi_correlation.json").read_text(),
+                     parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
+    assert got["spearman"] is None and got["pearson"] is None
+    assert isinstance(got["contact_count_spearman"], float)
+    assert "Spearman undefined" in out and "Warning" not in err
