@@ -18,16 +18,21 @@ def cmd_batch(args) -> int:
     targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
     if not targets:
         raise ParameterError("name a structure (PDB_OR_ID) or --list FILE")
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
     params = fold_params(args, preset_sep=args.preset == "thesis")
     spec = BatchSpec(starts=args.starts, seed=params.seed, magnitude=args.magnitude, params=params)
     many = len(targets) > 1
-    for target in targets:
-        chain = load(args, target)
+    chains = [load(args, target) for target in targets]  # every input read before any batch
+    outs = []
+    for chain in chains:
         if args.out:
             out = Path(args.out) / chain.pdb_id if many else Path(args.out)
         else:
             out = Path("foldpath-out") / f"{chain.pdb_id}-batch"
         check_folder_path(out)
+        outs.append(out)
+    for chain, out in zip(chains, outs):
         run_batch(chain, spec, out, workers=args.workers, scheduler=args.scheduler,
                   progress=not args.quiet, figures=write_batch_figures)
         if not args.quiet:

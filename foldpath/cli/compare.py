@@ -25,23 +25,31 @@ def cmd_compare(args) -> int:
             targets = experiment_targets(units)
     if not targets:
         raise ParameterError("name at least one structure (or --list FILE, or --experiments FILE)")
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
     params = fold_params(args, preset_sep=False)
     out = Path(args.out)
     from ..protein.output import check_folder_path
 
     check_folder_path(out)  # before the folds, not after them
+    from ..protein.output import KINDS, written_kind
+
+    have = written_kind(out) if out.is_dir() else None
+    if have is not None:  # compare adds its files to a folder: never into other results
+        raise ParameterError(f"the output folder holds {KINDS[have]}; give a new folder or a "
+                             "comparison's own", str(out))
     log = (lambda m: print(m, file=sys.stderr)) if not args.quiet else None
     rows = compare_proteins(targets, params, starts=args.starts, out=out, workers=args.workers,
                             progress=not args.quiet, log=log, units=units)
-    write_compare(rows, out)
-    if not args.quiet:
-        print(markdown_table(rows))
-        print(f"Wrote {out}/compare.csv and {out}/compare.md")
-    if all(r.status == "unavailable" for r in rows):  # nothing compared: say why, per input
+    if all(r.status == "unavailable" for r in rows):  # nothing compared: why, per input; no files
         for r in rows:
             note = " ".join(str(r.note).split())
             print(f"foldpath: error: {note if r.pdb in note else f'{r.pdb}: {note}'}", file=sys.stderr)
         return 2
+    write_compare(rows, out)
+    if not args.quiet:
+        print(markdown_table(rows))
+        print(f"Wrote {out}/compare.csv and {out}/compare.md")
     return 0
 
 

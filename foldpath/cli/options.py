@@ -51,7 +51,7 @@ def values_list(text):
 def read_list(path: str) -> list[str]:
     """IDs or paths, one per line; blank lines and # comments ignored."""
     try:
-        lines = Path(path).read_text().splitlines()
+        lines = Path(path).read_text(encoding="utf-8-sig").splitlines()  # a BOM is not a name
     except OSError as e:
         raise ParameterError(f"cannot read the list ({e.strerror})", path)
     except UnicodeDecodeError:
@@ -60,6 +60,10 @@ def read_list(path: str) -> list[str]:
     items = [i for i in items if i]
     if not items:
         raise ParameterError("the list is empty", path)
+    odd = next((i for i in items if any(not c.isprintable() for c in i)), None)
+    if odd is not None:
+        raise ParameterError(f"not a list of IDs or paths (a line holds control characters: "
+                             f"{odd[:40]!r})", path)
     return items
 
 

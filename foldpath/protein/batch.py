@@ -25,6 +25,7 @@ from .structure import SSE, Chain
 __all__ = ["BatchSpec", "run_batch", "refold_start", "batch_columns", "read_rows", "DEFAULT_MAGNITUDE"]
 
 DEFAULT_MAGNITUDE = 4 * math.pi  # method §5: gives Table 4.3's two sequences for protein A
+MAX_STARTS = 10_000_000  # the starts of one batch
 FIXED_COLUMNS = ["start", "seed", "pool_index", "n_perturbed", "start_gamma", "tries", "steps",
                  "status", "final_rmsd", "n_escapes", "sequence", "reason"]
 # after the t_<element> columns: the step at which Q first reached 0.5 (method's formation
@@ -45,8 +46,9 @@ class BatchSpec:
     pool_fraction: float = 0.4
 
     def __post_init__(self):
-        if self.starts < 1:
-            raise ParameterError("--starts must be ≥ 1")
+        if not 1 <= self.starts <= MAX_STARTS:
+            raise ParameterError(f"--starts must lie in 1…{MAX_STARTS:,} (a batch holds its "
+                                 f"starts' indices in memory), not {self.starts}")
         if not (0 < self.pool_fraction <= 1):
             raise ParameterError("pool fraction must lie in (0, 1]")
         if not (self.magnitude >= 0 and math.isfinite(self.magnitude)):

@@ -53,11 +53,17 @@ def _get(url: str) -> bytes:
     return data
 
 
+
+def offline() -> bool:
+    """Downloads are off: ``FOLDPATH_OFFLINE`` set to anything but "", "0", "false" or "no"."""
+    return os.environ.get("FOLDPATH_OFFLINE", "").strip().lower() not in ("", "0", "false", "no")
+
+
 def download(pid: str) -> Path:
     """Download ``pid`` from RCSB into the cache (PDB format, else mmCIF) and return its path."""
     if not ID_PATTERN.match(pid):
         raise FetchError(f"{pid!r} is not a PDB ID (four characters, starting with a digit)")
-    if os.environ.get("FOLDPATH_OFFLINE"):
+    if offline():
         raise FetchError("not in data/ nor in the cache, and downloads are off (FOLDPATH_OFFLINE)", pid)
     pid = pid.upper()
     last = None

@@ -319,3 +319,36 @@ def test_an_undefined_phi_correlation_is_null_in_valid_json(data_dir, tmp_path, 
     assert got["spearman"] is None and got["pearson"] is None
     assert isinstance(got["contact_count_spearman"], float)
     assert "Spearman undefined" in out and "Warning" not in err
+
+
+@pytest.mark.parametrize("command", [["batch", "1BDD", "--starts", "2"], ["compare", "1BDD"]])
+@pytest.mark.parametrize("workers", ["0", "-1"])
+def test_no_worker_is_a_refusal(tmp_path, capsys, command, workers):
+    code, _, err = run_cli([*command, "--workers", workers, "--out", tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "--workers must be ≥ 1" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_batch_list_is_read_whole_before_any_batch(data_dir, tmp_path, capsys):
+    """A bad second entry is found before the first entry's batch runs (nothing is written);
+    a byte-order mark is not part of the first name."""
+    lst = tmp_path / "list.txt"
+    lst.write_bytes(b"\xef\xbb\xbf" + f"{data_dir / '1BDD.pdb'}\n{tmp_path / 'none.pdb'}\n".encode())
+    code, _, err = run_cli(["batch", "--list", lst, "--starts", "2", "--workers", "1",
+                            "--out", tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "none.pdb" in err and "1BDD" not in err
+    assert not (tmp_path / "o").exists()
+    binary = tmp_path / "binary.txt"
+    binary.write_bytes(b"ab\x01\x02cd\n")
+    code, _, err = run_cli(["compare", "--list", binary, "--out", tmp_path / "c"], capsys)
+    assert code == 2 and _one_line(err) and "control characters" in err and str(binary) in err
+
+
+def test_compare_that_compares_nothing_writes_nothing_and_never_into_other_results(
+        folds, tmp_path, capsys):
+    code, _, err = run_cli(["compare", tmp_path / "none.pdb", "--out", tmp_path / "c"], capsys)
+    assert code == 2 and "none.pdb" in err and not (tmp_path / "c").exists()
+    before = _snapshot(folds / "fold")
+    code, _, err = run_cli(["compare", "1BDD", "--out", folds / "fold"], capsys)
+    assert code == 2 and _one_line(err) and "a fold's results" in err
+    assert _snapshot(folds / "fold") == before

@@ -71,3 +71,12 @@ def test_download_offline_and_missing(tmp_path, monkeypatch, capsys):
     with pytest.raises(FetchError, match="404"):
         F.download("7ABC")
     assert not (tmp_path / "cache").exists() or not list((tmp_path / "cache").iterdir())
+
+
+@pytest.mark.parametrize("value, off", [("1", True), ("yes", True), ("0", False),
+                                        ("false", False), ("", False), (" No ", False)])
+def test_offline_is_on_only_for_a_value_that_says_so(monkeypatch, value, off):
+    from foldpath.protein.fetch import offline
+
+    monkeypatch.setenv("FOLDPATH_OFFLINE", value)
+    assert offline() is off
