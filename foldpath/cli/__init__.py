@@ -77,6 +77,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("foldpath: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        print(f"foldpath: error: not enough memory for this {args.command} (is a size such as "
+              "--max-steps, --starts or --runs far larger than needed?)", file=sys.stderr)
+        return 1
 
 
 def _one_line_error(e: BaseException) -> int:

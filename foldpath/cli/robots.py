@@ -15,15 +15,16 @@ def _check(args) -> None:
 
     least = 5 if args.scenario == "chain" else 2  # a chain's torsions need five beads
     checks = [
-        (args.runs is None or args.runs >= 1, "--runs must be ≥ 1"),
+        (args.runs is None or 1 <= args.runs <= 10**6, "--runs must lie in 1…1 000 000"),
         (args.seed >= 0, "--seed must be ≥ 0"),
-        (args.robots is None or args.robots >= least, f"--robots must be ≥ {least} ({args.scenario})"),
-        (args.max_steps >= 1, "--max-steps must be ≥ 1"),
+        (args.robots is None or least <= args.robots <= 10**4,
+         f"--robots must lie in {least}…10 000 ({args.scenario})"),
+        (1 <= args.max_steps <= 10**8, "--max-steps must lie in 1…100 000 000"),
         (args.workers is None or args.workers >= 1, "--workers must be ≥ 1"),
         (args.tightness is None or (math.isfinite(args.tightness) and args.tightness > 0),
          "--tightness must be finite and > 0"),
-        (all(v >= 0 for v in args.values or ()),  # NaN fails; inf: an unlimited range
-         "--values must be numbers ≥ 0 (inf allowed)"),
+        (all(0 <= v <= 1e6 or v == math.inf for v in args.values or ()),  # NaN fails
+         "--values must be numbers in 0…1e6, or inf (an unlimited range)"),
     ]
     for ok, message in checks:
         if not ok:

@@ -75,7 +75,7 @@ def read_experiments(path: str | Path) -> list[Unit]:
     if missing:
         raise ParameterError(f"missing column(s) {', '.join(missing)} (need {', '.join(COLUMNS)})",
                              str(path))
-    units = []
+    units, seen = [], {}
     for (line, _), row in zip(lines[1:], rows[1:]):
         rec = dict(zip(head, (c.strip() for c in row)))
         where = f"{path}, line {line}"
@@ -90,6 +90,11 @@ def read_experiments(path: str | Path) -> list[Unit]:
             ranges = _ranges(rec["residues"])
         except ValueError as e:
             raise ParameterError(f"residues {rec['residues']!r}: {e}", where)
+        key = (rec["pdb"].upper(), rec["chain"], rec["unit"])
+        if key in seen:  # a unit is timed by name: a second row would replace the first
+            raise ParameterError(f"unit {rec['unit']} of {rec['pdb']} is named on line "
+                                 f"{seen[key]} too (one row per unit)", where)
+        seen[key] = line
         units.append(Unit(rec["pdb"], rec["chain"], rec["unit"], ranges, stage,
                           rec.get("evidence", ""), rec.get("source", "")))
     if not units:

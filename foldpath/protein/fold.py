@@ -188,6 +188,11 @@ def fold(
     """
     notes = list(chain.notes)
     p = chain.n_residues
+    for name, sep in (("min_separation", params.min_separation),
+                      ("beta_separation", params.beta_separation)):
+        if sep >= p:  # no pair of residues is that far apart: nothing to track or guard
+            raise ParameterError(f"{name} (--{name.replace('_', '-')}) {sep} leaves no pair of "
+                                 f"the chain's {p} residues (at most {p - 1})", chain.source)
     if start is None:
         w0 = extended_start(chain, params.start_theta_deg, params.start_phi_deg)
         label = start_label or "extended"

@@ -44,6 +44,8 @@ def threading(chain: Chain, w: np.ndarray, radius: float, n_sub: int = 40,
     i, j = np.triu_indices(p, 1)  # pdist's condensed order
     mask = j - i >= beta_separation
     i, j = i[mask], j[mask]
+    if not len(i):  # no pair that far apart along the chain
+        return None
     best, best_t, best_k = np.inf, 0.0, -1
     for t in np.linspace(0.0, 1.0, n_sub + 1):
         v = w + t * (goal - w)

@@ -118,9 +118,9 @@ def test_a_damaged_batch_folder_is_one_line(damage, folds, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, says", [
-    (["chain", "--robots", "4"], "--robots must be ≥ 5"),
+    (["chain", "--robots", "4"], "--robots must lie in 5…10 000"),
     (["independent", "--seed", "-1"], "--seed must be ≥ 0"),
-    (["chain", "--values", "-1"], "--values must be numbers ≥ 0"),
+    (["chain", "--values", "-1"], "--values must be numbers in 0…1e6, or inf"),
     (["independent", "--tightness", "nan"], "--tightness must be finite and > 0"),
 ])
 def test_robots_options_out_of_range_are_one_line(args, says, tmp_path, capsys):
@@ -352,3 +352,35 @@ def test_compare_that_compares_nothing_writes_nothing_and_never_into_other_resul
     code, _, err = run_cli(["compare", "1BDD", "--out", folds / "fold"], capsys)
     assert code == 2 and _one_line(err) and "a fold's results" in err
     assert _snapshot(folds / "fold") == before
+
+
+@pytest.mark.parametrize("option", ["--min-separation", "--beta-separation"])
+def test_a_separation_beyond_the_chain_is_refused_before_the_fold(data_dir, tmp_path, capsys,
+                                                                  option):
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", option, "1000000", "--out",
+                            tmp_path / "o"], capsys)  # 1BDD: 60 residues
+    assert code == 2 and _one_line(err) and option in err and "at most 59" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_running_out_of_memory_is_one_line_and_exit_1(data_dir, tmp_path, capsys, monkeypatch):
+    def no_memory(*a, **k):
+        raise MemoryError
+
+    import sys
+
+    import foldpath.protein.fold  # noqa: F401 - the module, which the package's name hides
+
+    monkeypatch.setattr(sys.modules["foldpath.protein.fold"], "fold", no_memory)
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", tmp_path / "o"], capsys)
+    assert code == 1 and _one_line(err) and "not enough memory for this fold" in err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("option, value", [("--runs", "10000000000"), ("--robots", "100000000"),
+                                           ("--values", "1e308"), ("--max-steps", "1000000000")])
+def test_robot_sizes_beyond_any_experiment_are_refused(tmp_path, capsys, option, value):
+    code, _, err = run_cli(["robots", "independent", option, value, "--out", tmp_path / "o"],
+                           capsys)
+    assert code == 2 and _one_line(err) and option in err
+    assert not (tmp_path / "o").exists()

@@ -421,3 +421,16 @@ def test_phi_correlation_reports_the_contact_count_baseline(chains, tmp_path):
     f.write_text("residue,phi\n" + "".join(f"{r},{v}\n" for r, v in zip(prof["residue"], phi)))
     c = path.phi_correlation(f)
     assert c["contact_count_spearman"] == pytest.approx(stats.spearmanr(prof["n_contacts"], phi)[0])
+
+
+def test_a_unit_named_twice_for_one_protein_is_refused_with_both_lines(tmp_path):
+    """Units are timed by name: the second row would silently replace the first's residues."""
+    f = tmp_path / "exp.csv"
+    f.write_text("pdb,chain,unit,residues,stage,evidence,source\n"
+                 "1BDD,,a1,10-19,early,,\n1BDD,,a3,42-55,late,,\n# a comment\n"
+                 "1BDD,,a1,25-37,late,,\n")
+    with pytest.raises(ParameterError, match=r"line 5: unit a1 of 1BDD is named on line 2 too"):
+        read_experiments(f)
+    f.write_text("pdb,chain,unit,residues,stage,evidence,source\n"
+                 "1BDD,,a1,10-19,early,,\n1GB1,,a1,1-8,late,,\n1BDD,B,a1,1-8,late,,\n")
+    assert len(read_experiments(f)) == 3  # the same name on other proteins or chains is fine
