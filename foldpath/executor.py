@@ -133,6 +133,13 @@ def run_indexed(
 ) -> dict[int, str]:
     """Run ``fn(*shared, i)`` for every missing i < n, appending to ``path``; returns all rows."""
     rows, valid = read_rows(path, header)
+    beyond = sorted(i for i in rows if not 0 <= i < n)
+    if beyond and beyond[0] < 0:
+        raise ParameterError(f"{path} holds a row with index {beyond[0]}: it is damaged")
+    if beyond:  # results of an earlier, larger run: never dropped, never counted in this one
+        raise ParameterError(f"{path} holds {len(beyond)} row(s) beyond the {n} asked for now "
+                             f"(up to index {beyond[-1]}): ask for at least {beyond[-1] + 1} "
+                             "(e.g. --starts) or use another --out")
     if not path.exists():
         path.write_text(header)
     elif valid < path.stat().st_size:

@@ -131,3 +131,19 @@ def test_a_failed_run_removes_only_what_it_made(tmp_path):
             (tmp_path / "done" / "rows.csv").write_text("i,sq\n0,0\n")  # one finished row
             raise KeyError("interrupted")
     assert (tmp_path / "done" / "rows.csv").exists()  # resumable: kept
+
+
+def test_rows_beyond_this_run_are_refused_not_counted(tmp_path):
+    """A folder of 5 finished indices asked for 3: refused (nothing dropped, nothing counted);
+    a negative index is damage."""
+    from foldpath.errors import ParameterError
+
+    out = tmp_path / "rows.csv"
+    run_indexed(_square, (), 5, out, "i,sq\n", workers=1, progress=False)
+    before = out.read_text()
+    with pytest.raises(ParameterError, match=r"2 row\(s\) beyond the 3 asked for now .*at least 5"):
+        run_indexed(_square, (), 3, out, "i,sq\n", workers=1, progress=False)
+    assert out.read_text() == before
+    out.write_text("i,sq\n-1,1\n0,0\n")
+    with pytest.raises(ParameterError, match="index -1: it is damaged"):
+        run_indexed(_square, (), 3, out, "i,sq\n", workers=1, progress=False)
