@@ -44,7 +44,15 @@ def cmd_fold(args) -> int:
     if args.phi:
         from ..api import read_phi
 
-        read_phi(args.phi)  # a Φ file that cannot be read: before the fold too
+        phi_rows = read_phi(args.phi)  # a Φ file that cannot be read: before the fold too
+        ids = set(chain.residue_ids)
+        inside = [r for r in phi_rows["residue"].astype(str).str.strip() if r in ids]
+        if len(inside) < 3:  # the correlation needs three; the numbering is the usual cause
+            away = [r for r in phi_rows["residue"] if str(r).strip() not in ids]
+            raise ParameterError(f"only {len(inside)} of its residues are in the chain "
+                                 f"({chain.residue_ids[0]} to {chain.residue_ids[-1]}); need 3"
+                                 + (f" ({len(away)} of the file's residues are not in the chain, "
+                                    f"e.g. {away[0]})" if away else ""), str(args.phi))
     with warnings.catch_warnings(), ProgressLine(enabled=not (args.quiet or args.json)) as line:
         warnings.simplefilter("ignore")
         res = fold(chain, params, start=start, progress=line)

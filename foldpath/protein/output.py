@@ -40,17 +40,32 @@ def written_kind(folder: Path) -> str | None:
 
 
 def check_folder_path(target: str | Path) -> None:
-    """An error when the output folder ``target`` cannot be made: it, or the nearest of its
-    parents that exists, is a file (checked before a command's work, not after it)."""
+    """An error when the output folder ``target`` cannot be made or written: it, or the nearest
+    of its parents that exists, is a file or a folder this process cannot write in (checked
+    before a command's work, not after it)."""
     target = Path(target)
-    for path in (Path(os.path.abspath(target)), *Path(os.path.abspath(target)).parents):
+    here = Path(os.path.abspath(target))
+    for path in (here, *here.parents):
         if path.exists():
             if not path.is_dir():
                 raise ParameterError("the output folder exists and is a file; give a new folder"
-                                     if path == Path(os.path.abspath(target)) else
+                                     if path == here else
                                      f"{path} is a file, not a folder; give another output folder",
                                      str(target))
+            # written into (a batch) and beside (a fold's folder is moved into place)
+            for folder in {path, here.parent} if path == here else {path}:
+                _check_writable(folder, target)
             return
+
+
+def _check_writable(folder: Path, target) -> None:
+    """An error unless a folder can be made in ``folder`` (tried: permission bits say nothing
+    to root, nor of a read-only mount or an immutable folder)."""
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".foldpath-probe-", dir=folder))
+    except OSError as e:
+        raise ParameterError(f"cannot write in {folder} ({e.strerror or e}); give another "
+                             "output folder", str(target))
 
 
 def check_replaceable(target: str | Path, kind: str = "fold", inputs=()) -> None:

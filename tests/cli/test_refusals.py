@@ -384,3 +384,37 @@ def test_robot_sizes_beyond_any_experiment_are_refused(tmp_path, capsys, option,
                            capsys)
     assert code == 2 and _one_line(err) and option in err
     assert not (tmp_path / "o").exists()
+
+
+def test_an_output_folder_that_cannot_be_written_is_refused_before_the_fold(data_dir, tmp_path,
+                                                                            capsys, monkeypatch):
+    """Tried, not read off permission bits (which say nothing to root, nor of a read-only
+    mount): here the trial folder cannot be made."""
+    import tempfile
+
+    real = tempfile.mkdtemp
+
+    def refused(*a, **k):
+        if k.get("prefix") == ".foldpath-probe-":
+            raise PermissionError(13, "Permission denied")
+        return real(*a, **k)
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refused)
+    called = []
+    import sys
+
+    import foldpath.protein.fold  # noqa: F401 - the module, which the package's name hides
+
+    monkeypatch.setattr(sys.modules["foldpath.protein.fold"], "fold", lambda *a, **k: called.append(1))
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "cannot write in" in err and not called
+
+
+def test_a_phi_file_numbered_off_the_chain_is_refused_before_the_fold(data_dir, tmp_path, capsys):
+    phi = tmp_path / "phi.csv"
+    phi.write_text("residue,phi\n510,0.5\n511,0.4\n12,0.2\n")
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "o",
+                            "--max-steps", "100000"], capsys)
+    assert code == 2 and _one_line(err) and "only 1 of its residues are in the chain" in err
+    assert "2 of the file's residues are not in the chain, e.g. 510" in err
+    assert not (tmp_path / "o").exists()
