@@ -341,14 +341,17 @@ def write_sweep_figure(folder: str | Path, spec, summ) -> Path:
     return path
 
 
-def save_batch_figures(folder: str | Path) -> list[Path]:
+def save_batch_figures(folder: str | Path, out: str | Path | None = None) -> list[Path]:
+    """sequence_bars (and profile) of the batch in ``folder``, as PNG and SVG, written into
+    ``out`` (default: the batch folder itself)."""
     from .protein.io import read_starts
     from .protein.stats import sequence_counts
 
     folder = Path(folder)
+    out = folder if out is None else Path(out)
     rows, total = sequence_counts(read_starts(folder))
     files = _save(sequence_bars(rows[:15], f"Formation sequences over {total} converged starts"),
-                  folder, "sequence_bars")
+                  out, "sequence_bars")
     if (folder / "profile.csv").exists() and (folder / "batch.json").exists():
         from .protein.io import read_profile
 
@@ -356,5 +359,5 @@ def save_batch_figures(folder: str | Path) -> list[Path]:
         ident = json.loads((folder / "batch.json").read_text())
         sses = [(n, int(a), int(b)) for n, (a, b) in ident["elements"].items()]  # 0-based
         files += _save(profile_plot(prof["fraction"], sses, f"{ident['pdb']}, mean over starts",
-                                    std=prof["std"], labels=prof["residue"]), folder, "profile")
+                                    std=prof["std"], labels=prof["residue"]), out, "profile")
     return files

@@ -8,7 +8,6 @@ import base64
 import csv
 import html
 import json
-import shutil
 from pathlib import Path
 
 from .protein.io import folder_kind, read_profile
@@ -101,8 +100,7 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
     s = json.loads((folder / "summary.json").read_text())
     tmp = figdir / tag
     tmp.mkdir(parents=True, exist_ok=True)
-    for f in save_batch_figures(folder):
-        shutil.move(str(f), tmp / f.name)
+    save_batch_figures(folder, tmp)  # into the report's folder: the batch's own is only read
     from .plot import gamma_hist
     from .protein.io import read_starts
 

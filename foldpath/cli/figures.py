@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 
@@ -11,9 +14,16 @@ def cmd_plot(args) -> int:
 
     folder = Path(args.dir)
     kind = folder_kind(folder)
-    with reading(folder):
-        files = (save_fold_figures(FoldRecord.from_dir(folder), folder) if kind == "fold"
-                 else save_batch_figures(folder))
+    tmp = Path(tempfile.mkdtemp(prefix=".plot-", dir=folder))  # all drawn, or none replaced
+    try:
+        with reading(folder):
+            drawn = (save_fold_figures(FoldRecord.from_dir(folder), tmp) if kind == "fold"
+                     else save_batch_figures(folder, tmp))
+        files = [folder / f.name for f in drawn]
+        for f, to in zip(drawn, files):
+            os.replace(f, to)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     if not args.quiet:
         print("Wrote " + ", ".join(str(f) for f in files))
     return 0

@@ -418,3 +418,32 @@ def test_a_phi_file_numbered_off_the_chain_is_refused_before_the_fold(data_dir, 
     assert code == 2 and _one_line(err) and "only 1 of its residues are in the chain" in err
     assert "2 of the file's residues are not in the chain, e.g. 510" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_plot_of_a_damaged_fold_replaces_no_figure(folds, tmp_path, capsys):
+    """The figures are drawn aside and moved in only when all are drawn: a zero-byte
+    trajectory.pdb leaves the folder as it was."""
+    import shutil
+
+    fold = tmp_path / "fold"
+    shutil.copytree(folds / "fold", fold)
+    (fold / "trajectory.pdb").write_text("")
+    before = _snapshot(fold)
+    code, _, err = run_cli(["plot", fold, "--quiet"], capsys)
+    assert code == 2 and _one_line(err)
+    assert _snapshot(fold) == before and not list(fold.glob(".plot-*"))
+
+
+def test_a_report_never_writes_into_the_batch_it_reads(folds, tmp_path, capsys):
+    """Its figures are drawn in the report's folder: a figure the batch folder already holds
+    (from `foldpath plot`) stays, and nothing is added."""
+    import shutil
+
+    batch = tmp_path / "batch"
+    shutil.copytree(folds / "batch", batch)
+    (batch / "sequence_bars.png").write_bytes(b"the user's own figure")
+    before = _snapshot(batch)
+    code, _, err = run_cli(["report", batch, "--out", tmp_path / "r"], capsys)
+    assert code == 0, err
+    assert _snapshot(batch) == before
+    assert (tmp_path / "r" / "report.html").exists()
