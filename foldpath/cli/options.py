@@ -28,6 +28,14 @@ def positive_int(text: str) -> int:
     return v
 
 
+def model_number(text: str) -> int:
+    """A model of a multi-model file: 1-based, as the file's MODEL records count."""
+    v = positive_int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: models are numbered from 1")
+    return v
+
+
 def magnitude(text: str) -> float:
     """Radians; accepts '4pi', '12.566', '20deg'."""
     t = text.strip().lower().replace("π", "pi")
@@ -74,7 +82,7 @@ def add_selection(p: argparse.ArgumentParser) -> None:
     g.add_argument("--gaps", choices=["bridge", "refuse", "longest"], default="bridge",
                    help="chain breaks (C-alpha > 4.2 Å apart): bridge them with a virtual link of the "
                         "observed length (default), refuse, or fold the longest unbroken segment")
-    g.add_argument("--model", type=positive_int, help="model number, 1-based (default 1)")
+    g.add_argument("--model", type=model_number, help="model number, 1-based (default 1)")
     g.add_argument("--residues", metavar="START-END",
                    help="fold only these residues (PDB numbering, inclusive), e.g. 5-60 or -5-60")
     g.add_argument("--regions", metavar="SPEC",

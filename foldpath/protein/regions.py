@@ -91,7 +91,7 @@ def thesis_preset() -> dict:
 
 def apply_regions(chain: Chain, regions: str | None = None, preset: str | None = None) -> Chain:
     """Return ``chain`` with the SSEs the user asked for; notes say where they came from."""
-    if regions:
+    if regions is not None:  # given, even empty: an empty one is an error, not the records
         sses, cut = _regions(regions, chain)
         notes = []
         if cut:

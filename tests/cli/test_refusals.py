@@ -447,3 +447,12 @@ def test_a_report_never_writes_into_the_batch_it_reads(folds, tmp_path, capsys):
     assert code == 0, err
     assert _snapshot(batch) == before
     assert (tmp_path / "r" / "report.html").exists()
+
+
+def test_empty_regions_and_model_zero_are_refused(data_dir, tmp_path, capsys):
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--regions", "", "--out",
+                            tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "--regions is empty" in err  # not the file's records
+    with pytest.raises(SystemExit) as info:
+        main(["fold", str(data_dir / "1BDD.pdb"), "--model", "0"])
+    assert info.value.code == 2 and "numbered from 1" in capsys.readouterr().err
