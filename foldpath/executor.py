@@ -49,8 +49,23 @@ def read_rows(path: Path, header: str) -> tuple[dict[int, str], int]:
     return rows, valid
 
 
+def _plain(v):
+    """``v`` as strict JSON holds it: a non-finite number as the text "inf", "-inf" or "nan"
+    (JSON has none, and other tools refuse Python's Infinity)."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    return v
+
+
 def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
+    """Store ``ident`` (every parameter that fixes the results) in ``out/name``, or, when it is
+    there, refuse another."""
     f = out / name
+    ident = json.loads(json.dumps(_plain(ident)))  # as it reads back: tuples are lists
     if f.exists():
         try:
             old = json.loads(f.read_text())
@@ -67,7 +82,7 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
     else:
         out.mkdir(parents=True, exist_ok=True)
         tmp = f.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(ident, indent=2) + "\n")
+        tmp.write_text(json.dumps(ident, indent=2, allow_nan=False) + "\n")
         os.replace(tmp, f)
 
 

@@ -178,6 +178,13 @@ def test_robots_take_an_unlimited_sensing_range(tmp_path, capsys):
                             "50", "--workers", "1", "--out", tmp_path / "o", "--quiet"], capsys)
     assert code == 0, err
     assert "inf" in (tmp_path / "o" / "summary.csv").read_text()
+    ident = json.loads((tmp_path / "o" / "experiment.json").read_text(),
+                       parse_constant=lambda c: pytest.fail(f"{c} is not JSON"))
+    assert ident["values"][-1] == "inf"  # strict JSON, which other tools read
+    code, _, err = run_cli(["robots", "independent", "--experiment", "range", "--values", "15,inf",
+                            "--runs", "2", "--robots", "10", "--tightness", "100", "--max-steps",
+                            "50", "--workers", "1", "--out", tmp_path / "o", "--quiet"], capsys)
+    assert code == 0, err  # the same experiment again: its identity reads back equal
 
 
 @pytest.mark.parametrize("command", [
