@@ -8,6 +8,7 @@ import base64
 import csv
 import html
 import json
+import shutil
 from pathlib import Path
 
 from .protein.io import folder_kind, read_profile
@@ -95,11 +96,19 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
     from .plot import save_batch_figures
     from .protein.stats import write_stats
 
-    if not (folder / "summary.json").exists():
-        write_stats(folder)
-    s = json.loads((folder / "summary.json").read_text())
     tmp = figdir / tag
     tmp.mkdir(parents=True, exist_ok=True)
+    if not (folder / "summary.json").exists():  # a batch still running: its statistics so far,
+        stats = tmp / "statistics"  # worked out in the report's folder, not the batch's
+        stats.mkdir()
+        for name in ("starts.csv", "batch.json", "profile.csv"):
+            if (folder / name).exists():
+                shutil.copy(folder / name, stats / name)
+        write_stats(stats)
+        folder_stats = stats
+    else:
+        folder_stats = folder
+    s = json.loads((folder_stats / "summary.json").read_text())
     save_batch_figures(folder, tmp)  # into the report's folder: the batch's own is only read
     from .plot import gamma_hist
     from .protein.io import read_starts
@@ -110,11 +119,11 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
              ["starts", str(s["n_starts"])], ["status", json.dumps(s["status_counts"])],
              ["seed", str(b.get("seed"))], ["magnitude (rad)", f"{b.get('magnitude', 0):.4g}"],
              ["starts needing escapes", f"{100 * s.get('fraction_needing_escapes', 0):.1f} %"]]
-    seqs = _csv_rows(folder / "sequences.csv")
+    seqs = _csv_rows(folder_stats / "sequences.csv")
     seqs = [["sequence", "count", "percentage"]] + [[r[1], r[2], r[3]] for r in seqs[1:]]
     from .protein.contacts import pretty
 
-    times = _csv_rows(folder / "formation_table.csv")
+    times = _csv_rows(folder_stats / "formation_table.csv")
     times = [times[0]] + [[pretty(r[0])] + [c if c else "N/A" for c in r[1:]] for r in times[1:]]
     tables = [("Sequences (Tables 4.3, 4.4)", seqs), ("Formation times over converged starts", times)]
     figs = [("sequence_bars", tmp / "sequence_bars.png"), ("gamma_hist", tmp / "gamma_hist.png")]
@@ -123,6 +132,8 @@ def _batch_section(folder: Path, figdir: Path, tag: str):
         tables.append((PROFILE_CAPTION + " (mean over converged starts)",
                        _profile_rows(folder / "profile.csv", elements)))
         figs.append(("profile", tmp / "profile.png"))
+    if folder_stats is not folder:
+        shutil.rmtree(folder_stats)  # read: the report holds its tables, not a copy of the batch
     return f"Batch: {b.get('pdb')} ({folder})", facts, tables, "", figs, None
 
 

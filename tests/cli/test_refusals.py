@@ -463,3 +463,20 @@ def test_empty_regions_and_model_zero_are_refused(data_dir, tmp_path, capsys):
     with pytest.raises(SystemExit) as info:
         main(["fold", str(data_dir / "1BDD.pdb"), "--model", "0"])
     assert info.value.code == 2 and "numbered from 1" in capsys.readouterr().err
+
+
+def test_a_report_of_a_running_batch_leaves_the_batch_as_it_is(folds, tmp_path, capsys):
+    """Its statistics so far are worked out in the report's folder (the batch writes its own
+    when it ends)."""
+    import shutil
+
+    batch = tmp_path / "batch"
+    shutil.copytree(folds / "batch", batch)
+    for name in ("summary.json", "sequences.csv", "formation_table.csv"):
+        (batch / name).unlink()
+    before = _snapshot(batch)
+    code, _, err = run_cli(["report", batch, "--out", tmp_path / "r"], capsys)
+    assert code == 0, err
+    assert _snapshot(batch) == before
+    assert "Sequences (Tables 4.3, 4.4)" in (tmp_path / "r" / "report.md").read_text()
+    assert not list((tmp_path / "r").rglob("starts.csv"))  # no copy of the batch left there
