@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -34,8 +35,16 @@ def cmd_report(args) -> int:
 
     from ..protein.io import reading
 
-    with reading(*args.dirs):
-        out = build_report(args.dirs, args.out)
+    dirs, seen = [], set()
+    for d in args.dirs:  # a folder named twice is reported once
+        key = os.path.realpath(d)
+        if key in seen:
+            print(f"foldpath: note: {d} is given twice; reported once", file=sys.stderr)
+            continue
+        seen.add(key)
+        dirs.append(d)
+    with reading(*dirs):
+        out = build_report(dirs, args.out)
     print(f"Wrote {out}/report.html and {out}/report.md")
     return 0
 

@@ -480,3 +480,11 @@ def test_a_report_of_a_running_batch_leaves_the_batch_as_it_is(folds, tmp_path, 
     assert _snapshot(batch) == before
     assert "Sequences (Tables 4.3, 4.4)" in (tmp_path / "r" / "report.md").read_text()
     assert not list((tmp_path / "r").rglob("starts.csv"))  # no copy of the batch left there
+
+
+def test_a_folder_given_twice_is_reported_once(folds, tmp_path, capsys):
+    code, _, err = run_cli(["report", folds / "fold", folds / "fold" / ".", "--out",
+                            tmp_path / "r"], capsys)
+    assert code == 0, err
+    assert "given twice; reported once" in err
+    assert (tmp_path / "r" / "report.md").read_text().count("## Fold") == 1
