@@ -374,11 +374,10 @@ def test_running_out_of_memory_is_one_line_and_exit_1(data_dir, tmp_path, capsys
     def no_memory(*a, **k):
         raise MemoryError
 
-    import sys
+    import importlib
 
-    import foldpath.protein.fold  # noqa: F401 - the module, which the package's name hides
-
-    monkeypatch.setattr(sys.modules["foldpath.protein.fold"], "fold", no_memory)
+    module = importlib.import_module("foldpath.protein.fold")  # the package's name is the function
+    monkeypatch.setattr(module, "fold", no_memory)
     code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", tmp_path / "o"], capsys)
     assert code == 1 and _one_line(err) and "not enough memory for this fold" in err
     assert not (tmp_path / "o").exists()
@@ -408,11 +407,10 @@ def test_an_output_folder_that_cannot_be_written_is_refused_before_the_fold(data
 
     monkeypatch.setattr(tempfile, "mkdtemp", refused)
     called = []
-    import sys
+    import importlib
 
-    import foldpath.protein.fold  # noqa: F401 - the module, which the package's name hides
-
-    monkeypatch.setattr(sys.modules["foldpath.protein.fold"], "fold", lambda *a, **k: called.append(1))
+    module = importlib.import_module("foldpath.protein.fold")  # the package's name is the function
+    monkeypatch.setattr(module, "fold", lambda *a, **k: called.append(1))
     code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", tmp_path / "o"], capsys)
     assert code == 2 and _one_line(err) and "cannot write in" in err and not called
 
