@@ -50,7 +50,8 @@ def main() -> None:
         prof, step, base = [], [], []
         for f in files:
             pw = foldpath.fold(structure(f.stem.split("-")[0]), **kw)
-            r = pw.phi_correlation(f)
+            r = {k: (math.nan if v is None else v)  # None: undefined (a constant profile)
+                 for k, v in pw.phi_correlation(f).items()}
             prof.append(r["spearman"])
             step.append(mean_step_spearman(pw, f))
             base.append(r["contact_count_spearman"])

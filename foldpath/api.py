@@ -101,6 +101,7 @@ def read_phi(phi_file):
         raise ParameterError(f"cannot read Φ-values: {' '.join(str(e).split())}", str(phi_file))
     if not {"residue", "phi"} <= set(phi.columns):
         raise ParameterError("a Φ file needs the columns residue and phi", str(phi_file))
+    phi["residue"] = phi["residue"].str.strip()  # "10 " is residue 10, in the check and the join
     return _numeric_phi(phi, str(phi_file))
 
 
@@ -122,14 +123,21 @@ def _numeric_phi(phi, where: str):
         row = int(inf.to_numpy().nonzero()[0][0])
         raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {phi['phi'].iloc[row]!r} is "
                              "not finite", where)
-    twice = phi["residue"].astype(str).str.strip()
-    twice = twice[twice.duplicated()]
+    named = phi["residue"][phi["residue"].notna()].astype(str)
+    twice = named[named.duplicated() & (named != "")]
     if len(twice):
         raise ParameterError(f"residue {twice.iloc[0]} has two rows (one Φ-value per residue)",
                              where)
     out = phi.copy()
     out["phi"] = values
     return out
+
+
+def phi_rows_in(phi, residue_ids) -> list[str]:
+    """The residues of a Φ table (``read_phi``) with a Φ-value that the chain holds."""
+    ids = set(residue_ids)
+    have = phi[phi["phi"].notna() & phi["residue"].notna()]
+    return [r for r in have["residue"] if r in ids]
 
 
 def _finite_or_none(x: float):
@@ -246,6 +254,8 @@ class Pathway:
         against its Φ, over the same residues: ``contact_count_spearman``, ``..._pearson``).
 
         ``phi_file``: CSV with columns ``residue`` (the structure's numbering) and ``phi``.
+        A correlation that is undefined (a constant profile: the path never reached Q = 0.5) is
+        None.
         """
         from scipy import stats
 

@@ -25,7 +25,7 @@ from typing import Callable
 
 from .errors import ParameterError, RunError
 
-__all__ = ["run_indexed", "read_rows", "check_identity", "new_folder"]
+__all__ = ["run_indexed", "read_rows", "check_rows", "check_identity", "new_folder"]
 
 
 def read_rows(path: Path, header: str) -> tuple[dict[int, str], int]:
@@ -61,6 +61,21 @@ def _plain(v):
     return v
 
 
+def check_rows(path: Path, header: str, n: int) -> tuple[dict[int, str], int]:
+    """:func:`read_rows` of a CSV a run of ``n`` indices resumes; an error when it holds rows
+    beyond them (an earlier, larger run's: never dropped, never counted in this one) or a
+    negative index (damage). Callers with work before the run check this first."""
+    rows, valid = read_rows(path, header)
+    beyond = sorted(i for i in rows if not 0 <= i < n)
+    if beyond and beyond[0] < 0:
+        raise ParameterError(f"{path} holds a row with index {beyond[0]}: it is damaged")
+    if beyond:
+        raise ParameterError(f"{path} holds {len(beyond)} row(s) beyond the {n} asked for now "
+                             f"(up to index {beyond[-1]}): ask for at least {beyond[-1] + 1} "
+                             "(e.g. --starts) or use another --out")
+    return rows, valid
+
+
 def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
     """Store ``ident`` (every parameter that fixes the results) in ``out/name``, or, when it is
     there, refuse another."""
@@ -73,6 +88,7 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
             old = None
         if not isinstance(old, dict):
             raise ParameterError(f"{f} is damaged; remove the folder or use another --out")
+        old = _plain(old)  # one written before non-finite values were stored as text
         diff = sorted(k for k in set(old) | set(ident) if old.get(k) != ident.get(k))
         if diff:
             raise ParameterError(
@@ -147,14 +163,7 @@ def run_indexed(
     desc: str = "running",
 ) -> dict[int, str]:
     """Run ``fn(*shared, i)`` for every missing i < n, appending to ``path``; returns all rows."""
-    rows, valid = read_rows(path, header)
-    beyond = sorted(i for i in rows if not 0 <= i < n)
-    if beyond and beyond[0] < 0:
-        raise ParameterError(f"{path} holds a row with index {beyond[0]}: it is damaged")
-    if beyond:  # results of an earlier, larger run: never dropped, never counted in this one
-        raise ParameterError(f"{path} holds {len(beyond)} row(s) beyond the {n} asked for now "
-                             f"(up to index {beyond[-1]}): ask for at least {beyond[-1] + 1} "
-                             "(e.g. --starts) or use another --out")
+    rows, valid = check_rows(path, header, n)
     if not path.exists():
         path.write_text(header)
     elif valid < path.stat().st_size:

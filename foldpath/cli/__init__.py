@@ -71,18 +71,22 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of our output went away: not an error
         return 0
     except (FoldpathError, OSError, UnicodeDecodeError):
-        if os.environ.get(TRACEBACK_ENV):  # a bug report: the whole chain of causes
+        if _traceback_wanted():  # a bug report: the whole chain of causes
             raise
         return _one_line_error(sys.exc_info()[1])
     except KeyboardInterrupt:
         print("foldpath: interrupted", file=sys.stderr)
         return 130
     except MemoryError:
-        if os.environ.get(TRACEBACK_ENV):
+        if _traceback_wanted():
             raise
         print(f"foldpath: error: not enough memory for this {args.command} (is a size such as "
               "--max-steps, --starts or --runs far larger than needed?)", file=sys.stderr)
         return 1
+
+
+def _traceback_wanted() -> bool:
+    return os.environ.get(TRACEBACK_ENV, "").strip().lower() not in ("", "0", "false", "no")
 
 
 def _one_line_error(e: BaseException) -> int:

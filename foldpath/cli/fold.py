@@ -42,14 +42,14 @@ def cmd_fold(args) -> int:
     inputs = [f for f in (chain.source, args.phi, args.start_pdb) if f and Path(f).exists()]
     check_replaceable(out, "fold", inputs)  # before the fold; never a folder holding its input
     if args.phi:
-        from ..api import read_phi
+        from ..api import phi_rows_in, read_phi
 
         phi_rows = read_phi(args.phi)  # a Φ file that cannot be read: before the fold too
-        ids = set(chain.residue_ids)
-        inside = [r for r in phi_rows["residue"].astype(str).str.strip() if r in ids]
+        inside = phi_rows_in(phi_rows, chain.residue_ids)
         if len(inside) < 3:  # the correlation needs three; the numbering is the usual cause
-            away = [r for r in phi_rows["residue"] if str(r).strip() not in ids]
-            raise ParameterError(f"only {len(inside)} of its residues are in the chain "
+            ids = set(chain.residue_ids)
+            away = [r for r in phi_rows["residue"].dropna() if r not in ids]
+            raise ParameterError(f"only {len(inside)} of its residues with a Φ-value are in the chain "
                                  f"({chain.residue_ids[0]} to {chain.residue_ids[-1]}); need 3"
                                  + (f" ({len(away)} of the file's residues are not in the chain, "
                                     f"e.g. {away[0]})" if away else ""), str(args.phi))

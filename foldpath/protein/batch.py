@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..executor import check_identity, new_folder, read_rows, run_indexed
+from ..executor import check_identity, check_rows, new_folder, read_rows, run_indexed
 from .contacts import first_reach
 from .fold import FoldParams, fold
 from .starts import perturbed_start, start_pool
@@ -145,6 +145,8 @@ def run_batch(
     ident = identity(chain, spec)
     if out.exists() and (out / "starts.csv").exists() and not (out / "batch.json").exists():
         raise ParameterError(f"{out} holds a starts.csv without batch.json; use another --out")
+    if (out / "starts.csv").exists():  # a resume that cannot go on: said before the folds
+        check_rows(out / "starts.csv", ",".join(batch_columns(chain)) + "\n", spec.starts)
     # the reference run and its pool are deterministic: computed once, shipped to the workers
     from dataclasses import replace
 

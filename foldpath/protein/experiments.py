@@ -90,11 +90,12 @@ def read_experiments(path: str | Path) -> list[Unit]:
             ranges = _ranges(rec["residues"])
         except ValueError as e:
             raise ParameterError(f"residues {rec['residues']!r}: {e}", where)
-        key = (rec["pdb"].upper(), rec["chain"], rec["unit"])
-        if key in seen:  # a unit is timed by name: a second row would replace the first
-            raise ParameterError(f"unit {rec['unit']} of {rec['pdb']} is named on line "
-                                 f"{seen[key]} too (one row per unit)", where)
-        seen[key] = line
+        key = (rec["pdb"].upper(), rec["unit"])  # a unit is timed by name: a second row of it
+        for chain, other in seen.get(key, ()):  # would replace the first; no chain: any chain
+            if chain == rec["chain"] or not chain or not rec["chain"]:
+                raise ParameterError(f"unit {rec['unit']} of {rec['pdb']} is named on line "
+                                     f"{other} too (one row per unit)", where)
+        seen.setdefault(key, []).append((rec["chain"], line))
         units.append(Unit(rec["pdb"], rec["chain"], rec["unit"], ranges, stage,
                           rec.get("evidence", ""), rec.get("source", "")))
     if not units:

@@ -39,10 +39,12 @@ def written_kind(folder: Path) -> str | None:
     return None
 
 
-def check_folder_path(target: str | Path) -> None:
+def check_folder_path(target: str | Path, beside: bool = False) -> None:
     """An error when the output folder ``target`` cannot be made or written: it, or the nearest
     of its parents that exists, is a file or a folder this process cannot write in (checked
-    before a command's work, not after it)."""
+    before a command's work, not after it). ``beside``: the folder is made next to ``target``
+    and moved into place (a fold, a report), so an existing ``target``'s parent must take
+    writes too; a batch only writes inside it."""
     target = Path(target)
     here = Path(os.path.abspath(target))
     for path in (here, *here.parents):
@@ -53,7 +55,7 @@ def check_folder_path(target: str | Path) -> None:
                                      f"{path} is a file, not a folder; give another output folder",
                                      str(target))
             # written into (a batch) and beside (a fold's folder is moved into place)
-            for folder in {path, here.parent} if path == here else {path}:
+            for folder in {path, here.parent} if path == here and beside else {path}:
                 _check_writable(folder, target)
             return
 
@@ -82,7 +84,7 @@ def check_replaceable(target: str | Path, kind: str = "fold", inputs=()) -> None
             raise ParameterError(f"the output folder {'is' if here == there else 'holds'} an "
                                  f"input ({folder}) and would be replaced whole; give another "
                                  "folder", str(target))
-    check_folder_path(target)
+    check_folder_path(target, beside=True)
     if not target.exists() or not any(target.iterdir()):
         return
     have = written_kind(target)

@@ -420,7 +420,7 @@ def test_a_phi_file_numbered_off_the_chain_is_refused_before_the_fold(data_dir, 
     phi.write_text("residue,phi\n510,0.5\n511,0.4\n12,0.2\n")
     code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "o",
                             "--max-steps", "100000"], capsys)
-    assert code == 2 and _one_line(err) and "only 1 of its residues are in the chain" in err
+    assert code == 2 and _one_line(err) and "only 1 of its residues with a Φ-value are in the chain" in err
     assert "2 of the file's residues are not in the chain, e.g. 510" in err
     assert not (tmp_path / "o").exists()
 
@@ -481,8 +481,39 @@ def test_a_report_of_a_running_batch_leaves_the_batch_as_it_is(folds, tmp_path, 
 
 
 def test_a_folder_given_twice_is_reported_once(folds, tmp_path, capsys):
-    code, _, err = run_cli(["report", folds / "fold", folds / "fold" / ".", "--out",
+    (tmp_path / "link").symlink_to(folds / "fold")  # another name of the same folder
+    code, _, err = run_cli(["report", folds / "fold", tmp_path / "link", "--out",
                             tmp_path / "r"], capsys)
     assert code == 0, err
     assert "given twice; reported once" in err
     assert (tmp_path / "r" / "report.md").read_text().count("## Fold") == 1
+
+
+def test_phi_rows_with_blank_cells_or_spaces_read_as_before(data_dir, tmp_path, capsys):
+    """A spreadsheet's export: blank rows, a residue with a space after it; and a residue
+    without a Φ-value does not count towards the three the correlation needs."""
+    phi = tmp_path / "phi.csv"
+    phi.write_text("residue,phi\n10 ,0.5\n20,0.1\n30,0.9\n40,\n,\n,\n")
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "o",
+                            "--quiet"], capsys)
+    assert code == 0, err
+    assert json.loads((tmp_path / "o" / "phi_correlation.json").read_text())["n"] == 3
+    phi.write_text("residue,phi\n10,0.5\n20,0.1\n30,\n")
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--phi", phi, "--out", tmp_path / "p"],
+                           capsys)
+    assert code == 2 and "only 2 of its residues with a Φ-value" in err
+    assert not (tmp_path / "p").exists()
+
+
+def test_a_batch_resumed_with_fewer_starts_is_refused_before_its_folds(folds, tmp_path, capsys,
+                                                                       monkeypatch):
+    import importlib
+    import shutil
+
+    batch = tmp_path / "batch"
+    shutil.copytree(folds / "batch", batch)  # 2 starts
+    module = importlib.import_module("foldpath.protein.batch")
+    monkeypatch.setattr(module, "fold", lambda *a, **k: pytest.fail("folded before refusing"))
+    code, _, err = run_cli(["batch", "1BDD", "--starts", "1", "--workers", "1", "--out", batch,
+                            "--quiet"], capsys)
+    assert code == 2 and _one_line(err) and "beyond the 1 asked for now" in err

@@ -147,3 +147,19 @@ def test_rows_beyond_this_run_are_refused_not_counted(tmp_path):
     out.write_text("i,sq\n-1,1\n0,0\n")
     with pytest.raises(ParameterError, match="index -1: it is damaged"):
         run_indexed(_square, (), 3, out, "i,sq\n", workers=1, progress=False)
+
+
+def test_an_identity_written_with_infinity_still_matches(tmp_path):
+    """An experiment.json of an earlier version holds Python's Infinity; the same parameters
+    resume it (and a new one holds the text "inf")."""
+    import json
+    import math
+
+    from foldpath.executor import check_identity
+
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "experiment.json").write_text(json.dumps({"values": [15.0, math.inf]}))
+    check_identity(old, {"values": (15.0, math.inf)}, "experiment.json")  # no error
+    check_identity(tmp_path / "new", {"values": (15.0, math.inf)}, "experiment.json")
+    assert json.loads((tmp_path / "new" / "experiment.json").read_text()) == {"values": [15.0, "inf"]}

@@ -432,5 +432,9 @@ def test_a_unit_named_twice_for_one_protein_is_refused_with_both_lines(tmp_path)
     with pytest.raises(ParameterError, match=r"line 5: unit a1 of 1BDD is named on line 2 too"):
         read_experiments(f)
     f.write_text("pdb,chain,unit,residues,stage,evidence,source\n"
-                 "1BDD,,a1,10-19,early,,\n1GB1,,a1,1-8,late,,\n1BDD,B,a1,1-8,late,,\n")
+                 "1BDD,A,a1,10-19,early,,\n1GB1,,a1,1-8,late,,\n1BDD,B,a1,1-8,late,,\n")
     assert len(read_experiments(f)) == 3  # the same name on other proteins or chains is fine
+    f.write_text("pdb,chain,unit,residues,stage,evidence,source\n"
+                 "1BDD,A,a1,10-19,early,,\n1BDD,,a1,1-8,late,,\n")
+    with pytest.raises(ParameterError, match="named on line 2 too"):  # no chain: chain A too
+        read_experiments(f)
