@@ -51,9 +51,12 @@ def magnitude(text: str) -> float:
 
 def values_list(text):
     try:
-        return tuple(float(v) for v in text.split(",") if v.strip())
+        values = tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers")
+    if not values:  # not "the defaults": a list that says nothing is a mistake
+        raise argparse.ArgumentTypeError(f"{text!r} holds no number")
+    return values
 
 
 def read_list(path: str) -> list[str]:

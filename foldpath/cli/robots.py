@@ -33,7 +33,17 @@ def _check(args) -> None:
 
 def cmd_robots(args) -> int:
     if args.scenario == "figures":
+        from ..errors import ParameterError
         from ..robot_figures import run_figures
+
+        unused = [o for o, v in (("--experiment", args.experiment), ("--robots", args.robots),
+                                 ("--values", args.values), ("--tightness", args.tightness),
+                                 ("--scheduler", args.scheduler)) if v is not None]
+        if unused:  # the thesis's set has its own; taking them silently would mislead
+            raise ParameterError(f"robots figures makes the thesis's set of figures: "
+                                 f"{', '.join(unused)} do not apply (it takes --runs, --only, "
+                                 "--workers, --out)")
+        _check(args)
 
         out = Path(args.out) if args.out else Path("foldpath-out") / "robot-figures"
         only = tuple(v.strip() for v in args.only.split(",")) if args.only else ()
@@ -44,6 +54,7 @@ def cmd_robots(args) -> int:
         return 0
     _check(args)
     args.runs = args.runs or 100
+    args.experiment = args.experiment or "tightness"
     if args.scenario == "independent":
         from ..robotics.independent import ExperimentSpec, run_experiment
 
@@ -81,7 +92,8 @@ def register(sub) -> None:
                     "figures.csv, trends.csv and index.html. Resumable and parallel like foldpath "
                     "batch.")
     rb.add_argument("scenario", choices=["independent", "chain", "figures"])
-    rb.add_argument("--experiment", choices=["tightness", "noise", "range", "range-noise"], default="tightness")
+    rb.add_argument("--experiment", choices=["tightness", "noise", "range", "range-noise"],
+                    default=None, help="the swept quantity (default tightness)")
     rb.add_argument("--runs", type=int, default=None,
                     help="random starts per swept value (default 100; the thesis: 100 for Ch. 2, "
                          "200 for Ch. 3)")

@@ -517,3 +517,15 @@ def test_a_batch_resumed_with_fewer_starts_is_refused_before_its_folds(folds, tm
     code, _, err = run_cli(["batch", "1BDD", "--starts", "1", "--workers", "1", "--out", batch,
                             "--quiet"], capsys)
     assert code == 2 and _one_line(err) and "beyond the 1 asked for now" in err
+
+
+def test_robot_options_that_would_be_ignored_are_refused(tmp_path, capsys):
+    """--values "," is no list (it ran the defaults); the figures set takes none of a sweep's
+    own options (it ignored them)."""
+    with pytest.raises(SystemExit) as info:
+        main(["robots", "independent", "--values", ",", "--out", str(tmp_path / "o")])
+    assert info.value.code == 2 and "holds no number" in capsys.readouterr().err
+    code, _, err = run_cli(["robots", "figures", "--robots", "10", "--values", "1,2",
+                            "--out", tmp_path / "f"], capsys)
+    assert code == 2 and _one_line(err) and "--robots, --values do not apply" in err
+    assert not (tmp_path / "f").exists() and not (tmp_path / "o").exists()
