@@ -11,7 +11,7 @@ import json
 import shutil
 from pathlib import Path
 
-from .protein.io import folder_kind, read_profile
+from .protein.io import folder_kind, read_profile, reading
 
 __all__ = ["build_report", "folder_kind"]
 
@@ -156,7 +156,8 @@ def build_report(folders: list[str | Path], out: str | Path) -> Path:
         for n, (folder, kind) in enumerate(zip(folders, kinds)):
             tag = f"{n + 1:02d}-{folder.name}"
             make = _fold_section if kind == "fold" else _batch_section
-            title, facts, tables, seq, figs, player = make(folder, figdir, tag)
+            with reading(folder):  # a damaged file: the folder it is in, not all of them
+                title, facts, tables, seq, figs, player = make(folder, figdir, tag)
             h = [f"<h2>{html.escape(title)}</h2>"] + ([player] if player else []) + [_html_table(facts)]
             m = [f"## {title}", "", _md_table(facts), ""]
             if player:

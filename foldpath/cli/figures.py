@@ -33,8 +33,6 @@ def cmd_plot(args) -> int:
 def cmd_report(args) -> int:
     from ..report import build_report
 
-    from ..protein.io import reading
-
     dirs, seen = [], set()
     for d in args.dirs:  # a folder named twice is reported once
         key = os.path.realpath(d)
@@ -43,8 +41,7 @@ def cmd_report(args) -> int:
             continue
         seen.add(key)
         dirs.append(d)
-    with reading(*dirs):
-        out = build_report(dirs, args.out)
+    out = build_report(dirs, args.out)  # each folder read under io.reading, named alone
     print(f"Wrote {out}/report.html and {out}/report.md")
     return 0
 

@@ -529,3 +529,14 @@ def test_robot_options_that_would_be_ignored_are_refused(tmp_path, capsys):
                             "--out", tmp_path / "f"], capsys)
     assert code == 2 and _one_line(err) and "--robots, --values do not apply" in err
     assert not (tmp_path / "f").exists() and not (tmp_path / "o").exists()
+
+
+def test_a_report_names_only_the_damaged_folder(folds, tmp_path, capsys):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(folds / "fold", bad)
+    (bad / "contacts.csv").write_text("not,a\ncontacts,file\n")
+    code, _, err = run_cli(["report", folds / "fold", bad, "--out", tmp_path / "r"], capsys)
+    assert code == 2 and _one_line(err) and str(bad) in err
+    assert str(folds / "fold") + "," not in err and not err.count(str(folds / "fold"))
