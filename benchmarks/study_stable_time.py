@@ -29,6 +29,7 @@ from foldpath.protein.experiments import (BASELINES, agreement, baseline_times, 
                                           same_pairs, unit_times)
 from foldpath.protein.fold import FoldParams
 from study_attraction import parse_set
+from study_unit_time import print_readings
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -81,15 +82,7 @@ def main() -> None:
         rows[pdb + mark] = row
         print(f"{pdb}: {res.status}, {res.route['kind']}, {res.run.steps} steps, "
               f"{reopened} of {len(res.contacts)} contacts opened again", flush=True)
-    names = [k for k, v in rows.items() if v["first formation (the package's)"][1]]
-    labels = list(next(iter(rows.values())))
-    print("\n| reading | " + " | ".join(names) + " | overall |")
-    print("|---|" + "---|" * (len(names) + 1))
-    for label in labels:
-        cells = [f"{rows[k][label][0]:.2f}" for k in names]
-        n = sum(rows[k][label][1] for k in names)
-        total = sum(rows[k][label][0] * rows[k][label][1] for k in names) / n
-        print(f"| {label} | " + " | ".join(cells) + f" | {total:.2f} ({n} pairs) |")
+    print_readings(rows, list(next(iter(rows.values()))))
 
 
 if __name__ == "__main__":

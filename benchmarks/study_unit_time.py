@@ -60,10 +60,16 @@ def main() -> None:
                 and u.chain in ("", chain.chain_id)]
         per[pdb] = scores(mine, chain.residue_ids, res.contacts, res.run.first_step)
         print(f"{pdb}: {res.status}, {res.route['kind']}, {res.run.steps} steps", flush=True)
-    names = [k for k, v in per.items() if v[next(iter(READINGS))][1]]
+    print_readings(per, list(READINGS))
+
+
+def print_readings(per: dict, labels: list) -> None:
+    """A Markdown table, readings × proteins: ``per[protein][reading]`` is (score, pairs); the
+    proteins with scored pairs under the first reading, and the score pooled over pairs."""
+    names = [k for k, v in per.items() if v[labels[0]][1]]
     print("\n| reading | " + " | ".join(names) + " | overall |")
     print("|---|" + "---|" * (len(names) + 1))
-    for label in READINGS:
+    for label in labels:
         cells = [f"{per[k][label][0]:.2f}" for k in names]
         n = sum(per[k][label][1] for k in names)
         total = sum(per[k][label][0] * per[k][label][1] for k in names) / n
