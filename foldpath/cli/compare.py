@@ -25,6 +25,13 @@ def cmd_compare(args) -> int:
             targets = experiment_targets(units)
     if not targets:
         raise ParameterError("name at least one structure (or --list FILE, or --experiments FILE)")
+    from ..errors import StructureError
+    from ..protein.fetch import ID_PATTERN
+
+    for t in targets:  # a path that is not there: refused before any fold, as fold refuses it
+        name = str(t[0] if isinstance(t, tuple) else t)
+        if not Path(name).exists() and not ID_PATTERN.match(name):
+            raise StructureError("file not found", name)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
     params = fold_params(args, preset_sep=False)

@@ -540,3 +540,10 @@ def test_a_report_names_only_the_damaged_folder(folds, tmp_path, capsys):
     code, _, err = run_cli(["report", folds / "fold", bad, "--out", tmp_path / "r"], capsys)
     assert code == 2 and _one_line(err) and str(bad) in err
     assert str(folds / "fold") + "," not in err and not err.count(str(folds / "fold"))
+
+
+def test_compare_refuses_a_missing_file_before_any_fold(data_dir, tmp_path, capsys):
+    code, _, err = run_cli(["compare", data_dir / "1BDD.pdb", tmp_path / "none.pdb", "--out",
+                            tmp_path / "c", "--max-steps", "5"], capsys)
+    assert code == 2 and _one_line(err) and "none.pdb: file not found" in err
+    assert not (tmp_path / "c").exists()
