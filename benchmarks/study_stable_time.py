@@ -17,19 +17,16 @@ many contacts opened again after first closing. It asserts nothing.
 from __future__ import annotations
 
 import argparse
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
-from foldpath.protein import fold, load_chain, resolve
 from foldpath.protein.experiments import (BASELINES, agreement, baseline_times, read_experiments,
                                           same_pairs, unit_times)
 from foldpath.protein.fold import FoldParams
 from study_attraction import parse_set
-from study_unit_time import print_readings
+from study_unit_time import folded, print_readings
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -63,13 +60,7 @@ def main() -> None:
     params = replace(base, frame_stride=1)
     units = read_experiments(args.experiments)
     rows = {}
-    for pdb, chain_id in experiment_targets(units):
-        chain = load_chain(resolve(pdb), chain=chain_id)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            res = fold(chain, params)
-        mine = [u for u in units if u.pdb.upper() == pdb.upper()
-                and u.chain in ("", chain.chain_id)]
+    for pdb, chain, res, mine in folded(units, params):
         ids = chain.residue_ids
         first = unit_times(ids, res.contacts, res.run.first_step, mine)
         stable, reopened = stable_steps(res, params.cutoff)

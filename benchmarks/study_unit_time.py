@@ -51,16 +51,22 @@ def main() -> None:
     params = replace(FoldParams(), **parse_set(args.set)) if args.set else FoldParams()
     units = read_experiments(args.experiments)
     per = {}
+    for pdb, chain, res, mine in folded(units, params):
+        per[pdb] = scores(mine, chain.residue_ids, res.contacts, res.run.first_step)
+        print(f"{pdb}: {res.status}, {res.route['kind']}, {res.run.steps} steps", flush=True)
+    print_readings(per, list(READINGS))
+
+
+def folded(units, params):
+    """(pdb, chain, fold result, its units) for every protein of an experiments file, each
+    folded once from the extended start with ``params``."""
     for pdb, chain_id in experiment_targets(units):
         chain = load_chain(resolve(pdb), chain=chain_id)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             res = fold(chain, params)
-        mine = [u for u in units if u.pdb.upper() == pdb.upper()
-                and u.chain in ("", chain.chain_id)]
-        per[pdb] = scores(mine, chain.residue_ids, res.contacts, res.run.first_step)
-        print(f"{pdb}: {res.status}, {res.route['kind']}, {res.run.steps} steps", flush=True)
-    print_readings(per, list(READINGS))
+        yield pdb, chain, res, [u for u in units if u.pdb.upper() == pdb.upper()
+                                and u.chain in ("", chain.chain_id)]
 
 
 def print_readings(per: dict, labels: list) -> None:

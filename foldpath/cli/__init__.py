@@ -8,7 +8,6 @@ and the problem, exit 2 (``FOLDPATH_TRACEBACK=1`` raises instead, for a bug repo
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 
@@ -86,7 +85,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _traceback_wanted() -> bool:
-    return os.environ.get(TRACEBACK_ENV, "").strip().lower() not in ("", "0", "false", "no")
+    from ..meta import env_flag
+
+    return env_flag(TRACEBACK_ENV)
 
 
 def _one_line_error(e: BaseException) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .options import add_run, add_selection, fold_params, load, magnitude, read_list
+from .options import add_run, add_selection, check_workers, fold_params, load, magnitude, read_list
 
 
 def cmd_batch(args) -> int:
@@ -18,8 +18,7 @@ def cmd_batch(args) -> int:
     targets = ([args.structure] if args.structure else []) + (read_list(args.list) if args.list else [])
     if not targets:
         raise ParameterError("name a structure (PDB_OR_ID) or --list FILE")
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
+    check_workers(args)
     params = fold_params(args, preset_sep=args.preset == "thesis")
     spec = BatchSpec(starts=args.starts, seed=params.seed, magnitude=args.magnitude, params=params)
     many = len(targets) > 1

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .options import add_params, add_run, fold_params, read_list
+from .options import add_params, add_run, check_workers, fold_params, read_list
 
 
 def cmd_compare(args) -> int:
@@ -32,8 +32,7 @@ def cmd_compare(args) -> int:
         name = str(t[0] if isinstance(t, tuple) else t)
         if not Path(name).exists() and not ID_PATTERN.match(name):
             raise StructureError("file not found", name)
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
+    check_workers(args)
     params = fold_params(args, preset_sep=False)
     out = Path(args.out)
     from ..protein.output import check_folder_path

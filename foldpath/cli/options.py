@@ -28,6 +28,12 @@ def positive_int(text: str) -> int:
     return v
 
 
+def check_workers(args) -> None:
+    """``--workers`` given as 0 or less: an error (not given: one per usable core)."""
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers must be ≥ 1, not {args.workers}")
+
+
 def model_number(text: str) -> int:
     """A model of a multi-model file: 1-based, as the file's MODEL records count."""
     v = positive_int(text)

@@ -56,7 +56,9 @@ def _get(url: str) -> bytes:
 
 def offline() -> bool:
     """Downloads are off: ``FOLDPATH_OFFLINE`` set to anything but "", "0", "false" or "no"."""
-    return os.environ.get("FOLDPATH_OFFLINE", "").strip().lower() not in ("", "0", "false", "no")
+    from ..meta import env_flag
+
+    return env_flag("FOLDPATH_OFFLINE")
 
 
 def download(pid: str) -> Path:
