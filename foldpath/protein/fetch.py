@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 import urllib.error
 import urllib.request
 from pathlib import Path
@@ -84,11 +83,17 @@ def download(pid: str) -> Path:
         folder = cache_dir()
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{pid}.", suffix=".part", dir=folder)
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
+            # a name of this process's own, opened as any file is (mkstemp would make it 0600,
+            # and the cache is shared by whoever runs foldpath here)
+            tmp = folder / f".{pid}.{os.getpid()}.part"
             final = folder / f"{pid}.{ext}"
-            os.replace(tmp, final)
+            try:
+                with open(tmp, "wb") as fh:
+                    fh.write(data)
+                os.replace(tmp, final)
+            except BaseException:
+                tmp.unlink(missing_ok=True)
+                raise
         except OSError as e:
             raise FetchError(f"cannot write to the cache {folder} ({e.strerror})", pid)
         return final

@@ -95,7 +95,6 @@ def random_coil(p: int, seed: int = 0, bond: float = 3.8, clear: float = 4.0) ->
 def main(argv=None) -> int:
     import argparse
     import os
-    import tempfile
 
     from .output import write_chain_pdb
 
@@ -112,10 +111,16 @@ def main(argv=None) -> int:
     except ParameterError as e:
         print(f"{a.out}: {e}", file=sys.stderr)
         return 2
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)), suffix=".pdb")
-    os.close(fd)
-    write_chain_pdb(ch, tmp)
-    os.replace(tmp, a.out)
+    # beside the target under a name of this process's own, so the file appears whole; opened
+    # as any file is, so it gets the user's usual permissions (mkstemp would make it 0600)
+    tmp = os.path.join(os.path.dirname(os.path.abspath(a.out)), f".{os.path.basename(a.out)}.{os.getpid()}.tmp")
+    try:
+        write_chain_pdb(ch, tmp)
+        os.replace(tmp, a.out)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
     return 0
 
 

@@ -1,3 +1,4 @@
+import os
 import subprocess
 import sys
 
@@ -108,7 +109,13 @@ def test_synthetic_native_written_as_pdb_loads_back(tmp_path):
     from foldpath.protein.synthetic import main
 
     out = tmp_path / "syn.pdb"
-    assert main(["150", "--seed", "2", "--out", str(out)]) == 0
+    old = os.umask(0o022)
+    try:
+        assert main(["150", "--seed", "2", "--out", str(out)]) == 0
+    finally:
+        os.umask(old)
+    assert out.stat().st_mode & 0o777 == 0o644  # the user's usual permissions, not 0600
+    assert [f.name for f in tmp_path.iterdir()] == ["syn.pdb"]
     back, ch = load_chain(out), helix_bundle(150, seed=2)
     assert back.n_residues == 150 and back.sses == ch.sses
     assert np.abs(back.coords - ch.coords).max() < 1e-3  # %8.3f

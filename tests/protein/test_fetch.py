@@ -1,6 +1,7 @@
 """Downloads: validated, HTTPS only, atomic, size-capped; offline and missing entries."""
 
 import io
+import os
 import urllib.error
 
 import pytest
@@ -43,6 +44,9 @@ def test_download_validated_https_atomic_capped(tmp_path, monkeypatch, data_dir)
     assert calls[0][0] == "https://files.rcsb.org/download/9UBQ.pdb" and calls[0][1] == F.TIMEOUT
     assert path == tmp_path / "cache" / "9UBQ.pdb" and path.read_bytes() == body
     assert not list((tmp_path / "cache").glob("*.part"))
+    umask = os.umask(0o022)
+    os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask  # an ordinary file, not mkstemp's 0600
     assert F.resolve("9UBQ") == path and len(calls) == 1  # the cache answers next time
     monkeypatch.setattr(F, "MAX_BYTES", 100)
     with pytest.raises(FetchError, match="larger"):
