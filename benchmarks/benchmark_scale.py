@@ -2,10 +2,11 @@
 fitted exponent, steps to converge and whole-run time. Prints a table; asserts nothing.
 
     python benchmarks/benchmark_scale.py [--sizes 60 120 250 500 1000 2000] [--fold [--check N]]
-                                         [--cli]
+                                         [--shapes SEED,HELIX,LOOP ...] [--cli]
 
 p = 60 and 108 are real chains (1BDD, 1A2P); the others are synthetic helix-bundle natives built
-with the kinematics (foldpath.protein.synthetic). Per-step cost is timed over 40 steps from the
+with the kinematics (foldpath.protein.synthetic; ``--shapes`` folds several bundles of each size:
+seeds, helix and loop lengths). Per-step cost is timed over 40 steps from the
 extended start with escapes off (the thesis's step rule). --fold also folds every size from the
 extended start with `foldpath fold`'s defaults (continuous motion, auto escapes; --thesis-rule:
 the thesis's rule with the k escape and a 20-step window) and reports the largest bead move per
@@ -39,8 +40,19 @@ ROOT = Path(__file__).resolve().parents[1]
 REAL = {60: "1BDD", 108: "1A2P"}
 
 
-def chain_of(p):
-    return load_chain(ROOT / "data" / f"{REAL[p]}.pdb") if p in REAL else helix_bundle(p)
+def chain_of(p, shape=(0, 18, 4)):
+    """The real chain of size p, else the helix bundle of ``shape`` (seed, helix, loop)."""
+    seed, helix, loop = shape
+    return (load_chain(ROOT / "data" / f"{REAL[p]}.pdb") if p in REAL
+            else helix_bundle(p, helix=helix, loop=loop, seed=seed))
+
+
+def shape_of(text: str) -> tuple[int, int, int]:
+    try:
+        seed, helix, loop = (int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give seed,helix,loop (three whole numbers)")
+    return seed, helix, loop
 
 
 def per_step(ch, parallel, steps=40):
@@ -115,21 +127,27 @@ def main() -> None:
                     help="with --fold: the independent checker on N sampled steps of each path")
     ap.add_argument("--thesis-rule", action="store_true",
                     help="fold with the thesis's step rule (k escape, 20-step window) instead")
+    ap.add_argument("--shapes", type=shape_of, nargs="+", default=[(0, 18, 4)],
+                    metavar="SEED,HELIX,LOOP",
+                    help="the synthetic bundles folded at each size (default 0,18,4: seed 0, "
+                         "helices of 18 residues, loops of 4); several give one row each")
     args = ap.parse_args()
     print(f"threads: {numba.get_num_threads()}")
-    print(f"{'p':>5s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
+    print(f"{'p':>5s} {'shape':>8s} {'serial µs/step':>15s} {'parallel µs/step':>17s} {'pairs/s (par)':>14s}"
           + ("  steps  status    route      RMSD  wall s  esc  move Å/step (median, max)" if args.fold else ""))
     rows = []
     for p in args.sizes:
-        ch = chain_of(p)
-        ts = per_step(ch, False)
-        tp = per_step(ch, True)
-        pairs = (p - 1) * (p - 2) / 2
-        line = f"{p:5d} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
-        if args.fold:
-            line += fold_row(ch, args.thesis_rule, args.check)
-        print(line, flush=True)
-        rows.append((p, ts, tp))
+        for shape in ([None] if p in REAL else args.shapes):
+            ch = chain_of(p) if shape is None else chain_of(p, shape)
+            ts = per_step(ch, False)
+            tp = per_step(ch, True)
+            pairs = (p - 1) * (p - 2) / 2
+            label = REAL[p] if shape is None else ",".join(map(str, shape))
+            line = f"{p:5d} {label:>8s} {ts * 1e6:15.1f} {tp * 1e6:17.1f} {pairs / tp:14.3e}"
+            if args.fold:
+                line += fold_row(ch, args.thesis_rule, args.check)
+            print(line, flush=True)
+            rows.append((p, ts, tp))
     a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])
     if len(a) >= 2:
         es = np.polyfit(np.log(a[:, 0]), np.log(a[:, 1]), 1)[0]

@@ -438,3 +438,40 @@ def test_a_unit_named_twice_for_one_protein_is_refused_with_both_lines(tmp_path)
                  "1BDD,A,a1,10-19,early,,\n1BDD,,a1,1-8,late,,\n")
     with pytest.raises(ParameterError, match="named on line 2 too"):  # no chain: chain A too
         read_experiments(f)
+
+
+def _phi_values(path):
+    """{residue number: Φ clipped to [0, 1]} of a Φ file's usable rows, by a plain reading: the
+    rows marked reliable where the file has that column, else Φ within [−0.5, 1.5]."""
+    with open(path) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    out = {}
+    for r in rows:
+        v = float(r["phi"])
+        if ("reliable" in r and r["reliable"] == "1") or ("reliable" not in r and -0.5 <= v <= 1.5):
+            out[int(r["residue"])] = min(max(v, 0.0), 1.0)
+    return out
+
+
+def test_rows_read_from_phi_follow_their_rule(data_dir):
+    """data/experiments_phi.csv (benchmarks/rows_from_phi.py): every row's mean Φ, recomputed
+    from its Φ file, is the one its source states; each protein's early units lie above its
+    late ones by at least twice the rule's margin (0.05 either side of the protein's mean)."""
+    import re
+
+    units = read_experiments(data_dir / "experiments_phi.csv")
+    assert {u.pdb for u in units} == {p.stem for p in (data_dir / "phi").glob("*.csv")}
+    by_pdb = {}
+    for u in units:
+        phi = _phi_values(data_dir / "phi" / f"{u.pdb}.csv")
+        nums = {n for lo, hi in u.ranges for n in range(lo[0], hi[0] + 1)}
+        vals = [phi[n] for n in sorted(nums) if n in phi]
+        stated = re.search(r"mean Φ ([0-9.]+) over (\d+) residues", u.source)
+        assert stated and int(stated.group(2)) == len(vals) >= 2, u.name
+        assert float(stated.group(1)) == pytest.approx(np.mean(vals), abs=0.005 + 1e-9), u.name
+        by_pdb.setdefault(u.pdb, []).append((u.stage, np.mean(vals)))
+    for pdb, staged in by_pdb.items():
+        early = [f for s, f in staged if s == "early"]
+        late = [f for s, f in staged if s == "late"]
+        assert early and late, pdb  # a protein's rows are scored only in (early, late) pairs
+        assert min(early) - max(late) >= 0.1 - 1e-9, pdb
