@@ -149,7 +149,7 @@ def main() -> None:
             print(line, flush=True)
             rows.append((p, ts, tp))
     a = np.array([(p, ts, tp) for p, ts, tp in rows if p >= 250])
-    if len(a) >= 2:
+    if len(a) and len(np.unique(a[:, 0])) >= 2:  # two sizes at least, not two shapes of one
         es = np.polyfit(np.log(a[:, 0]), np.log(a[:, 1]), 1)[0]
         ep = np.polyfit(np.log(a[:, 0]), np.log(a[:, 2]), 1)[0]
         print(f"fitted exponent of per-step time, p = 250 … {int(a[-1, 0])}: serial {es:.2f}, "
