@@ -90,13 +90,14 @@ def read_phi(phi_file):
     """A Φ file (CSV: ``residue`` in the structure's numbering, ``phi``) as a DataFrame, its
     ``phi`` column numbers; a ParameterError naming the file when it cannot be read, lacks a
     column or holds a cell that is not a number (``foldpath fold --phi`` reads it before the
-    fold)."""
+    fold). ``data/phi/ID.csv`` that is not in the current folder is the shipped file."""
     import pandas as pd
 
     from .errors import ParameterError
+    from .protein.regions import shipped
 
     try:
-        phi = pd.read_csv(phi_file, comment="#", dtype={"residue": str})
+        phi = pd.read_csv(shipped(phi_file), comment="#", dtype={"residue": str})
     except (OSError, ValueError) as e:  # ValueError: pandas' parse errors, a binary file
         raise ParameterError(f"cannot read Φ-values: {' '.join(str(e).split())}", str(phi_file))
     if not {"residue", "phi"} <= set(phi.columns):

@@ -70,7 +70,8 @@ def register(sub) -> None:
     c.add_argument("--experiments", metavar="FILE",
                    help="score each path against experiment: a CSV of structural units called "
                         "early or late (pdb, chain, unit, residues, stage, evidence, source; "
-                        "data/experiments.csv ships one); without targets, every protein in it")
+                        "data/experiments.csv ships the rows mapped from papers, data/experiments_phi.csv "
+                        "those read from Φ-values); without targets, every protein in it")
     c.add_argument("--starts", type=int, default=0, help="perturbed starts per protein (default none)")
     c.add_argument("--workers", type=int, default=None)
     c.add_argument("--out", default="foldpath-out/compare", metavar="DIR")

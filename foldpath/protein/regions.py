@@ -25,6 +25,18 @@ def data_dir() -> Path:
     return Path(env) if env else Path(str(files("foldpath") / "data"))
 
 
+def shipped(path: str | Path) -> Path:
+    """``path`` itself when it exists; else, for a path ``data/…`` (how the README and the help
+    name the shipped experiments and Φ files), that file of the shipped data, so the commands
+    work from any folder and from a wheel; else ``path`` unchanged (the caller says it is
+    missing)."""
+    p = Path(path)
+    if p.exists() or len(p.parts) < 2 or p.parts[0] != "data":
+        return p
+    alt = data_dir().joinpath(*p.parts[1:])
+    return alt if alt.is_file() else p
+
+
 _RANGE = r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)"  # START-END, PDB numbers with insertion codes
 
 

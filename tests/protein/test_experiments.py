@@ -475,3 +475,20 @@ def test_rows_read_from_phi_follow_their_rule(data_dir):
         late = [f for s, f in staged if s == "late"]
         assert early and late, pdb  # a protein's rows are scored only in (early, late) pairs
         assert min(early) - max(late) >= 0.1 - 1e-9, pdb
+
+
+def test_shipped_files_are_found_from_any_folder(tmp_path, monkeypatch, data_dir):
+    """``data/experiments.csv`` and ``data/phi/ID.csv`` as the README names them work outside the
+    repository (the shipped copies); a file of that name in the current folder comes first; a
+    name that is shipped nowhere is still refused, naming what was given."""
+    from foldpath.api import read_phi
+
+    monkeypatch.chdir(tmp_path)
+    assert len(read_experiments("data/experiments.csv")) == len(read_experiments(data_dir / "experiments.csv"))
+    assert list(read_phi("data/phi/1AYI.csv")["residue"]) == list(read_phi(data_dir / "phi" / "1AYI.csv")["residue"])
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "experiments.csv").write_text(HEAD + "1GB1,A,h,42-46;51-55,early,phi,x\n")
+    assert [u.name for u in read_experiments("data/experiments.csv")] == ["h"]
+    with pytest.raises(ParameterError, match="no such experiments file") as e:
+        read_experiments("data/nope.csv")
+    assert "data/nope.csv" in str(e.value)
