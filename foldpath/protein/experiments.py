@@ -57,6 +57,16 @@ def _ranges(text: str) -> tuple:
     return tuple(out)
 
 
+def _beside(pdb: str, folder: Path) -> str:
+    """A row's structure: a relative file path that does not exist from here but does from the
+    experiments file's folder is that file (a table kept beside its structures works from any
+    folder); anything else (an ID, a path found from here) as written."""
+    p = Path(pdb)
+    if p.is_absolute() or p.exists() or not (folder / p).is_file():
+        return pdb
+    return str(folder / p)
+
+
 def read_experiments(path: str | Path) -> list[Unit]:
     """Every unit of an experiments file; a bad row is an error naming the file and the line.
     ``data/experiments.csv`` (or another ``data/…`` name) that is not in the current folder is
@@ -99,7 +109,7 @@ def read_experiments(path: str | Path) -> list[Unit]:
                 raise ParameterError(f"unit {rec['unit']} of {rec['pdb']} is named on line "
                                      f"{other} too (one row per unit)", where)
         seen.setdefault(key, []).append((rec["chain"], line))
-        units.append(Unit(rec["pdb"], rec["chain"], rec["unit"], ranges, stage,
+        units.append(Unit(_beside(rec["pdb"], path.parent), rec["chain"], rec["unit"], ranges, stage,
                           rec.get("evidence", ""), rec.get("source", "")))
     if not units:
         raise ParameterError("the experiments file has a header but no units", str(path))

@@ -492,3 +492,30 @@ def test_shipped_files_are_found_from_any_folder(tmp_path, monkeypatch, data_dir
     with pytest.raises(ParameterError, match="no such experiments file") as e:
         read_experiments("data/nope.csv")
     assert "data/nope.csv" in str(e.value)
+
+
+def test_a_structure_path_is_read_beside_the_experiments_file(tmp_path, monkeypatch, data_dir):
+    """A relative path in the pdb column that is not found from the current folder is taken from
+    the experiments file's folder, and compare folds and scores it from anywhere; an ID stays
+    an ID."""
+    import shutil
+
+    sub = tmp_path / "study"
+    (sub / "structures").mkdir(parents=True)
+    shutil.copy(data_dir / "1E0L.pdb", sub / "structures" / "fbp28.pdb")
+    (sub / "exp.csv").write_text(HEAD + "structures/fbp28.pdb,A,h1,8-12;18-22,early,phi,x\n"
+                                 "structures/fbp28.pdb,A,h2,18-22;27-29,late,phi,x\n"
+                                 "1GB1,A,h,42-46;51-55,early,phi,x\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    units = read_experiments(sub / "exp.csv")
+    assert [u.pdb for u in units] == [str(sub / "structures" / "fbp28.pdb")] * 2 + ["1GB1"]
+    monkeypatch.chdir(sub)  # found from here: kept as written
+    assert read_experiments("exp.csv")[0].pdb == "structures/fbp28.pdb"
+    monkeypatch.chdir(elsewhere)
+    assert main(["compare", "--experiments", str(sub / "exp.csv"), str(sub / "structures" / "fbp28.pdb"),
+                 "--out", str(tmp_path / "cmp"), "--quiet"]) == 0
+    with open(tmp_path / "cmp" / "compare.csv") as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert int(row["exp_pairs"]) == 1
