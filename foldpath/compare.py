@@ -114,8 +114,8 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
                          route=res.route["kind"], steps=res.run.steps)
         mine = None
         if units is not None:
-            names = {chain.pdb_id.upper(), str(t).upper()}
-            mine = [u for u in units if u.pdb.upper() in names and u.chain in ("", chain.chain_id)]
+            mine = [u for u in units if _names_structure(u.pdb, t, chain.pdb_id)
+                    and u.chain in ("", chain.chain_id)]
             _score(row, res, mine)
             if log:
                 for line in _unscored(chain, res, mine):
@@ -207,6 +207,18 @@ def overall_over_starts(rows) -> tuple[float, float, float]:
 
     return pooled_interval([(r.exp_start_scores, r.exp_pairs) for r in rows
                             if r.exp_start_scores is not None and r.exp_pairs])
+
+
+def _names_structure(row_pdb: str, target, pdb_id: str) -> bool:
+    """Whether an experiments row's ``pdb`` names the structure folded for ``target``: the same
+    ID or text (case aside), or the same file however the two paths are spelled."""
+    if row_pdb.upper() in (pdb_id.upper(), str(target).upper()):
+        return True
+    a, b = Path(row_pdb), Path(str(target))
+    try:
+        return a.is_file() and b.is_file() and a.samefile(b)
+    except OSError:
+        return False
 
 
 def experiment_targets(units) -> list:

@@ -39,7 +39,10 @@ def cmd_fold(args) -> int:
                            gaps=args.gaps)
     params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
-    inputs = [f for f in (chain.source, args.phi, args.start_pdb) if f and Path(f).exists()]
+    from ..protein.regions import shipped
+
+    inputs = [shipped(f) for f in (chain.source, args.phi, args.start_pdb) if f]
+    inputs = [f for f in inputs if f.exists()]
     check_replaceable(out, "fold", inputs)  # before the fold; never a folder holding its input
     if args.phi:
         from ..api import phi_rows_in, read_phi

@@ -15,7 +15,7 @@ import urllib.request
 from pathlib import Path
 
 from ..errors import FetchError, StructureError
-from .regions import data_dir
+from .regions import data_dir, shipped
 
 __all__ = ["resolve", "cache_dir", "download", "ID_PATTERN"]
 
@@ -101,8 +101,9 @@ def download(pid: str) -> Path:
 
 
 def resolve(arg: str) -> Path:
-    """A structure path for ``arg``: an existing file, else a PDB ID (data/, cache, RCSB)."""
-    path = Path(arg)
+    """A structure path for ``arg``: an existing file, else a shipped ``data/…`` file as the
+    docs name them (``regions.shipped``), else a PDB ID (data/, cache, RCSB)."""
+    path = shipped(arg)
     if path.exists():
         return path
     if ID_PATTERN.match(arg):

@@ -31,7 +31,7 @@ def shipped(path: str | Path) -> Path:
     work from any folder and from a wheel; else ``path`` unchanged (the caller says it is
     missing)."""
     p = Path(path)
-    if p.exists() or len(p.parts) < 2 or p.parts[0] != "data":
+    if p.exists() or len(p.parts) < 2 or p.parts[0] != "data" or ".." in p.parts:
         return p
     alt = data_dir().joinpath(*p.parts[1:])
     return alt if alt.is_file() else p

@@ -486,6 +486,11 @@ def test_shipped_files_are_found_from_any_folder(tmp_path, monkeypatch, data_dir
     monkeypatch.chdir(tmp_path)
     assert len(read_experiments("data/experiments.csv")) == len(read_experiments(data_dir / "experiments.csv"))
     assert list(read_phi("data/phi/1AYI.csv")["residue"]) == list(read_phi(data_dir / "phi" / "1AYI.csv")["residue"])
+    from foldpath.protein import resolve
+
+    assert resolve("data/1AYI.pdb").read_bytes() == (data_dir / "1AYI.pdb").read_bytes()
+    with pytest.raises(ParameterError, match="no such experiments file"):
+        read_experiments("data/phi/../experiments.csv")  # no way out of the shipped folder
     (tmp_path / "data").mkdir()
     (tmp_path / "data" / "experiments.csv").write_text(HEAD + "1GB1,A,h,42-46;51-55,early,phi,x\n")
     assert [u.name for u in read_experiments("data/experiments.csv")] == ["h"]
@@ -514,7 +519,8 @@ def test_a_structure_path_is_read_beside_the_experiments_file(tmp_path, monkeypa
     monkeypatch.chdir(sub)  # found from here: kept as written
     assert read_experiments("exp.csv")[0].pdb == "structures/fbp28.pdb"
     monkeypatch.chdir(elsewhere)
-    assert main(["compare", "--experiments", str(sub / "exp.csv"), str(sub / "structures" / "fbp28.pdb"),
+    # the table named by a relative path, the structure by an absolute one: the same file
+    assert main(["compare", "--experiments", "../study/exp.csv", str(sub / "structures" / "fbp28.pdb"),
                  "--out", str(tmp_path / "cmp"), "--quiet"]) == 0
     with open(tmp_path / "cmp" / "compare.csv") as fh:
         (row,) = list(csv.DictReader(fh))
