@@ -15,6 +15,7 @@ import urllib.request
 from pathlib import Path
 
 from ..errors import FetchError, StructureError
+from .files import exclusive_beside
 from .regions import data_dir, shipped
 
 __all__ = ["resolve", "cache_dir", "download", "ID_PATTERN"]
@@ -83,17 +84,9 @@ def download(pid: str) -> Path:
         folder = cache_dir()
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            # a name of this process's own, opened as any file is (mkstemp would make it 0600,
-            # and the cache is shared by whoever runs foldpath here)
-            tmp = folder / f".{pid}.{os.getpid()}.part"
             final = folder / f"{pid}.{ext}"
-            try:
-                with open(tmp, "wb") as fh:
-                    fh.write(data)
-                os.replace(tmp, final)
-            except BaseException:
-                tmp.unlink(missing_ok=True)
-                raise
+            with exclusive_beside(final) as tmp:
+                tmp.write_bytes(data)
         except OSError as e:
             raise FetchError(f"cannot write to the cache {folder} ({e.strerror})", pid)
         return final

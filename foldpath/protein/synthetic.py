@@ -28,6 +28,11 @@ def helix_bundle(p: int, helix: int = 18, loop: int = 4, seed: int = 0,
     """A non-clashing chain of ``p`` beads: helices and loops; SSEs a1, a2, … are its helices."""
     if p < 10:
         raise ParameterError("a synthetic bundle needs at least 10 residues")
+    if helix < 1 or loop < 0:
+        raise ParameterError("a synthetic bundle needs helices of at least 1 residue and loops "
+                             "of at least 0")
+    if seed < 0:
+        raise ParameterError("the seed must be a whole number ≥ 0")
     rng = np.random.default_rng(seed)
     kinds = []
     while len(kinds) < p:
@@ -94,8 +99,8 @@ def random_coil(p: int, seed: int = 0, bond: float = 3.8, clear: float = 4.0) ->
 
 def main(argv=None) -> int:
     import argparse
-    import os
 
+    from .files import exclusive_beside
     from .output import write_chain_pdb
 
     ap = argparse.ArgumentParser(prog="python -m foldpath.protein.synthetic",
@@ -111,16 +116,12 @@ def main(argv=None) -> int:
     except ParameterError as e:
         print(f"{a.out}: {e}", file=sys.stderr)
         return 2
-    # beside the target under a name of this process's own, so the file appears whole; opened
-    # as any file is, so it gets the user's usual permissions (mkstemp would make it 0600)
-    tmp = os.path.join(os.path.dirname(os.path.abspath(a.out)), f".{os.path.basename(a.out)}.{os.getpid()}.tmp")
     try:
-        write_chain_pdb(ch, tmp)
-        os.replace(tmp, a.out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+        with exclusive_beside(a.out) as tmp:
+            write_chain_pdb(ch, tmp)
+    except OSError as e:
+        print(f"{a.out}: cannot write it ({e.strerror})", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -43,7 +43,7 @@ def test_download_validated_https_atomic_capped(tmp_path, monkeypatch, data_dir)
     path = F.resolve("9UBQ")
     assert calls[0][0] == "https://files.rcsb.org/download/9UBQ.pdb" and calls[0][1] == F.TIMEOUT
     assert path == tmp_path / "cache" / "9UBQ.pdb" and path.read_bytes() == body
-    assert not list((tmp_path / "cache").glob("*.part"))
+    assert not [f for f in (tmp_path / "cache").iterdir() if f.name.endswith(".part")]
     umask = os.umask(0o022)
     os.umask(umask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~umask  # an ordinary file, not mkstemp's 0600
@@ -52,7 +52,7 @@ def test_download_validated_https_atomic_capped(tmp_path, monkeypatch, data_dir)
     with pytest.raises(FetchError, match="larger"):
         F.download("8UBQ")
     assert not (tmp_path / "cache" / "8UBQ.pdb").exists()
-    assert not list((tmp_path / "cache").glob("*.part"))
+    assert not [f for f in (tmp_path / "cache").iterdir() if f.name.endswith(".part")]
 
 
 @pytest.mark.integration

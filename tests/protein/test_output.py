@@ -264,3 +264,31 @@ def test_atomic_dir_never_replaces_a_file_or_a_folder_of_the_users(tmp_path, mon
 @pytest.mark.parametrize("seconds, text", [(0.0, "0.0 ms"), (0.99994, "999.9 ms"), (1.0, "1.0 s"), (124.26, "124.3 s")])
 def test_format_seconds(seconds, text):
     assert O.format_seconds(seconds) == text
+
+
+def test_a_file_written_whole_replaces_its_target_or_leaves_nothing(tmp_path):
+    """files.exclusive_beside: the new file gets the usual permissions and replaces the target
+    only when the block ends without an error; a link planted under its name is never
+    followed (the name is fresh and created exclusively)."""
+    import os
+
+    from foldpath.protein.files import exclusive_beside
+
+    target = tmp_path / "t.pdb"
+    target.write_text("old")
+    umask = os.umask(0o022)
+    try:
+        with exclusive_beside(target) as tmp:
+            assert tmp.parent == tmp_path and tmp.name.startswith(".t.pdb.") and tmp.read_text() == ""
+            tmp.write_text("new")
+    finally:
+        os.umask(umask)
+    assert target.read_text() == "new" and target.stat().st_mode & 0o777 == 0o644
+    with pytest.raises(RuntimeError):
+        with exclusive_beside(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("stop")
+    assert target.read_text() == "new" and sorted(f.name for f in tmp_path.iterdir()) == ["t.pdb"]
+    with pytest.raises(OSError):
+        with exclusive_beside(tmp_path / "no" / "t.pdb"):
+            pass
