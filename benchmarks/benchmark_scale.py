@@ -32,6 +32,7 @@ import numpy as np
 
 from foldpath.core import EscapePolicy, StepRule, run_chain
 from foldpath.core import geometry as G
+from foldpath.errors import ParameterError
 from foldpath.protein import FoldParams, extended_start, fold, load_chain
 from foldpath.protein.fold import LONG_CHAIN_ESCAPE
 from foldpath.protein.synthetic import helix_bundle
@@ -138,7 +139,11 @@ def main() -> None:
     rows = []
     for p in args.sizes:
         for shape in ([None] if p in REAL else args.shapes):
-            ch = chain_of(p) if shape is None else chain_of(p, shape)
+            try:
+                ch = chain_of(p) if shape is None else chain_of(p, shape)
+            except ParameterError as e:  # a shape the generator cannot build: its row says so
+                print(f"{p:5d} {','.join(map(str, shape)):>8s}  not built: {e}", flush=True)
+                continue
             ts = per_step(ch, False)
             tp = per_step(ch, True)
             pairs = (p - 1) * (p - 2) / 2

@@ -18,8 +18,8 @@ Two tables:
    pairs, scored as a pathway is (docs/experiments.md), and how many of those rows' stages the
    rule gives (the rule applied to the rows' own units, m from the file's units).
 2. *Rows*: for every Φ file of a protein without rows, the units, their Φ and the stage the rule
-   gives. ``--csv`` prints instead the rule's rows of every Φ file, as experiments-file rows
-   (``data/experiments_phi.csv`` is that output under its header).
+   gives. ``--csv`` prints instead the rule's rows of every Φ file as an experiments file
+   (``data/experiments_phi.csv`` is that output).
 
     python benchmarks/rows_from_phi.py [--experiments FILE] [--csv]
 
@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -38,11 +39,17 @@ from foldpath.api import read_phi
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.experiments import (Unit, _inside, agreement, read_experiments,
                                           unit_contacts)
-from foldpath.protein.structure import (_partners, _rkey, _sse_records_cif, _sse_records_pdb,
-                                        read_structure_text)
+from foldpath.protein.structure import (_is_mmcif, _partners, _rkey, _sse_records_cif,
+                                        _sse_records_pdb, read_structure_text)
 
 ROOT = Path(__file__).resolve().parents[1]
 DELTA = 0.05
+HEADER = ("# Early and late units read from per-residue Φ-values (data/phi/*.csv) by one fixed rule, "
+          "not from the papers' words: see benchmarks/rows_from_phi.py and docs/experiments.md.\n"
+          "# Regenerate: python benchmarks/rows_from_phi.py --csv > data/experiments_phi.csv. Columns "
+          "as data/experiments.csv; every row unchecked (eleven of the Φ files come from one secondary "
+          "compilation, 1AYI's from its paper's table).\n"
+          "pdb,chain,unit,residues,stage,evidence,source,checked\n")
 MIN_RESIDUES = 2
 
 
@@ -66,9 +73,10 @@ def unit_phi(keys: list, unit: Unit, phi: dict) -> tuple[float, int]:
 
 
 def sse_units(path: Path, chain_id: str) -> list[Unit]:
-    """Helices and consecutive-strand pairings of the file's HELIX/SHEET records."""
+    """Helices and consecutive-strand pairings of the file's HELIX/SHEET records (mmCIF:
+    ``_struct_conf``/``_struct_sheet_range``) for ``chain_id``; none for a file without them."""
     text = read_structure_text(path)
-    recs = (_sse_records_cif if path.suffix == ".cif" else _sse_records_pdb)(text, chain_id)
+    recs = (_sse_records_cif if _is_mmcif(text) else _sse_records_pdb)(text, chain_id)
     rng = {i: ((lo[0], lo[1]), (hi[0], hi[1])) for i, (_, lo, hi, _) in enumerate(recs)}
     out = [Unit(path.stem, chain_id, f"helix{lo[0]}-{hi[0]}", (rng[i],), "")
            for i, (kind, lo, hi, _) in enumerate(recs) if kind == "a"]
@@ -110,7 +118,7 @@ def citation(phi_file: Path) -> str:
         if line.startswith("# Citation"):
             text = line.split(":", 1)[1].strip()
             return text.split(", PMID")[0].replace('"', "'")
-    return phi_file.name
+    raise SystemExit(f"{phi_file}: no '# Citation' header line (every row cites its paper)")
 
 
 def _range_text(unit: Unit) -> str:
@@ -138,7 +146,10 @@ def main() -> None:
         keys = [_rkey(r) for r in ch.residue_ids]
         contacts = native_contacts(ch.coords)
         phi = usable_phi(phi_file)
-        mine, m = staged(sse_units(resolve(pid), "A"), keys, contacts, ch.residue_ids, phi)
+        mine, m = staged(sse_units(resolve(pid), ch.chain_id), keys, contacts, ch.residue_ids, phi)
+        if not any(u.stage for u, _, _ in mine):
+            print(f"{pid}: no unit staged (HELIX/SHEET records of chain {ch.chain_id}: "
+                  f"{len(mine)} units with contacts)", file=sys.stderr)
         derived.append((pid, phi_file, mine))
         if pid not in with_rows:
             continue
@@ -153,18 +164,20 @@ def main() -> None:
         if not a.csv:
             print(f"| {pid} | {n} | {f'{s:.2f}' if n else '–'} | {same} of {len(given)} |")
     if not a.csv:
-        print(f"| overall | {pairs} | {total / pairs:.2f} | {same_total} of {staged_total} |\n")
+        score = f"{total / pairs:.2f}" if pairs else "–"
+        print(f"| overall | {pairs} | {score} | {same_total} of {staged_total} |\n")
         for pid, _, mine in derived:
             if pid in with_rows:
                 continue
             print(f"{pid}: " + "; ".join(f"{u.name} Φ {f:.2f} ({n}) {u.stage or '–'}"
                                           for u, f, n in mine))
         return
+    print(HEADER, end="")
     for pid, phi_file, mine in derived:
         cite = citation(phi_file)
         for u, f, n in mine:
             if u.stage:
-                print(f"{pid},A,{u.name},{_range_text(u)},{u.stage},phi,"
+                print(f"{pid},{u.chain},{u.name},{_range_text(u)},{u.stage},phi,"
                       f"\"{cite} (mean Φ {f:.2f} over {n} residues of data/phi/{phi_file.name}; "
                       f"stage by the rule of benchmarks/rows_from_phi.py)\",unchecked")
 

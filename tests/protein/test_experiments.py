@@ -525,3 +525,16 @@ def test_a_structure_path_is_read_beside_the_experiments_file(tmp_path, monkeypa
     with open(tmp_path / "cmp" / "compare.csv") as fh:
         (row,) = list(csv.DictReader(fh))
     assert int(row["exp_pairs"]) == 1
+
+
+def test_the_phi_derived_file_is_what_its_script_writes(data_dir):
+    """data/experiments_phi.csv is exactly `python benchmarks/rows_from_phi.py --csv`: no row
+    edited, dropped or added by hand, and the rule re-run on today's Φ files gives the same."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "rows_from_phi.py"
+    out = subprocess.run([sys.executable, str(script), "--csv"], capture_output=True, text=True,
+                         check=True, timeout=120).stdout
+    assert out == (data_dir / "experiments_phi.csv").read_text()
