@@ -7,7 +7,7 @@ them). Its Φ is the mean of the Φ-values, clipped to [0, 1], of the residues i
 that have a usable value (``reliable`` = 1 where the file has that column, else Φ within
 [−0.5, 1.5]); a unit needs two such residues. Φ-values are read within a protein (a
 transition state is structured in some parts more than in others), so the rule, fixed before
-any pathway was scored on these proteins, is relative: with m the mean Φ of the protein's units,
+any pathway's unit order was scored on the four proteins without paper-mapped rows, is relative: with m the mean Φ of the protein's units,
 a unit is **early** when its Φ is at least m + DELTA and **late** when at most m − DELTA
 (DELTA = 0.05); units between are left out.
 
