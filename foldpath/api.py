@@ -94,7 +94,7 @@ def read_phi(phi_file):
     import pandas as pd
 
     from .errors import ParameterError
-    from .protein.regions import shipped
+    from .protein.shipped import shipped
 
     try:
         phi = pd.read_csv(shipped(phi_file), comment="#", dtype={"residue": str})

@@ -20,7 +20,7 @@ __all__ = ["thesis_table", "kendall_agreement", "CompareRow", "compare_proteins"
 
 
 def thesis_table() -> dict:
-    from .protein.regions import data_dir
+    from .protein.shipped import data_dir
 
     rows = {}
     with open(data_dir() / "thesis_table_4_5.csv") as fh:

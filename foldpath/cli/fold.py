@@ -39,7 +39,7 @@ def cmd_fold(args) -> int:
                            gaps=args.gaps)
     params = fold_params(args, preset_sep=args.preset == "thesis", residues=chain.n_residues)
     out = Path(args.out) if args.out else Path("foldpath-out") / chain.pdb_id
-    from ..protein.regions import shipped
+    from ..protein.shipped import shipped
 
     inputs = [shipped(f) for f in (chain.source, args.phi, args.start_pdb) if f]
     inputs = [f for f in inputs if f.exists()]

@@ -80,7 +80,7 @@ def contact_weights(contacts: np.ndarray, p: int, scheme: str, residue_names=Non
 def _energy_table() -> tuple:
     global _ENERGIES
     if _ENERGIES is None:
-        from .regions import data_dir
+        from .shipped import data_dir
 
         lines = [ln for ln in (data_dir() / "contact_energies_mj1996.csv").read_text().splitlines()
                  if ln.strip() and not ln.startswith("#")]

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, SelectionError
-from .regions import shipped
+from .shipped import shipped
 from .structure import _rkey, parse_residue_range, residue_run
 
 __all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS",
@@ -70,7 +70,7 @@ def _beside(pdb: str, folder: Path) -> str:
 def read_experiments(path: str | Path) -> list[Unit]:
     """Every unit of an experiments file; a bad row is an error naming the file and the line.
     ``data/experiments.csv`` (or another ``data/…`` name) that is not in the current folder is
-    the shipped file (``regions.shipped``)."""
+    the shipped file (``shipped.shipped``)."""
     path = shipped(path)
     if not path.is_file():
         raise ParameterError("no such experiments file", str(path))

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..errors import FetchError, StructureError
 from .files import exclusive_beside
-from .regions import data_dir, shipped
+from .shipped import data_dir, shipped
 
 __all__ = ["resolve", "cache_dir", "download", "ID_PATTERN"]
 
@@ -95,7 +95,7 @@ def download(pid: str) -> Path:
 
 def resolve(arg: str) -> Path:
     """A structure path for ``arg``: an existing file, else a shipped ``data/…`` file as the
-    docs name them (``regions.shipped``), else a PDB ID (data/, cache, RCSB)."""
+    docs name them (``shipped.shipped``), else a PDB ID (data/, cache, RCSB)."""
     path = shipped(arg)
     if path.exists():
         return path

@@ -4,37 +4,15 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 
 from ..errors import SelectionError
+from .shipped import data_dir
 from .structure import SSE, Chain, _rkey, residue_run
 
-__all__ = ["parse_regions", "apply_regions", "thesis_preset", "data_dir", "PRESETS"]
+__all__ = ["parse_regions", "apply_regions", "thesis_preset", "PRESETS"]
 
 PRESETS = ("thesis",)
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-
-
-def data_dir() -> Path:
-    """The shipped data (structures, presets, the thesis's tables) inside the package, so a wheel
-    works anywhere (``FOLDPATH_DATA`` overrides)."""
-    import os
-    from importlib.resources import files
-
-    env = os.environ.get("FOLDPATH_DATA")
-    return Path(env) if env else Path(str(files("foldpath") / "data"))
-
-
-def shipped(path: str | Path) -> Path:
-    """``path`` itself when it exists; else, for a path ``data/…`` (how the README and the help
-    name the shipped experiments and Φ files), that file of the shipped data, so the commands
-    work from any folder and from a wheel; else ``path`` unchanged (the caller says it is
-    missing)."""
-    p = Path(path)
-    if p.exists() or len(p.parts) < 2 or p.parts[0] != "data" or ".." in p.parts:
-        return p
-    alt = data_dir().joinpath(*p.parts[1:])
-    return alt if alt.is_file() else p
 
 
 _RANGE = r"(-?\d+[A-Za-z]?)-(-?\d+[A-Za-z]?)"  # START-END, PDB numbers with insertion codes

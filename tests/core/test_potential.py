@@ -203,7 +203,7 @@ def test_contact_weights_follow_their_definitions():
 
 def test_mj_contact_weights_are_the_table_s_energies_at_mean_one():
     from foldpath.protein.energetics import contact_weights
-    from foldpath.protein.regions import data_dir
+    from foldpath.protein.shipped import data_dir
 
     rows = [ln.split(",") for ln in (data_dir() / "contact_energies_mj1996.csv").read_text()
             .splitlines() if ln.strip() and not ln.startswith("#")]
