@@ -497,6 +497,9 @@ def test_shipped_files_are_found_from_any_folder(tmp_path, monkeypatch, data_dir
     with pytest.raises(ParameterError, match="no such experiments file") as e:
         read_experiments("data/nope.csv")
     assert "data/nope.csv" in str(e.value)
+    # a data folder of the user's own: a name missing there is not replaced by the shipped file
+    with pytest.raises(ParameterError, match="no such experiments file"):
+        read_experiments("data/experiments_phi.csv")
 
 
 def test_a_structure_path_is_read_beside_the_experiments_file(tmp_path, monkeypatch, data_dir):
