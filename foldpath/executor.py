@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from .errors import ParameterError, RunError
+from .files import exclusive_beside
 
 __all__ = ["run_indexed", "read_rows", "check_rows", "check_identity", "new_folder"]
 
@@ -97,9 +98,8 @@ def check_identity(out: Path, ident: dict, name: str = "batch.json") -> None:
             )
     else:
         out.mkdir(parents=True, exist_ok=True)
-        tmp = f.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(ident, indent=2, allow_nan=False) + "\n")
-        os.replace(tmp, f)
+        with exclusive_beside(f) as tmp:
+            tmp.write_text(json.dumps(ident, indent=2, allow_nan=False) + "\n")
 
 
 @contextlib.contextmanager
@@ -199,12 +199,10 @@ def run_indexed(
             _run_pool(fn, shared, todo, workers, rows, record)
     bar.close()
     if all(i in rows for i in range(n)):
-        tmp = path.with_suffix(".csv.tmp")
-        with open(tmp, "w") as fh:
+        with exclusive_beside(path) as tmp, open(tmp, "w") as fh:
             fh.write(header)
             for i in sorted(rows):
                 fh.write(rows[i])
-        os.replace(tmp, path)
     return rows
 
 

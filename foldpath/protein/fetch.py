@@ -15,7 +15,7 @@ import urllib.request
 from pathlib import Path
 
 from ..errors import FetchError, StructureError
-from .files import exclusive_beside
+from ..files import exclusive_beside
 from .shipped import data_dir, shipped
 
 __all__ = ["resolve", "cache_dir", "download", "ID_PATTERN"]

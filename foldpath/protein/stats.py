@@ -6,10 +6,10 @@ Fig. 4.9, is drawn by ``foldpath.plot``).
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..files import exclusive_beside
 from .contacts import pretty
 from .io import read_starts
 
@@ -19,9 +19,8 @@ __all__ = ["write_stats", "load_stats", "format_sequences", "format_sequence_tab
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    with exclusive_beside(path) as tmp:
+        tmp.write_text(text)
 
 
 def sequence_counts(df):

@@ -100,7 +100,7 @@ def random_coil(p: int, seed: int = 0, bond: float = 3.8, clear: float = 4.0) ->
 def main(argv=None) -> int:
     import argparse
 
-    from .files import exclusive_beside
+    from ..files import exclusive_beside
     from .output import write_chain_pdb
 
     ap = argparse.ArgumentParser(prog="python -m foldpath.protein.synthetic",

@@ -272,7 +272,7 @@ def test_a_file_written_whole_replaces_its_target_or_leaves_nothing(tmp_path):
     followed (the name is fresh and created exclusively)."""
     import os
 
-    from foldpath.protein.files import exclusive_beside
+    from foldpath.files import exclusive_beside
 
     target = tmp_path / "t.pdb"
     target.write_text("old")

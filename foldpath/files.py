@@ -1,5 +1,9 @@
 """A file written whole: into a fresh name beside its target, then moved onto it.
 
+The files foldpath writes one at a time into a folder others may read while it runs (the
+cache's downloads, synthetic natives, a batch's tables and identity) go through here, so a
+reader never sees one half-written; a fold's folder is written whole as a folder instead
+(``protein.output.atomic_dir``).
 ``tempfile.mkstemp`` would make the file 0600, unreadable to the other users and tools a cache
 or a PDB file is for; a plain ``open`` of a guessable name could follow a link planted there in a
 folder others may write to. The name here is random, created exclusively (never an existing
