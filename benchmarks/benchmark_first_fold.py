@@ -4,9 +4,12 @@ Each run is a fresh process (`foldpath fold data/1BDD.pdb` through the API, its 
 NUMBA_CACHE_DIR), the settings alternating; prints each run's wall and CPU (user + sys of the
 process and its children) and the best of each setting. ``--light`` compares instead the
 driver's final module optimised by one LLVM pipeline (the default, ``core/_finalopt.py``) and by
-numba's two (``FOLDPATH_LIGHT_DRIVER=0``), both on two cores.
+numba's two (``FOLDPATH_LIGHT_DRIVER=0``), both on two cores. ``--install`` times what a new
+user meets: a fresh clone of this checkout's HEAD, a fresh venv, ``pip install -e .`` (which
+compiles a fold's kernels, ``foldpath/_build.py``) and ``foldpath fold data/1BDD.pdb``, beside the
+same with ``FOLDPATH_PRECOMPILE=0`` (the kernels compiled by the first fold).
 
-    python benchmarks/benchmark_first_fold.py --repeats 3 [--light]
+    python benchmarks/benchmark_first_fold.py --repeats 3 [--light | --install]
 """
 
 from __future__ import annotations
@@ -42,13 +45,42 @@ def one(settings: dict, pdb: Path) -> tuple[float, float]:
     return wall, cpu
 
 
+def installed(settings: dict) -> tuple[float, float]:
+    """(install s, first fold s), wall, of a fresh clone of HEAD in a fresh venv, ``settings``
+    added to the install's environment."""
+    with tempfile.TemporaryDirectory(prefix="foldpath-install-") as tmp:
+        clone = Path(tmp) / "foldpath"
+        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        subprocess.run([sys.executable, "-m", "venv", str(clone / ".venv")], check=True)
+        env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
+        t0 = time.perf_counter()
+        subprocess.run([str(clone / ".venv/bin/pip"), "install", "-q", "-e", "."], cwd=clone,
+                       env=dict(env, **settings), check=True, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
+        t1 = time.perf_counter()
+        subprocess.run([str(clone / ".venv/bin/foldpath"), "fold", "data/1BDD.pdb"], cwd=clone,
+                       env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return t1 - t0, time.perf_counter() - t1
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--pdb", type=Path, default=ROOT / "data" / "1BDD.pdb")
     ap.add_argument("--light", action="store_true",
                     help="one LLVM pipeline for the driver against numba's two, on two cores")
+    ap.add_argument("--install", action="store_true",
+                    help="fresh clone, venv, pip install -e . and the first fold; with and "
+                         "without the install's compile")
     args = ap.parse_args(argv)
+    if args.install:
+        for r in range(args.repeats):
+            for label, env in (("compiled by the install", {}),
+                               ("FOLDPATH_PRECOMPILE=0", {"FOLDPATH_PRECOMPILE": "0"})):
+                inst, first = installed(env)
+                print(f"run {r + 1}, {label:23s}: install {inst:5.1f} s, first fold "
+                      f"{first:5.1f} s, together {inst + first:5.1f} s", flush=True)
+        return 0
     if args.light:
         settings = (("one pipeline", {"FOLDPATH_COMPILE_SPLIT": "1"}),
                     ("two pipelines", {"FOLDPATH_COMPILE_SPLIT": "1",

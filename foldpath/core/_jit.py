@@ -4,7 +4,9 @@ numba checks only a kernel's own source file before it loads the kernel from its
 that calls into another module keeps the callee it was compiled with after that module changed
 (an update, an edit), which gives stale results or a crash. So the caches are dropped whenever any
 kernel source changes: ``drop_stale_caches`` compares a hash of every ``*.py`` here (and numba's
-version) with the one recorded beside the caches. Skipped when ``NUMBA_CACHE_DIR`` moves the
+and numpy's versions) with the one recorded beside the caches: an editable install compiles
+the caches in its build environment (``foldpath._build``), whose numba and numpy may differ
+from those the package then runs with. Skipped when ``NUMBA_CACHE_DIR`` moves the
 caches elsewhere.
 """
 
@@ -30,8 +32,11 @@ STAMP = "foldpath-kernels.sha256"
 
 
 def sources_digest(src: Path) -> str:
-    """A hash of every ``*.py`` in ``src`` (names and contents) and of numba's version."""
-    h = hashlib.sha256(numba.__version__.encode())
+    """A hash of every ``*.py`` in ``src`` (names and contents) and of numba's and numpy's
+    versions."""
+    import numpy
+
+    h = hashlib.sha256(f"{numba.__version__} {numpy.__version__}".encode())
     for f in sorted(src.glob("*.py")):
         h.update(f.name.encode())
         h.update(f.read_bytes())

@@ -1,0 +1,71 @@
+"""The build backend: setuptools', and an editable install that compiles the kernels a fold uses.
+
+A fold's numba kernels take about half a minute of CPU to compile the first time
+(docs/performance.md), and numba caches them beside their sources. An editable install
+(``pip install -e .``) runs from the checkout, so the cache written there at install time is the
+one the first ``foldpath fold`` loads: after ``build_editable`` this backend runs
+``core.integrate.compile_drivers`` in the build environment (numpy and numba are added to its
+requirements for that), which compiles the chain driver of chains under
+``core.integrate.PARALLEL_FROM`` beads. The install takes that much longer; the first fold of a
+small protein starts at once. A longer chain's first fold compiles the driver of the pair loop in
+blocks, as every fold did before.
+
+The cache is used only by the same numba, numpy and kernel sources it was compiled with
+(``core._jit.sources_digest``): any other install finds it stale, drops it and compiles as
+before. A compile that fails, or ``FOLDPATH_PRECOMPILE=0``, leaves the install as it was.
+Wheels and sdists are setuptools' own (an installed wheel's sources are new files, which a cache
+written here would not match).
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from setuptools import build_meta as _setuptools
+from setuptools.build_meta import (  # noqa: F401  (the hooks this backend passes through)
+    build_sdist,
+    build_wheel,
+    get_requires_for_build_sdist,
+    get_requires_for_build_wheel,
+    prepare_metadata_for_build_editable,
+    prepare_metadata_for_build_wheel,
+)
+
+ENV = "FOLDPATH_PRECOMPILE"  # "0": an editable install compiles nothing
+ROOT = Path(__file__).resolve().parent.parent
+TIMEOUT = 600.0  # s; a compile that takes longer is left to the first fold
+# the child process: loads (or compiles) what a plain fold's warm-up loads, which is all that a
+# fold of a chain under PARALLEL_FROM beads compiles
+CHILD = ("import sys, time; from foldpath.core.integrate import compile_drivers; "
+         "t0 = time.perf_counter(); compile_drivers(plain_only=True, blocks=False, serial=True); "
+         "print(f'foldpath: kernels compiled in {time.perf_counter() - t0:.1f} s', "
+         "file=sys.stderr)")
+
+
+def get_requires_for_build_editable(config_settings=None):
+    extra = [] if os.environ.get(ENV) == "0" else ["numpy>=1.24", "numba>=0.58"]
+    return _setuptools.get_requires_for_build_editable(config_settings) + extra
+
+
+def build_editable(wheel_directory, config_settings=None, metadata_directory=None):
+    name = _setuptools.build_editable(wheel_directory, config_settings, metadata_directory)
+    if os.environ.get(ENV) != "0":
+        precompile()
+    return name
+
+
+def precompile() -> bool:
+    """Compile the kernels of a small chain's fold into the checkout's numba cache, in a child
+    process; True when it succeeded. Never raises: the first fold compiles what is missing."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT),
+                                                                    os.environ.get("PYTHONPATH")])))
+    env.pop("NUMBA_CACHE_DIR", None)  # the cache a fold from this checkout reads
+    print("foldpath: compiling the kernels of a fold (about half a minute) ...", file=sys.stderr,
+          flush=True)
+    try:
+        done = subprocess.run([sys.executable, "-c", CHILD], cwd=ROOT, env=env,
+                              timeout=TIMEOUT)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return done.returncode == 0
