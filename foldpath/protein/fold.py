@@ -111,8 +111,9 @@ def warm_up(announce: bool = True, everything: bool = False, blocks: bool = Fals
     """Load (or compile) the run kernel once, so ``run_seconds`` measures the run alone.
 
     The first call after an install compiles the numba kernels (docs/performance.md: about 30 s
-    of CPU time, on two cores where there are: ``core/_split.py``) and caches them on disk;
-    later processes load them in well under a second. With ``announce``, a call that takes longer than a second says so on stderr, and how long it took.
+    of CPU time, on two cores where there are: ``core/_split.py``) and caches them on disk,
+    unless an editable install compiled them (``foldpath/_build.py``); later processes load them
+    in well under a second. With ``announce``, a call that takes longer than a second says so on stderr, and how long it took.
     ``everything`` also compiles the kernels only the fallback unfolding uses (its straight join
     and formation steps) and the drivers of the contact tier and of the robots' partial
     information, which a run otherwise compiles when it first needs them (`foldpath warm-up`
