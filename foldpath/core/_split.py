@@ -71,12 +71,40 @@ class _Awaited:
         return getattr(self._inner, name)
 
 
+def _seed(tmp: str, callees) -> None:
+    """Copy the cache files this process has for ``callees``' source directories into the cache
+    directory ``tmp`` where numba, given ``NUMBA_CACHE_DIR=tmp``, looks for them, so the second
+    process loads what this one has already compiled (the plain driver's callees, when the
+    driver of the pair loop in blocks is compiled after it) instead of compiling it again. Data
+    files before indexes (numba replaces each file whole). Anything that fails is left out: the
+    second process compiles what it lacks."""
+    from numba.core.caching import UserProvidedCacheLocator
+
+    done = set()
+    for d in callees:
+        try:
+            py_file = d.py_func.__code__.co_filename
+            own = Path(d._cache._cache_path)
+            if own in done:
+                continue
+            done.add(own)
+            dst = Path(tmp, UserProvidedCacheLocator.get_suitable_cache_subpath(py_file))
+            dst.mkdir(parents=True, exist_ok=True)
+            for pattern in ("*.nbc", "*.nbi"):
+                for f in own.glob(pattern):
+                    shutil.copyfile(f, dst / f.name)
+        except Exception:  # noqa: BLE001 - no seed: the second process compiles it all
+            continue
+
+
 class _Second:
     """The second process, its output read on a thread (so waiting for it can time out), and
-    its cache directory, removed when done."""
+    its cache directory (seeded with this process's cache of the ``callees``' sources), removed
+    when done."""
 
-    def __init__(self, child_argv, digest):
+    def __init__(self, child_argv, digest, callees=()):
         self.tmp = tempfile.mkdtemp(prefix=TMP_PREFIX)
+        _seed(self.tmp, callees)
         package_root = str(Path(__file__).resolve().parents[2])
         env = dict(os.environ, NUMBA_CACHE_DIR=self.tmp, **{DIGEST_ENV: digest},
                    PYTHONPATH=os.pathsep.join(filter(None, [package_root,
@@ -136,7 +164,7 @@ def second_core(kernel, args, callees, child_argv):
         return
     try:
         mine = {_source_dir(d): Path(d._cache._cache_path) for d in callees}
-        second = _Second(child_argv, _jit.SOURCES)
+        second = _Second(child_argv, _jit.SOURCES, callees)
     except Exception:  # noqa: BLE001 - no disk cache (or other internals), no process: as usual
         yield False
         return

@@ -55,6 +55,37 @@ def test_no_second_process_for_a_kernel_already_compiled(monkeypatch):
     assert started == []
 
 
+_LOADS = """
+import numpy as np
+from foldpath.core import _pairs, _split
+args = (np.zeros((6, 3)), np.ones(6), 2, 1.0, np.zeros((20, 2), dtype=np.int64))
+print(_split.is_cold(_pairs.near_pairs, args))
+"""
+
+
+def test_the_second_process_cache_is_seeded_with_what_this_one_has(tmp_path):
+    """What this process's cache holds for a callee, the second process (its NUMBA_CACHE_DIR a
+    directory of its own) loads instead of compiling it again: so a driver compiled after
+    another one (the blocks after the plain loop) compiles on the second core only what is new."""
+    from foldpath.core import _pairs, _split
+
+    x = np.array([[0.0, 0, 0], [3.8, 0, 0], [7.6, 0, 0], [11.4, 0, 0], [15.2, 0, 0], [19, 0, 0]])
+    _pairs.near_pairs(x, np.ones(6), 2, 1.0, np.zeros((20, 2), dtype=np.int64))  # in its cache
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+
+    def cold_there(cache):
+        out = subprocess.run([sys.executable, "-c", _LOADS], env=dict(env, NUMBA_CACHE_DIR=cache),
+                             capture_output=True, text=True, check=True).stdout.split()
+        return out[-1] == "True"
+
+    unseeded, seeded = tmp_path / "unseeded", tmp_path / "seeded"
+    unseeded.mkdir()
+    seeded.mkdir()
+    assert cold_there(str(unseeded))
+    _split._seed(str(seeded), [_pairs.near_pairs, _pairs.near_pairs])
+    assert not cold_there(str(seeded))
+
+
 _COLD = """
 import json, sys
 import numpy as np
