@@ -161,8 +161,14 @@ def run_indexed(
     scheduler: str | None = None,
     progress: bool = True,
     desc: str = "running",
+    warm: Callable[[], object] | None = None,
 ) -> dict[int, str]:
-    """Run ``fn(*shared, i)`` for every missing i < n, appending to ``path``; returns all rows."""
+    """Run ``fn(*shared, i)`` for every missing i < n, appending to ``path``; returns all rows.
+
+    Before worker processes start, ``warm()`` compiles (or loads) in this process every numba
+    specialization ``fn`` can compile, so that workers only load them from the disk cache
+    (``core.integrate.compile_drivers`` says why they must not compile at once). By default
+    ``compile_drivers()``: every specialization of the chain driver and of the free bodies."""
     rows, valid = check_rows(path, header, n)
     if not path.exists():
         path.write_text(header)
@@ -186,10 +192,11 @@ def run_indexed(
             bar.update(len(results))
 
         if todo and (workers > 1 or client is not None or scheduler):
-            # every kernel specialization compiled here first, so workers only load the cache
-            from .core.integrate import compile_drivers
+            if warm is None:
+                from .core.integrate import compile_drivers
 
-            compile_drivers()
+                warm = compile_drivers
+            warm()
         if todo and (client is not None or scheduler):
             _run_dask(client, scheduler, fn, shared, _chunks(todo, workers), record)
         elif todo and workers == 1:

@@ -639,8 +639,9 @@ def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool 
     numba numbers a kernel's cached specializations in the order one process compiled them, so
     worker processes that compile different specializations at once in an empty cache write
     their entries under the same numbers and a later load runs another specialization's code
-    (a crash). Whoever starts worker processes calls this first (``executor.run_indexed``); with
-    a filled cache it only loads (well under a second)."""
+    (a crash). Whoever starts worker processes calls this first (``executor.run_indexed``, unless
+    its caller names what the workers compile, its ``warm``); with a filled cache it only loads
+    (well under a second)."""
     if serial or not plain_only:
         _compile_chain_driver()
     if blocks:

@@ -16,10 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.integrate import PARALLEL_FROM, tiny_chain
 from ..errors import ParameterError
 from ..executor import check_identity, check_rows, new_folder, read_rows, run_indexed
 from .contacts import first_reach
-from .fold import FoldParams, fold
+from .fold import FoldParams, fold, warm_up
+from .reverse import warm_up_unfolding
 from .starts import perturbed_start, start_pool
 from .structure import SSE, Chain
 
@@ -162,7 +164,8 @@ def run_batch(
         check_identity(out, ident)
         rows = run_indexed(run_start, (chain, spec.params, pool, spec.seed, spec.magnitude, keys),
                            spec.starts, path, header, workers=workers, client=client,
-                           scheduler=scheduler, progress=progress, desc="folding")
+                           scheduler=scheduler, progress=progress, desc="folding",
+                           warm=lambda: warm_workers(chain, spec.params))
     if all(i in rows for i in range(spec.starts)):  # complete: the statistics
         from .stats import write_stats
 
@@ -170,6 +173,17 @@ def run_batch(
         if figures is not None:
             figures(out)
     return out
+
+
+def warm_workers(chain: Chain, params: FoldParams) -> None:
+    """Compile (or load) here every kernel specialization a start's fold of ``chain`` under
+    ``params`` can compile, before the workers start (``executor.run_indexed``): the driver of
+    the chain's length (the reference fold, which runs first with the same parameters, compiled
+    it and the contact tier's, so this loads) and, with the fallback on, the unfolding's own
+    kernels. Not the robots' or other lengths' drivers, which no start uses."""
+    warm_up(blocks=chain.n_residues >= PARALLEL_FROM)
+    if params.fallback == "unfold":
+        warm_up_unfolding(*tiny_chain())
 
 
 def refold_start(chain: Chain, ident: dict, index: int, frame_stride: int = 0):

@@ -61,13 +61,17 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progre
 
 
 def warm_up_unfolding(w_from, w_to, lengths):
-    """Compile the kernels of the straight join and of the formation steps on a tiny chain."""
+    """Compile the kernels of the straight join and of the formation steps on a tiny chain, for
+    bond lengths both writable and read-only (a loaded chain's are read-only: numba compiles
+    each kind on its own)."""
     p = lengths.shape[0] + 1
-    join = straight_join(w_from, w_to, lengths, 1.0, 2, 1.0, 0.25)
-    frames = np.stack([w_from, w_to])
-    frame_contacts(np.ascontiguousarray(lengths, dtype=float), frames, p - 2,
-                   np.zeros(1, dtype=np.int64), np.full(1, p - 1, dtype=np.int64), 7.0,
-                   np.arange(2, dtype=np.int64), np.full(1, -1, dtype=np.int64), np.empty(2))
+    frozen = np.array(lengths, dtype=float)
+    frozen.setflags(write=False)
+    for ls in (np.array(lengths, dtype=float), frozen):
+        join = straight_join(w_from, w_to, ls, 1.0, 2, 1.0, 0.25)
+        frame_contacts(ls, np.stack([w_from, w_to]), p - 2, np.zeros(1, dtype=np.int64),
+                       np.full(1, p - 1, dtype=np.int64), 7.0, np.arange(2, dtype=np.int64),
+                       np.full(1, -1, dtype=np.int64), np.empty(2))
     return join
 
 

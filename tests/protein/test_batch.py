@@ -12,6 +12,8 @@ from foldpath.protein import FoldParams, apply_regions, fold
 from foldpath.protein.batch import BatchSpec, run_batch
 from foldpath.protein.starts import perturbed_start, start_pool
 
+from conftest import DATA
+
 
 @pytest.fixture(scope="module")
 def bdd(chains):
@@ -173,3 +175,50 @@ def test_stats_reprints_without_recomputing(bdd, tmp_path, capsys):
     assert main(["stats", str(out)]) == 0
     text = capsys.readouterr().out
     assert "Percentage" in text and "converged starts" in text
+
+
+_WORKER_COMPILES = """
+import sys
+from dataclasses import replace
+import numba.core.event as ev
+from foldpath.api import load
+from foldpath.protein.batch import warm_workers
+from foldpath.protein.fold import FoldParams, extended_start, fold
+chain, params = load(sys.argv[1]), FoldParams()
+fold(chain, params)  # the batch's reference fold
+if sys.argv[2] == "ref":
+    sys.exit(0)
+if sys.argv[2] == "warm":
+    warm_workers(chain, params)
+seen = []
+class Seen(ev.Listener):
+    def on_start(self, event):
+        seen.append(getattr(getattr(event.data["dispatcher"], "py_func", None), "__name__", "?"))
+    def on_end(self, event):
+        pass
+ev.register("numba:compile", Seen())
+fold(chain, replace(params, seed=3), start=extended_start(chain, 160.0, 170.0))
+fold(chain, replace(params, max_steps=1, unfold_work=3000))  # a start the fallback unfolds
+print(" ".join(seen) or "-")
+"""
+
+
+@pytest.mark.integration
+def test_the_workers_warm_up_leaves_nothing_for_a_start_to_compile(tmp_path):
+    """A batch's workers compile nothing once the reference fold and ``warm_workers`` ran (in an
+    empty numba cache): neither a start's forward flow nor the fallback's unfolding. Without
+    ``warm_workers`` the unfolding's first use compiles (the check can fail)."""
+    import os
+    import shutil
+
+    pdb = str(DATA / "1BDD.pdb")
+
+    def run(how, cache):
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / cache))
+        return subprocess.run([sys.executable, "-c", _WORKER_COMPILES, pdb, how], env=env,
+                              capture_output=True, text=True, check=True).stdout.split()
+
+    run("ref", "a")  # a cache holding what the reference fold compiled
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    assert run("cold", "a") != ["-"]  # the unfolding compiled at its first use
+    assert run("warm", "b") == ["-"]
