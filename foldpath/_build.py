@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 from setuptools import build_meta as _setuptools
-from setuptools.build_meta import (  # noqa: F401  (the hooks this backend passes through)
+from setuptools.build_meta import (  # the hooks this backend passes through
     build_sdist,
     build_wheel,
     get_requires_for_build_sdist,
@@ -31,6 +31,10 @@ from setuptools.build_meta import (  # noqa: F401  (the hooks this backend passe
     prepare_metadata_for_build_editable,
     prepare_metadata_for_build_wheel,
 )
+
+__all__ = ["build_editable", "build_sdist", "build_wheel", "get_requires_for_build_editable",
+           "get_requires_for_build_sdist", "get_requires_for_build_wheel",
+           "prepare_metadata_for_build_editable", "prepare_metadata_for_build_wheel"]
 
 ENV = "FOLDPATH_PRECOMPILE"  # "0": an editable install compiles nothing
 ROOT = Path(__file__).resolve().parent.parent
