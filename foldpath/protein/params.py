@@ -175,6 +175,21 @@ def _whole_numbers(p: "FoldParams") -> None:
 INT_LIMIT = 2**62  # the largest whole-number parameter (kernels add to it in 64-bit integers)
 
 
+def _real_numbers(p: "FoldParams") -> None:
+    """Every ``float`` field as a Python float (an int or a numpy number is taken as the float it
+    is): numba compiles a kernel anew for an integer argument, and batch workers that did so at
+    once would write their cache entries under the same numbers. A bool or a non-number is a
+    ParameterError."""
+    for f in fields(p):
+        if f.type != "float":
+            continue
+        v = getattr(p, f.name)
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer,
+                                                                np.floating)):
+            raise ParameterError(f"{f.name} must be a number, not {v!r}")
+        object.__setattr__(p, f.name, float(v))
+
+
 _ESCAPE_NAMES = tuple(e for e in ESCAPES if e not in ("auto", "none"))
 
 
@@ -315,6 +330,7 @@ class FoldParams:
 
     def __post_init__(self):
         _whole_numbers(self)
+        _real_numbers(self)
         for ok, msg in _checks(self):
             if not ok:
                 raise ParameterError(msg)

@@ -182,3 +182,18 @@ def test_whole_number_fields_take_whole_floats_and_refuse_the_rest(name):
     for bad in (v + 0.5, math.nan, True, str(v)):
         with pytest.raises(ParameterError, match=f"{name} must be a whole number"):
             FoldParams(**{name: bad})
+
+
+@pytest.mark.parametrize("name", [f.name for f in FIELDS if f.type == "float"])
+def test_real_number_fields_are_floats_whatever_number_type_is_given(name):
+    """An int or a numpy number is the float it is (an int would make numba compile every kernel
+    that takes it again); a bool or text is a ParameterError naming the field."""
+    v = getattr(FoldParams(), name)
+    whole = int(v) if float(v).is_integer() else None
+    if whole is not None:
+        p = FoldParams(**{name: whole})
+        assert type(getattr(p, name)) is float and getattr(p, name) == v
+    assert type(getattr(FoldParams(**{name: np.float32(v)}), name)) is float
+    for bad in (True, str(v)):
+        with pytest.raises(ParameterError, match=f"{name} must be a number"):
+            FoldParams(**{name: bad})
