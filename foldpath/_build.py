@@ -12,7 +12,10 @@ blocks, as every fold did before.
 
 The cache is used only by the same numba, numpy and kernel sources it was compiled with
 (``core._jit.sources_digest``): any other install finds it stale, drops it and compiles as
-before. A compile that fails, or ``FOLDPATH_PRECOMPILE=0``, leaves the install as it was.
+before. A reinstall into an environment that has numba and numpy compiles with those
+(``compile_env``). A compile that fails does not fail the install (the first fold compiles);
+``FOLDPATH_PRECOMPILE=0`` skips it, and with it the build environment's numpy and numba (for an
+offline install without their wheels).
 Wheels and sdists are setuptools' own (an installed wheel's sources are new files, which a cache
 written here would not match).
 """
@@ -60,16 +63,35 @@ def build_editable(wheel_directory, config_settings=None, metadata_directory=Non
 
 
 def precompile() -> bool:
-    """Compile the kernels of a small chain's fold into the checkout's numba cache, in a child
-    process; True when it succeeded. Never raises: the first fold compiles what is missing."""
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT),
-                                                                    os.environ.get("PYTHONPATH")])))
-    env.pop("NUMBA_CACHE_DIR", None)  # the cache a fold from this checkout reads
+    """Compile the kernels of a small chain's fold into the numba cache a fold from this
+    checkout reads (beside the sources, or where ``NUMBA_CACHE_DIR`` says), in a child process;
+    True when it succeeded. Never raises: the first fold compiles what is missing."""
     print("foldpath: compiling the kernels of a fold (about half a minute) ...", file=sys.stderr,
           flush=True)
     try:
-        done = subprocess.run([sys.executable, "-c", CHILD], cwd=ROOT, env=env,
+        done = subprocess.run([sys.executable, "-c", CHILD], cwd=ROOT, env=compile_env(),
                               timeout=TIMEOUT)
     except (OSError, subprocess.SubprocessError):
         return False
     return done.returncode == 0
+
+
+def compile_env() -> dict:
+    """The child's environment. pip's build environment is this interpreter with its own
+    packages put first (``PYTHONPATH``, ``PYTHONNOUSERSITE``): without them the child sees the
+    target environment's own packages. When those include numba and numpy (a reinstall), the
+    child uses them, the ones the package will run with; a cache compiled by the build
+    environment's newer numba would be dropped by the first fold, and its compile would drop the
+    valid one (``core._jit.drop_stale_caches``). Otherwise (a first install) the child compiles
+    with the build environment's, which pip resolves as it resolves the install's."""
+    outside = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONNOUSERSITE")}
+    outside["PYTHONPATH"] = str(ROOT)
+    try:
+        probe = subprocess.run([sys.executable, "-c", "import numba, numpy"], env=outside,
+                               capture_output=True, timeout=120)
+        if probe.returncode == 0:
+            return outside
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [
+        str(ROOT), os.environ.get("PYTHONPATH")])))

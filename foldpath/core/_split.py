@@ -77,18 +77,20 @@ def _seed(tmp: str, callees) -> None:
     process loads what this one has already compiled (the plain driver's callees, when the
     driver of the pair loop in blocks is compiled after it) instead of compiling it again. Data
     files before indexes (numba replaces each file whole). Anything that fails is left out: the
-    second process compiles what it lacks."""
-    from numba.core.caching import UserProvidedCacheLocator
-
+    second process compiles what it lacks. The second process imports the package from its
+    resolved path (``_Second``), so its sources' paths, and numba's cache subfolders named after
+    them, are the resolved ones."""
     done = set()
     for d in callees:
         try:
-            py_file = d.py_func.__code__.co_filename
+            from numba.core.caching import _CacheLocator  # numba's name since 0.58 at least
+
+            py_file = str(Path(d.py_func.__code__.co_filename).resolve())
             own = Path(d._cache._cache_path)
             if own in done:
                 continue
             done.add(own)
-            dst = Path(tmp, UserProvidedCacheLocator.get_suitable_cache_subpath(py_file))
+            dst = Path(tmp, _CacheLocator.get_suitable_cache_subpath(py_file))
             dst.mkdir(parents=True, exist_ok=True)
             for pattern in ("*.nbc", "*.nbi"):
                 for f in own.glob(pattern):
@@ -104,20 +106,23 @@ class _Second:
 
     def __init__(self, child_argv, digest, callees=()):
         self.tmp = tempfile.mkdtemp(prefix=TMP_PREFIX)
+        try:
+            self._start(child_argv, digest, callees)
+        except BaseException:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            raise
+
+    def _start(self, child_argv, digest, callees):
         _seed(self.tmp, callees)
         package_root = str(Path(__file__).resolve().parents[2])
         env = dict(os.environ, NUMBA_CACHE_DIR=self.tmp, **{DIGEST_ENV: digest},
                    PYTHONPATH=os.pathsep.join(filter(None, [package_root,
                                                             os.environ.get("PYTHONPATH")])))
         verbose = os.environ.get(ENV) == "verbose"
-        try:
-            # stdin stays open while this process lives: the second one ends at its end of file
-            self.proc = subprocess.Popen([sys.executable, *child_argv], env=env,
-                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                         stderr=None if verbose else subprocess.DEVNULL)
-        except OSError:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            raise
+        # stdin stays open while this process lives: the second one ends at its end of file
+        self.proc = subprocess.Popen([sys.executable, *child_argv], env=env,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=None if verbose else subprocess.DEVNULL)
         self.out = []
         self.reader = threading.Thread(target=lambda: self.out.append(self.proc.stdout.read()),
                                        daemon=True)

@@ -60,3 +60,25 @@ def test_the_install_compile_is_all_a_small_fold_compiles(tmp_path):
     subprocess.run([sys.executable, "-c", fold], env=env, check=True, cwd=tmp_path,
                    capture_output=True)
     assert _cache_files(cache) == before
+
+
+def test_the_compile_runs_with_the_target_environments_numba_when_it_has_one(monkeypatch):
+    """Inside pip's build environment (its packages first through PYTHONPATH and
+    PYTHONNOUSERSITE) the child leaves those out when the interpreter's own environment has
+    numba and numpy, so it compiles with the versions the package will run with; otherwise it
+    keeps them. A NUMBA_CACHE_DIR of the user's is kept (their folds read it)."""
+    monkeypatch.setenv("PYTHONPATH", "/pip-build-env/site")
+    monkeypatch.setenv("PYTHONNOUSERSITE", "1")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/somewhere/numba")
+    env = _build.compile_env()  # this test's interpreter has numba and numpy
+    assert env["PYTHONPATH"] == str(_build.ROOT) and "PYTHONNOUSERSITE" not in env
+    assert env["NUMBA_CACHE_DIR"] == "/somewhere/numba"
+    real_run = subprocess.run
+
+    def no_numba(cmd, **kw):
+        return real_run([sys.executable, "-c", "raise SystemExit(1)"], **kw)
+
+    monkeypatch.setattr(_build.subprocess, "run", no_numba)
+    env = _build.compile_env()
+    assert env["PYTHONPATH"].split(os.pathsep) == [str(_build.ROOT), "/pip-build-env/site"]
+    assert env["PYTHONNOUSERSITE"] == "1"
