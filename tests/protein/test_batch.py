@@ -222,3 +222,29 @@ def test_the_workers_warm_up_leaves_nothing_for_a_start_to_compile(tmp_path):
     shutil.copytree(tmp_path / "a", tmp_path / "b")
     assert run("cold", "a") != ["-"]  # the unfolding compiled at its first use
     assert run("warm", "b") == ["-"]
+
+
+def test_a_batch_warms_its_workers_with_warm_workers(bdd, tmp_path, monkeypatch):
+    """run_batch hands the executor its own warm-up (warm_workers on its chain and parameters),
+    not the executor's default of every specialization."""
+    from foldpath.protein import batch as batch_mod
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def capture(*args, **kw):
+        seen["warm"] = kw.get("warm")
+        raise Stop
+
+    monkeypatch.setattr(batch_mod, "run_indexed", capture)
+    spec = BatchSpec(starts=2, params=FoldParams())
+    chain = bdd[0]
+    with pytest.raises(Stop):
+        run_batch(chain, spec, tmp_path / "b", progress=False)
+    called = []
+    monkeypatch.setattr(batch_mod, "warm_workers", lambda chain, params: called.append(
+        (chain, params)))
+    seen["warm"]()
+    assert called == [(chain, spec.params)]
