@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .core.integrate import compile_free_bodies
 from .errors import ParameterError
 from .robotics.independent import (
     SweepSpec, goals_at_tightness, packed_configuration, run_one, run_sweep, sphere_starts,
@@ -145,7 +146,8 @@ def _run_sweep(name: str, out: Path, runs: int, workers, progress: bool) -> pd.D
     else:
         spec = ScalingSpec(runs=runs)
         run_sweep(_scaling_task, spec, _scaling_scenarios(spec), folder, SCALING_COLUMNS,
-                  _summarize_scaling, workers=workers, progress=progress, desc=name)
+                  _summarize_scaling, workers=workers, progress=progress, desc=name,
+                  warm=compile_free_bodies)
     return pd.read_csv(folder / "runs.csv")
 
 

@@ -629,12 +629,13 @@ def _compile_chain_driver(**kw) -> None:
         _driver.drive_chain(*args)
 
 
-def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool = True) -> None:
+def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool = True,
+                    tier: bool = True, free: bool = True) -> None:
     """Compile (or load from the cache) every specialization of the chain driver and of the free
     bodies' kernels, on tiny inputs: the plain chain run (with ``serial``, the pair loop of
     chains under PARALLEL_FROM beads; with ``blocks``, its blocks, of longer chains) and, unless
-    ``plain_only``, the contact tier's, the robots' partial information and noisy readings, and
-    the free bodies with and without noise.
+    ``plain_only``, the contact tier's (``tier``), the robots' partial information and noisy
+    readings, and the free bodies (``free``: :func:`compile_free_bodies`).
 
     numba numbers a kernel's cached specializations in the order one process compiled them, so
     worker processes that compile different specializations at once in an empty cache write
@@ -648,9 +649,17 @@ def compile_drivers(plain_only: bool = False, blocks: bool = True, serial: bool 
         _compile_chain_driver(parallel=True)
     if plain_only:
         return
-    _compile_chain_driver(tier=True)
+    if tier:
+        _compile_chain_driver(tier=True)
     _compile_chain_driver(sensing=10.0)
     _compile_chain_driver(noise_std=0.1)
+    if free:
+        compile_free_bodies()
+
+
+def compile_free_bodies() -> None:
+    """Compile (or load) the free bodies' kernels: plain, with noisy readings, with partial
+    sensing and with each body's own γ (the robots' independent scenarios)."""
     x0 = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]])
     for kw in ({}, {"noise_std": 0.1}, {"sensing": 3.0}, {"gamma": "own"}):
         run_free_bodies(x0, x0[::-1].copy() + 1.0, np.full(2, 0.5), 20.0, max_steps=3, **kw)

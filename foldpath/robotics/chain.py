@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import geometry as G
-from ..core.integrate import EscapePolicy, StepRule, run_chain
+from ..core.integrate import PARALLEL_FROM, EscapePolicy, StepRule, compile_drivers, run_chain
 from ..errors import ParameterError
 from .independent import SweepSpec, nrc, run_sweep, summary_table, tightness
 
@@ -201,7 +201,14 @@ def run_chain_experiment(spec: ChainExperimentSpec, out: str | Path, workers=Non
     """Run (or resume) a chain experiment into ``out``: runs.csv, summary.csv (and, through
     ``figures``, <experiment>.png)."""
     return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
-                     scheduler, progress, "chains", figures)
+                     scheduler, progress, "chains", figures, warm=lambda: warm_chain_runs(spec.p))
+
+
+def warm_chain_runs(p: int) -> None:
+    """Compile (or load) every chain-driver specialization a chain sweep of ``p`` robots uses,
+    before its workers start: the plain run (and the pair loop in blocks from PARALLEL_FROM
+    robots on), partial sensing and noisy readings; not the contact tier or the free bodies."""
+    compile_drivers(blocks=p >= PARALLEL_FROM, tier=False, free=False)
 
 
 def summarize(out: Path, spec: ChainExperimentSpec):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.integrate import run_free_bodies
+from ..core.integrate import compile_free_bodies, run_free_bodies
 from ..errors import ParameterError
 
 __all__ = [
@@ -292,10 +292,11 @@ def scenario_for(spec: ExperimentSpec) -> Scenario:
 
 
 def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=None,
-              scheduler=None, progress=True, desc="robots", figures=None) -> Path:
+              scheduler=None, progress=True, desc="robots", figures=None, warm=None) -> Path:
     """Every (swept value, start) pair of ``spec`` through the shared resumable executor; then
     summary.csv, and ``figures(out, spec, summary)`` if given (the CLI passes
-    ``foldpath.plot.write_sweep_figure``)."""
+    ``foldpath.plot.write_sweep_figure``). ``warm``: what the workers compile, compiled here
+    before they start (the executor's default: every specialization)."""
     from ..executor import check_identity, new_folder, run_indexed
 
     out = Path(out)
@@ -304,7 +305,7 @@ def run_sweep(task, spec, scen, out, columns, summarize, workers=None, client=No
         check_identity(out, spec.identity(), "experiment.json")
         run_indexed(task, (spec, scen), n, out / "runs.csv", ",".join(columns) + "\n",
                     workers=workers, client=client, scheduler=scheduler, progress=progress,
-                    desc=desc)
+                    desc=desc, warm=warm)
     summ = summarize(out, spec)
     if figures is not None:
         figures(out, spec, summ)
@@ -337,7 +338,7 @@ def run_experiment(spec: ExperimentSpec, out: str | Path, workers=None, client=N
     """Run (or resume) an experiment into ``out``: runs.csv, summary.csv (and, through
     ``figures``, <experiment>.png)."""
     return run_sweep(_task, spec, scenario_for(spec), out, COLUMNS, summarize, workers, client,
-                     scheduler, progress, "robots", figures)
+                     scheduler, progress, "robots", figures, warm=compile_free_bodies)
 
 
 XLABEL = {"tightness": "tightness (eq. 2.7)", "noise": "noise variance", "range": "sensing range n (μ = nρ)",

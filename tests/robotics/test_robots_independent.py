@@ -206,3 +206,45 @@ def test_free_robots_follow_the_plain_numpy_reference(gamma):
                                  own_gamma=gamma == "own")
     assert len(run.frames) > 20
     np.testing.assert_allclose(run.frames, want, atol=1e-9)
+
+
+_SWEEP_COMPILES = """
+import sys
+import numba.core.event as ev
+from foldpath import robot_figures as F
+from foldpath.core.integrate import compile_free_bodies
+from foldpath.robotics import independent as M
+if sys.argv[1] == "warm":
+    compile_free_bodies()
+seen = []
+class Seen(ev.Listener):
+    def on_start(self, event):
+        seen.append(getattr(getattr(event.data["dispatcher"], "py_func", None), "__name__", "?"))
+    def on_end(self, event):
+        pass
+ev.register("numba:compile", Seen())
+for e in ("tightness", "noise", "range", "range-noise"):
+    spec = M.ExperimentSpec(experiment=e, runs=1)
+    scen = M.scenario_for(spec)
+    for i in range(min(2, len(spec.swept()))):
+        M._task(spec, scen, i)
+spec = F.ScalingSpec(runs=1)
+F._scaling_task(spec, F._scaling_scenarios(spec), 0)
+print(" ".join(seen) or "-")
+"""
+
+
+@pytest.mark.integration
+def test_the_independent_sweeps_warm_up_leaves_nothing_for_a_run_to_compile(tmp_path):
+    """After compile_free_bodies (the independent and scaling sweeps' warm-up before their
+    workers start), none of their runs compiles anything, in an empty numba cache; without it
+    they do (the check can fail)."""
+    import os
+
+    def run(how, cache):
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / cache))
+        return subprocess.run([sys.executable, "-c", _SWEEP_COMPILES, how], env=env,
+                              capture_output=True, text=True, check=True).stdout.split()
+
+    assert run("warm", "a") == ["-"]
+    assert run("cold", "b") != ["-"]
