@@ -6,7 +6,8 @@ process and its children) and the best of each setting. ``--light`` compares ins
 driver's final module optimised by one LLVM pipeline (the default, ``core/_finalopt.py``) and by
 numba's two (``FOLDPATH_LIGHT_DRIVER=0``), both on two cores. ``--install`` times what a new
 user meets: a fresh clone of this checkout's HEAD, a fresh venv, ``pip install -e .`` (which
-compiles a fold's kernels, ``foldpath/_build.py``) and ``foldpath fold data/1BDD.pdb``, beside the
+compiles a fold's kernels, ``foldpath/_build.py``), then ``foldpath fold data/1BDD.pdb``, a batch
+of 4 starts of it and a robot sweep (``robots independent --runs 3``), each timed, beside the
 same with ``FOLDPATH_PRECOMPILE=0`` (the kernels compiled by the first fold).
 
     python benchmarks/benchmark_first_fold.py --repeats 3 [--light | --install]
@@ -45,9 +46,14 @@ def one(settings: dict, pdb: Path) -> tuple[float, float]:
     return wall, cpu
 
 
-def installed(settings: dict) -> tuple[float, float]:
-    """(install s, first fold s), wall, of a fresh clone of HEAD in a fresh venv, ``settings``
-    added to the install's environment."""
+FIRST_RUNS = (("first fold", ["fold", "data/1BDD.pdb"]),
+              ("first batch", ["batch", "data/1BDD.pdb", "--starts", "4", "--out", "b"]),
+              ("first robot sweep", ["robots", "independent", "--runs", "3", "--out", "r"]))
+
+
+def installed(settings: dict) -> tuple[float, list]:
+    """(install s, [wall s of each of FIRST_RUNS, in order]) of a fresh clone of HEAD in a fresh
+    venv, ``settings`` added to the install's environment."""
     with tempfile.TemporaryDirectory(prefix="foldpath-install-") as tmp:
         clone = Path(tmp) / "foldpath"
         subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
@@ -57,10 +63,14 @@ def installed(settings: dict) -> tuple[float, float]:
         subprocess.run([str(clone / ".venv/bin/pip"), "install", "-q", "-e", "."], cwd=clone,
                        env=dict(env, **settings), check=True, stdout=subprocess.DEVNULL,
                        stderr=subprocess.DEVNULL)
-        t1 = time.perf_counter()
-        subprocess.run([str(clone / ".venv/bin/foldpath"), "fold", "data/1BDD.pdb"], cwd=clone,
-                       env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        return t1 - t0, time.perf_counter() - t1
+        inst, runs = time.perf_counter() - t0, []
+        for _, argv in FIRST_RUNS:
+            t1 = time.perf_counter()
+            subprocess.run([str(clone / ".venv/bin/foldpath"), *argv, "--quiet"], cwd=clone,
+                           env=env, check=True, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+            runs.append(time.perf_counter() - t1)
+        return inst, runs
 
 
 def main(argv=None) -> int:
@@ -77,9 +87,10 @@ def main(argv=None) -> int:
         for r in range(args.repeats):
             for label, env in (("compiled by the install", {}),
                                ("FOLDPATH_PRECOMPILE=0", {"FOLDPATH_PRECOMPILE": "0"})):
-                inst, first = installed(env)
-                print(f"run {r + 1}, {label:23s}: install {inst:5.1f} s, first fold "
-                      f"{first:5.1f} s, together {inst + first:5.1f} s", flush=True)
+                inst, runs = installed(env)
+                firsts = ", ".join(f"{name} {t:5.1f} s" for (name, _), t in zip(FIRST_RUNS, runs))
+                print(f"run {r + 1}, {label:23s}: install {inst:5.1f} s, {firsts}; install and "
+                      f"first fold {inst + runs[0]:5.1f} s", flush=True)
         return 0
     if args.light:
         settings = (("one pipeline", {"FOLDPATH_COMPILE_SPLIT": "1"}),
