@@ -9,6 +9,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 SHIPPED = sorted(p.stem for p in DATA.glob("*.pdb"))
 
+# a script's lines (after `import numba.core.event as ev`) from which on every function numba
+# compiles is named in `seen`: for the checks that a warm-up left nothing to compile
+COMPILE_LISTENER = """
+seen = []
+class Seen(ev.Listener):
+    def on_start(self, event):
+        seen.append(getattr(getattr(event.data["dispatcher"], "py_func", None), "__name__", "?"))
+    def on_end(self, event):
+        pass
+ev.register("numba:compile", Seen())
+"""
+
 
 @pytest.fixture(scope="session")
 def data_dir():

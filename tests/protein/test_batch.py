@@ -12,7 +12,7 @@ from foldpath.protein import FoldParams, apply_regions, fold
 from foldpath.protein.batch import BatchSpec, run_batch
 from foldpath.protein.starts import perturbed_start, start_pool
 
-from conftest import DATA
+from conftest import COMPILE_LISTENER, DATA
 
 
 @pytest.fixture(scope="module")
@@ -190,14 +190,7 @@ if sys.argv[2] == "ref":
     sys.exit(0)
 if sys.argv[2] == "warm":
     warm_workers(chain, params)
-seen = []
-class Seen(ev.Listener):
-    def on_start(self, event):
-        seen.append(getattr(getattr(event.data["dispatcher"], "py_func", None), "__name__", "?"))
-    def on_end(self, event):
-        pass
-ev.register("numba:compile", Seen())
-fold(chain, replace(params, seed=3), start=extended_start(chain, 160.0, 170.0))
+""" + COMPILE_LISTENER + """fold(chain, replace(params, seed=3), start=extended_start(chain, 160.0, 170.0))
 fold(chain, replace(params, max_steps=1, unfold_work=3000))  # a start the fallback unfolds
 print(" ".join(seen) or "-")
 """

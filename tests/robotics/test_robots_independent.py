@@ -4,6 +4,7 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import COMPILE_LISTENER
 
 from foldpath.core import _free as F
 from foldpath.core.integrate import run_free_bodies
@@ -216,14 +217,7 @@ from foldpath.core.integrate import compile_free_bodies
 from foldpath.robotics import independent as M
 if sys.argv[1] == "warm":
     compile_free_bodies()
-seen = []
-class Seen(ev.Listener):
-    def on_start(self, event):
-        seen.append(getattr(getattr(event.data["dispatcher"], "py_func", None), "__name__", "?"))
-    def on_end(self, event):
-        pass
-ev.register("numba:compile", Seen())
-for e in ("tightness", "noise", "range", "range-noise"):
+""" + COMPILE_LISTENER + """for e in ("tightness", "noise", "range", "range-noise"):
     spec = M.ExperimentSpec(experiment=e, runs=1)
     scen = M.scenario_for(spec)
     for i in range(min(2, len(spec.swept()))):
