@@ -75,6 +75,7 @@ class CompareRow:
     exp_size: float = math.nan  # the size-first predictor on the same pairs
     exp_burial: float = math.nan  # the burial-first predictor on the same pairs
     exp_energy: float = math.nan  # the energy-first predictor on the same pairs
+    exp_segments: float = math.nan  # the two-segment model on the same pairs
     exp_starts: int = 0  # converged perturbed starts scored
     exp_starts_forward: int = 0  # of them, those whose pathway is the forward flow's
     exp_score_starts: float = math.nan  # mean agreement over them
@@ -236,8 +237,8 @@ def experiment_targets(units) -> list:
 
 def overall_agreement(rows, field: str = "exp_score") -> tuple[float, int]:
     """Agreement pooled over every protein's (early, late) pairs: of the path (``exp_score``)
-    or of a baseline on the same pairs (``exp_local``, ``exp_size``, ``exp_burial``,
-    ``exp_energy``)."""
+    or of a baseline on the same pairs (``exp_<kind>`` for each kind of
+    ``protein.experiments.BASELINES``)."""
     scored = [r for r in rows if math.isfinite(getattr(r, field))]
     n = sum(r.exp_pairs for r in scored)
     if not n:
@@ -345,14 +346,17 @@ def _f4(v: float) -> str:
 
 
 def write_compare(rows, out: Path) -> None:
+    from .protein.experiments import BASELINES
+
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "compare.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["pdb", "p", "dof", "status", "route", "final_rmsd", "sequence", "majority",
                     "majority_pct",
                     "thesis_apf", "tau_apf", "common_apf", "thesis_prm", "tau_prm", "common_prm",
-                    "experiment", "exp_score", "exp_pairs", "exp_local", "exp_size", "exp_burial",
-                    "exp_energy", "exp_units", "exp_starts", "exp_starts_forward",
+                    "experiment", "exp_score", "exp_pairs",
+                    *(f"exp_{kind}" for kind in BASELINES), "exp_units", "exp_starts",
+                    "exp_starts_forward",
                     "exp_score_starts",
                     "exp_ci_low", "exp_ci_high",
                     "exp_units_starts", "note"])
@@ -364,8 +368,9 @@ def write_compare(rows, out: Path) -> None:
                         "" if not math.isfinite(r.tau_apf) else f"{r.tau_apf:.4f}", r.common_apf,
                         r.thesis_prm, "" if not math.isfinite(r.tau_prm) else f"{r.tau_prm:.4f}",
                         r.common_prm, r.experiment,
-                        _f4(r.exp_score), r.exp_pairs, _f4(r.exp_local), _f4(r.exp_size),
-                        _f4(r.exp_burial), _f4(r.exp_energy), r.exp_units, r.exp_starts,
+                        _f4(r.exp_score), r.exp_pairs,
+                        *(_f4(getattr(r, f"exp_{kind}")) for kind in BASELINES), r.exp_units,
+                        r.exp_starts,
                         r.exp_starts_forward,
                         _f4(r.exp_score_starts), _f4(r.exp_ci[0]), _f4(r.exp_ci[1]),
                         r.exp_units_starts, r.note])

@@ -162,9 +162,9 @@ def _times(idx: dict, first_step: np.ndarray, reduce=np.mean) -> dict:
 
 
 # predictors from the native alone, scored as a path is
-BASELINES = ("local", "size", "burial", "energy")
+BASELINES = ("local", "size", "burial", "energy", "segments")
 BASELINE_LABELS = {"local": "local-first", "size": "size-first", "burial": "burial-first",
-                   "energy": "energy-first"}
+                   "energy": "energy-first", "segments": "two-segment"}
 
 
 def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
@@ -180,17 +180,24 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
     comparison). ``energy`` (energy-first): minus the mean contact energy −e_ij (Miyazawa &
     Jernigan 1996, by the residues' ``residue_names``) of the unit's native contacts, so the
     units of the most strongly interacting (hydrophobic) contacts come first, however many
-    contacts they have. A unit without native contacts has no time (NaN).
+    contacts they have. ``segments`` (two-segment): the number of native residues at which the
+    unit forms in a statistical model of at most two native segments joined by a disordered loop
+    (:mod:`.segments`: the contacts' MJ energies in kT, the folding midpoint, a loop's closure
+    entropy), so a unit of long-range contacts can form before the chain between them; chains
+    longer than ``segments.MAX_RESIDUES`` have no times (NaN). A unit without native contacts
+    has no time (NaN).
     """
     if kind not in BASELINES:
         raise ValueError(f"unknown baseline {kind!r} ({', '.join(BASELINES)})")
     contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
-    if kind == "energy":
+    if kind in ("energy", "segments"):
         if residue_names is None:
-            raise ValueError("the energy-first baseline needs the residue names")
+            raise ValueError(f"the {BASELINE_LABELS[kind]} baseline needs the residue names")
         from .energetics import contact_energies
 
         energy = contact_energies(residue_names, contacts)
+    if kind == "segments":
+        return _segment_times(residue_ids, contacts, units, energy)
     per_residue = np.bincount(contacts.ravel(), minlength=len(residue_ids))
     out = {}
     for u in units:
@@ -208,6 +215,18 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
             residues = np.unique(contacts[idx].ravel())
             out[u.name] = (-float(per_residue[residues].mean()), int(len(idx)))
     return out
+
+
+def _segment_times(residue_ids, contacts, units, energy) -> dict:
+    from .segments import MAX_RESIDUES, segment_unit_times
+
+    idx = [unit_contacts(residue_ids, contacts, u) for u in units]
+    n = len(residue_ids)
+    if n > MAX_RESIDUES or not len(contacts):
+        return {u.name: (math.nan, int(len(i))) for u, i in zip(units, idx)}
+    lo, hi = contacts.min(axis=1), contacts.max(axis=1)
+    t = segment_unit_times(n, np.stack([lo, hi], axis=1), energy, idx)
+    return {u.name: (v, int(len(i))) for u, v, i in zip(units, t, idx)}
 
 
 def same_pairs(times: dict, reference: dict) -> dict:

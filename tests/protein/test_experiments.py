@@ -402,7 +402,7 @@ def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     units = read_experiments(exp)
     c = native_contacts(ch.coords, 7.0, 3)
     for col, kind in (("exp_local", "local"), ("exp_size", "size"), ("exp_burial", "burial"),
-                      ("exp_energy", "energy")):
+                      ("exp_energy", "energy"), ("exp_segments", "segments")):
         want = agreement(units, baseline_times(ch.residue_ids, c, units, kind,
                                                ch.residue_names))[0]
         assert float(row[col]) == pytest.approx(want, abs=1e-4)
@@ -411,6 +411,7 @@ def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     assert f"local-first {float(row['exp_local']):.2f}" in line and f"size-first {float(row['exp_size']):.2f}" in line
     assert f"burial-first {float(row['exp_burial']):.2f}" in line and "chance 0.50" in line
     assert f"energy-first {float(row['exp_energy']):.2f}" in line
+    assert f"two-segment {float(row['exp_segments']):.2f}" in line
 
 
 def test_phi_correlation_reports_the_contact_count_baseline(chains, tmp_path):

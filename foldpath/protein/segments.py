@@ -1,0 +1,211 @@
+"""A native-only folding model of native segments: which units form first when a contact may
+form before the chain between its residues is native.
+
+Each residue is native or not; a state holds at most two native segments [a1, b1] and
+[a2, b2] (a2 ≥ b1 + 2), the chain between them disordered (the double-sequence approximation of
+Ising-like models of the Wako–Saitô–Muñoz–Eaton kind). A native contact (i, j) is formed when both
+residues are native and lie in one segment, or one in each (the loop between the segments then
+closes). In units of kT, a state's free energy is
+
+    G = q · (native residues) − Σ ε_c (formed contacts) + (3/2) ln(loop length)  [two segments
+                                                                                   in contact]
+
+with ε_c the contact's energy −e_ij of Miyazawa & Jernigan (in RT, as their Table III gives it;
+:func:`.energetics.contact_energies`), q = Σ ε_c / N so that the native state and the unfolded
+one have the same G (the folding midpoint), and (3/2) ln l the closure entropy of a Gaussian loop
+of l residues. Along n, the number of native residues, the states are weighed by exp(−G); a
+contact's probability of being formed at n is its weighted share of the states with n native
+residues. A unit (:mod:`.experiments`) forms at the smallest n at which the mean probability of
+its native contacts reaches ½.
+
+The enumeration visits every state once: O(N⁴ / 24) states, each in O(1) by 2-D prefix sums of
+the contact energies (about 1 s at 160 residues). ``MAX_RESIDUES`` bounds the chains it is run on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "segment_model", "segment_unit_times"]
+
+LOOP_CLOSURE = 1.5  # kT per ln(loop length): a Gaussian chain's closure entropy
+MAX_RESIDUES = 250  # longer chains: no model (O(N⁴) states; about 10 s at 250)
+# a state weighing less than e^NEGLIGIBLE times the heaviest one seen of its n is left out of the
+# sums (each changes them by less than 1e-26 of that state's weight)
+NEGLIGIBLE = -60.0
+
+
+def _prefix(n: int, contacts: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """P[i, j] = Σ w over contacts (a, b), a < i, b < j: a 2-D prefix sum, (n + 1, n + 1)."""
+    m = np.zeros((n + 1, n + 1))
+    np.add.at(m, (contacts[:, 0] + 1, contacts[:, 1] + 1), w)
+    return m.cumsum(0).cumsum(1)
+
+
+@numba.njit(cache=True, nogil=True)
+def _rect(P, a0, a1, b0, b1):
+    """Σ w over contacts (a, b) with a0 ≤ a ≤ a1, b0 ≤ b ≤ b1 (an empty range: 0)."""
+    if a1 < a0 or b1 < b0:
+        return 0.0
+    return P[a1 + 1, b1 + 1] - P[a0, b1 + 1] - P[a1 + 1, b0] + P[a0, b0]
+
+
+@numba.njit(cache=True, nogil=True)
+def _free_energy(P, C, q, closure, a1, b1, a2, b2):
+    """G of the state with segments [a1, b1] and, when a2 ≥ 0, [a2, b2] (P, C: prefix sums of
+    the contacts' energies and of their count, the count's exact in floating point; ``closure``:
+    the closure cost of a loop of l residues at [l])."""
+    if a2 < 0:
+        return q * (b1 - a1 + 1) - _rect(P, a1, b1, a1, b1)
+    g = (q * (b1 - a1 + b2 - a2 + 2) - _rect(P, a1, b1, a1, b1) - _rect(P, a2, b2, a2, b2)
+         - _rect(P, a1, b1, a2, b2))
+    if _rect(C, a1, b1, a2, b2) > 0.5:  # a contact between the segments closes the loop
+        g += closure[a2 - b1 - 1]
+    return g
+
+
+@numba.njit(cache=True, nogil=True)
+def _formed(PU, u, a1, b1, a2, b2):
+    """Unit u's formed share (its prefix sums PU[u] hold 1 / its contact count per contact)."""
+    f = _rect(PU[u], a1, b1, a1, b1)
+    if a2 >= 0:
+        f += _rect(PU[u], a2, b2, a2, b2) + _rect(PU[u], a1, b1, a2, b2)
+    return f
+
+
+@numba.njit(cache=True, nogil=True)
+def _state(n_native, g, PU, top, Z, share, a1, b1, a2, b2):
+    """Add one state to the sums of its number of native residues, which are held relative to
+    the heaviest state seen so far (top[k], its −G): a heavier one rescales them."""
+    lw = -g - top[n_native]
+    if lw > 0.0:
+        f = math.exp(-lw)
+        Z[n_native] *= f
+        for u in range(PU.shape[0]):
+            share[u, n_native] *= f
+        top[n_native] = -g
+        lw = 0.0
+    if lw < NEGLIGIBLE:
+        return
+    wt = math.exp(lw)
+    Z[n_native] += wt
+    for u in range(PU.shape[0]):
+        share[u, n_native] += wt * _formed(PU, u, a1, b1, a2, b2)
+
+
+@numba.njit(cache=True, nogil=True)
+def _visit(n, P, C, q, closure, top, PU, Z, share):
+    """Every state once: Z[k] = Σ exp(−G − top[k]) over the states of k native residues and
+    share[u, k] the same sum weighted by unit u's formed share."""
+    for a1 in range(n):
+        for b1 in range(a1, n):
+            _state(b1 - a1 + 1, _free_energy(P, C, q, closure, a1, b1, -1, -1), PU, top, Z, share,
+                   a1, b1, -1, -1)
+            for a2 in range(b1 + 2, n):
+                for b2 in range(a2, n):
+                    _state(b1 - a1 + b2 - a2 + 2, _free_energy(P, C, q, closure, a1, b1, a2, b2), PU,
+                           top, Z, share, a1, b1, a2, b2)
+
+
+@numba.njit(cache=True, nogil=True)
+def _at(n, P, C, q, closure, k, top, residues, D):
+    """The states of k native residues once more: each residue's weight of being native into
+    ``residues`` and each residue pair's weight of being native together into the 2-D
+    difference array ``D`` (relative to top, the heaviest state's −G)."""
+    for a1 in range(n):
+        for b1 in range(a1, n):
+            m = b1 - a1 + 1
+            if m == k:
+                wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, -1, -1) - top)
+                _add_segment(residues, D, a1, b1, wt)
+            for a2 in range(b1 + 2, n):
+                b2 = a2 + k - m - 1  # the one second segment that makes k residues
+                if b2 < a2:
+                    continue
+                if b2 >= n:
+                    break
+                wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, a2, b2) - top)
+                _add_segment(residues, D, a1, b1, wt)
+                _add_segment(residues, D, a2, b2, wt)
+                _add_block(D, a1, b1, a2, b2, wt)
+
+
+@numba.njit(cache=True, nogil=True)
+def _add_block(D, r0, r1, c0, c1, wt):
+    D[r0, c0] += wt
+    D[r0, c1 + 1] -= wt
+    D[r1 + 1, c0] -= wt
+    D[r1 + 1, c1 + 1] += wt
+
+
+@numba.njit(cache=True, nogil=True)
+def _add_segment(residues, D, a, b, wt):
+    for i in range(a, b + 1):
+        residues[i] += wt
+    _add_block(D, a, b, a, b, wt)
+
+
+@dataclass(frozen=True)
+class SegmentModel:
+    """What :func:`segment_model` found: ``G`` (n + 1,), the free energy of k = 0 … n native
+    residues in kT relative to the unfolded state; ``units`` (units, n + 1), each unit's mean
+    formed probability against k; ``top``, the k of the highest G between the unfolded and the
+    native state (the transition state); with ``at_top``, ``residues`` (n,), each residue's
+    probability of being native there (the model's Φ), and ``pairs`` (n, n), each residue pair's
+    probability of being native together there (a contact (i, j), i < j, at [i, j])."""
+    G: np.ndarray
+    units: np.ndarray
+    top: int
+    residues: np.ndarray | None = None
+    pairs: np.ndarray | None = None
+
+
+def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_contacts=(),
+                  closure: float = LOOP_CLOSURE, at_top: bool = False) -> SegmentModel:
+    """The model on a chain of ``n`` residues with native ``contacts`` (c, 2), i < j, their
+    energies ε_c (c,) in kT and ``unit_contacts`` a sequence of index arrays into ``contacts``,
+    one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
+    again for its residue and pair probabilities)."""
+    contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
+    w = np.asarray(energies, dtype=float)
+    if contacts.shape[0] != w.shape[0] or (len(w) and np.any(contacts[:, 0] >= contacts[:, 1])):
+        raise ValueError("contacts (i < j) and energies must match")
+    P = _prefix(n, contacts, w)
+    q = float(w.sum()) / n if n else 0.0
+    PU = np.zeros((len(unit_contacts), n + 1, n + 1))
+    for u, idx in enumerate(unit_contacts):
+        idx = np.asarray(idx, dtype=np.int64)
+        if len(idx):
+            PU[u] = _prefix(n, contacts[idx], np.full(len(idx), 1.0 / len(idx)))
+    top = np.full(n + 1, -np.inf)
+    top[0] = 0.0
+    Z = np.zeros(n + 1)
+    share = np.zeros((len(unit_contacts), n + 1))
+    loop = np.zeros(n + 1)
+    loop[1:] = closure * np.log(np.arange(1, n + 1))
+    C = _prefix(n, contacts, np.ones(len(w)))
+    _visit(n, P, C, q, loop, top, PU, Z, share)
+    Z[0] = 1.0  # the unfolded state, G = 0 (no native residue)
+    G = -(np.log(Z) + top)
+    k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
+    if not at_top:
+        return SegmentModel(G, share / Z, k)
+    residues, D = np.zeros(n), np.zeros((n + 1, n + 1))
+    _at(n, P, C, q, loop, k, top[k], residues, D)
+    pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z[k], 0.0, 1.0)  # rounding of the sums
+    return SegmentModel(G, share / Z, k, residues / Z[k], pairs)
+
+
+def segment_unit_times(n: int, contacts: np.ndarray, energies: np.ndarray,
+                       unit_contacts) -> list[float]:
+    """Each unit's time under :func:`segment_model`: the smallest number of native residues at
+    which its contacts' mean formed probability reaches ½ (NaN for a unit without contacts)."""
+    out = []
+    for idx, row in zip(unit_contacts, segment_model(n, contacts, energies, unit_contacts).units):
+        hit = np.flatnonzero(row >= 0.5)
+        out.append(float(hit[0]) if len(idx) and len(hit) else math.nan)
+    return out

@@ -1,0 +1,130 @@
+"""The two-segment model (foldpath.protein.segments) against a plain enumeration of every
+residue state, and its unit times on chains built so that the answer is known."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from foldpath.protein.experiments import Unit, agreement, baseline_times
+from foldpath.protein.segments import LOOP_CLOSURE, MAX_RESIDUES, segment_model, segment_unit_times
+
+
+def _runs(bits):
+    """The native segments of a 0/1 tuple, as (first, last) pairs."""
+    out, start = [], None
+    for i, b in enumerate(bits + (0,)):
+        if b and start is None:
+            start = i
+        elif not b and start is not None:
+            out.append((start, i - 1))
+            start = None
+    return out
+
+
+def _reference(n, contacts, energies, units, at=-1):
+    """Z(k), each unit's mean formed probability against k and, at k = ``at``, each residue's
+    probability of being native, by visiting all 2^n states and keeping those of at most two
+    segments, the free energy written out from its definition."""
+    q = sum(energies) / n
+    Z = np.zeros(n + 1)
+    share = np.zeros((len(units), n + 1))
+    residues = np.zeros(n)
+    for bits in itertools.product((0, 1), repeat=n):
+        runs = _runs(bits)
+        if len(runs) > 2:
+            continue
+        k = sum(bits)
+        formed = [bool(bits[i] and bits[j]) for i, j in contacts]
+        g = q * k - sum(e for e, f in zip(energies, formed) if f)
+        if len(runs) == 2:
+            (a1, b1), (a2, b2) = runs
+            across = any(f and i <= b1 < j and j >= a2 for (i, j), f in zip(contacts, formed))
+            if across:
+                g += LOOP_CLOSURE * math.log(a2 - b1 - 1)
+        wt = math.exp(-g)
+        Z[k] += wt
+        for u, idx in enumerate(units):
+            share[u, k] += wt * np.mean([formed[c] for c in idx])
+        if k == at:
+            residues += wt * np.array(bits)
+    return Z, share / Z, residues / Z[at]
+
+
+def test_model_against_every_state_enumerated():
+    rng = np.random.default_rng(3)
+    n = 11
+    pairs = [(i, j) for i in range(n) for j in range(i + 3, n)]
+    pick = rng.choice(len(pairs), size=14, replace=False)
+    contacts = np.array([pairs[k] for k in sorted(pick)])
+    energies = rng.uniform(0.5, 4.0, len(contacts))
+    units = [np.array([0, 1, 2]), np.array([5, 9]), np.arange(len(contacts))]
+    m = segment_model(n, contacts, energies, units, at_top=True)
+    Z, want, residues = _reference(n, [tuple(c) for c in contacts], list(energies), units, m.top)
+    assert m.G == pytest.approx(-np.log(Z), abs=1e-10)
+    assert m.units == pytest.approx(want, abs=1e-12)
+    assert m.G[0] == 0.0 and m.G[n] == pytest.approx(0.0, abs=1e-12)  # the folding midpoint
+    assert m.top == 1 + int(np.argmax(-np.log(Z[1:n])))
+    assert m.residues == pytest.approx(residues, abs=1e-12)
+    # a contact's probability at the top: the residues' joint probability there
+    i, j = contacts[0]
+    assert m.pairs[i, j] == pytest.approx(_joint(n, contacts, energies, m.top, i, j), abs=1e-12)
+
+
+def _joint(n, contacts, energies, k, i, j):
+    """P(residues i and j both native | k native), by the same enumeration."""
+    q = sum(energies) / n
+    num = den = 0.0
+    for bits in itertools.product((0, 1), repeat=n):
+        runs = _runs(bits)
+        if len(runs) > 2 or sum(bits) != k:
+            continue
+        formed = [bool(bits[a] and bits[b]) for a, b in contacts]
+        g = q * k - sum(e for e, f in zip(energies, formed) if f)
+        if len(runs) == 2:
+            (a1, b1), (a2, b2) = runs
+            if any(f and a <= b1 < b for (a, b), f in zip(contacts, formed)):
+                g += LOOP_CLOSURE * math.log(a2 - b1 - 1)
+        den += math.exp(-g)
+        num += math.exp(-g) * (bits[i] and bits[j])
+    return num / den
+
+
+def test_a_strongly_bound_long_range_pair_forms_before_its_loop():
+    # residues 0-2 pair with 17-19 by strong contacts; the loop 6-13 holds weak local ones.
+    # A torsion flow would form the loop's contacts first (the chain between must be native);
+    # the model closes the loop over a disordered segment and forms the pairing first
+    n = 20
+    strong = [(0, 19), (1, 18), (2, 17), (0, 18), (1, 19), (2, 18)]
+    weak = [(6, 9), (7, 10), (8, 11), (9, 12), (10, 13)]
+    contacts = np.array(strong + weak)
+    energies = np.array([6.0] * len(strong) + [1.0] * len(weak))
+    t = segment_unit_times(n, contacts, energies, [np.arange(6), np.arange(6, 11)])
+    assert t[0] < t[1]
+    # with the weights swapped the loop's contacts come first
+    t = segment_unit_times(n, contacts, energies[::-1].copy(), [np.arange(6), np.arange(6, 11)])
+    assert t[1] < t[0]
+
+
+def test_segments_baseline_is_the_models_unit_order():
+    ids = tuple(str(i) for i in range(1, 21))
+    names = ["LEU", "ILE", "PHE"] + ["ALA"] * 14 + ["LEU", "VAL", "ILE"]
+    contacts = np.array([(0, 19), (1, 18), (2, 17), (6, 9), (7, 10), (8, 11)])
+    units = [Unit("X", "A", "ends", (((1, ""), (3, "")), ((18, ""), (20, ""))), "early"),
+             Unit("X", "A", "loop", (((6, ""), (13, "")),), "late")]
+    t = baseline_times(ids, contacts, units, "segments", names)
+    assert t["ends"][1] == 3 and t["loop"][1] == 3
+    assert agreement(units, t) == (1.0, 1)  # hydrophobic ends before the alanine loop
+    with pytest.raises(ValueError, match="residue names"):
+        baseline_times(ids, contacts, units, "segments")
+    long_ids = tuple(str(i) for i in range(MAX_RESIDUES + 1))
+    t = baseline_times(long_ids, contacts, units[1:], "segments", ["ALA"] * len(long_ids))
+    assert math.isnan(t["loop"][0])  # no model past MAX_RESIDUES
+
+
+def test_model_refuses_mismatched_input():
+    with pytest.raises(ValueError):
+        segment_model(5, np.array([[0, 3]]), np.array([1.0, 2.0]))
+    with pytest.raises(ValueError):
+        segment_model(5, np.array([[3, 0]]), np.array([1.0]))
