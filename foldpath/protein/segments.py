@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "segment_model", "segment_unit_times"]
+__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "native_probabilities", "segment_model",
+           "segment_unit_times"]
 
 LOOP_CLOSURE = 1.5  # kT per ln(loop length): a Gaussian chain's closure entropy
 MAX_RESIDUES = 250  # longer chains: no model (O(N⁴) states; about 10 s at 250)
@@ -164,18 +165,19 @@ class SegmentModel:
     pairs: np.ndarray | None = None
 
 
-def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_contacts=(),
-                  closure: float = LOOP_CLOSURE, at_top: bool = False) -> SegmentModel:
-    """The model on a chain of ``n`` residues with native ``contacts`` (c, 2), i < j, their
-    energies ε_c (c,) in kT and ``unit_contacts`` a sequence of index arrays into ``contacts``,
-    one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
-    again for its residue and pair probabilities)."""
+def _setup(n, contacts, energies, closure):
     contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
     w = np.asarray(energies, dtype=float)
     if contacts.shape[0] != w.shape[0] or (len(w) and np.any(contacts[:, 0] >= contacts[:, 1])):
         raise ValueError("contacts (i < j) and energies must match")
-    P = _prefix(n, contacts, w)
-    q = float(w.sum()) / n if n else 0.0
+    loop = np.zeros(n + 1)
+    loop[1:] = closure * np.log(np.arange(1, n + 1))
+    return (contacts, _prefix(n, contacts, w), _prefix(n, contacts, np.ones(len(w))),
+            float(w.sum()) / n if n else 0.0, loop)
+
+
+def _sums(n, contacts, P, C, q, loop, unit_contacts):
+    """(top (n + 1,), Z (n + 1,), shares (units, n + 1)) of one pass over every state."""
     PU = np.zeros((len(unit_contacts), n + 1, n + 1))
     for u, idx in enumerate(unit_contacts):
         idx = np.asarray(idx, dtype=np.int64)
@@ -185,19 +187,46 @@ def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_conta
     top[0] = 0.0
     Z = np.zeros(n + 1)
     share = np.zeros((len(unit_contacts), n + 1))
-    loop = np.zeros(n + 1)
-    loop[1:] = closure * np.log(np.arange(1, n + 1))
-    C = _prefix(n, contacts, np.ones(len(w)))
     _visit(n, P, C, q, loop, top, PU, Z, share)
     Z[0] = 1.0  # the unfolded state, G = 0 (no native residue)
+    return top, Z, share
+
+
+def _native_at(n, P, C, q, loop, k, top_k, Z_k):
+    residues, D = np.zeros(n), np.zeros((n + 1, n + 1))
+    _at(n, P, C, q, loop, k, top_k, residues, D)
+    pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z_k, 0.0, 1.0)  # rounding of the sums
+    return residues / Z_k, pairs
+
+
+def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_contacts=(),
+                  closure: float = LOOP_CLOSURE, at_top: bool = False) -> SegmentModel:
+    """The model on a chain of ``n`` residues with native ``contacts`` (c, 2), i < j, their
+    energies ε_c (c,) in kT and ``unit_contacts`` a sequence of index arrays into ``contacts``,
+    one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
+    again for its residue and pair probabilities)."""
+    contacts, P, C, q, loop = _setup(n, contacts, energies, closure)
+    top, Z, share = _sums(n, contacts, P, C, q, loop, unit_contacts)
     G = -(np.log(Z) + top)
     k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
     if not at_top:
         return SegmentModel(G, share / Z, k)
-    residues, D = np.zeros(n), np.zeros((n + 1, n + 1))
-    _at(n, P, C, q, loop, k, top[k], residues, D)
-    pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z[k], 0.0, 1.0)  # rounding of the sums
-    return SegmentModel(G, share / Z, k, residues / Z[k], pairs)
+    residues, pairs = _native_at(n, P, C, q, loop, k, top[k], Z[k])
+    return SegmentModel(G, share / Z, k, residues, pairs)
+
+
+def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,
+                         closure: float = LOOP_CLOSURE) -> np.ndarray:
+    """Each residue's probability of being native among the model's states of k native
+    residues, for each k of ``ks`` (1 ≤ k ≤ n): (len(ks), n)."""
+    contacts, P, C, q, loop = _setup(n, contacts, energies, closure)
+    top, Z, _ = _sums(n, contacts, P, C, q, loop, ())
+    out = np.zeros((len(ks), n))
+    for r, k in enumerate(ks):
+        if not 1 <= k <= n:
+            raise ValueError(f"k must lie in 1 … {n}")
+        out[r] = _native_at(n, P, C, q, loop, int(k), top[k], Z[k])[0]
+    return out
 
 
 def segment_unit_times(n: int, contacts: np.ndarray, energies: np.ndarray,

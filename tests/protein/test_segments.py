@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from foldpath.protein.experiments import Unit, agreement, baseline_times
-from foldpath.protein.segments import LOOP_CLOSURE, MAX_RESIDUES, segment_model, segment_unit_times
+from foldpath.protein.segments import (LOOP_CLOSURE, MAX_RESIDUES, native_probabilities,
+                                       segment_model, segment_unit_times)
 
 
 def _runs(bits):
@@ -67,6 +68,11 @@ def test_model_against_every_state_enumerated():
     assert m.G[0] == 0.0 and m.G[n] == pytest.approx(0.0, abs=1e-12)  # the folding midpoint
     assert m.top == 1 + int(np.argmax(-np.log(Z[1:n])))
     assert m.residues == pytest.approx(residues, abs=1e-12)
+    at = native_probabilities(n, contacts, energies, [2, m.top, n])
+    assert at[1] == pytest.approx(residues, abs=1e-12)
+    assert at[0] == pytest.approx(_reference(n, [tuple(c) for c in contacts], list(energies),
+                                             units, 2)[2], abs=1e-12)
+    assert at[2] == pytest.approx(np.ones(n))
     # a contact's probability at the top: the residues' joint probability there
     i, j = contacts[0]
     assert m.pairs[i, j] == pytest.approx(_joint(n, contacts, energies, m.top, i, j), abs=1e-12)
