@@ -3,7 +3,10 @@ the package), from the extended start, beside the default and the cheap predicto
 
 The nucleus is the stretch from the first to the last residue that the two-segment model
 (``foldpath.protein.segments``, MJ energies in RT) has native with probability ≥ ``--level`` at
-its transition state: its two segments and the loop between them. Stage 1 is the default
+its transition state (``--level 0``: the stretch of its heaviest state there), its two segments
+and the loop between them. With ``--loop ccd`` that loop is not made native but closed by cyclic
+coordinate descent from the start's angles, so the two segments meet in their native pose across
+a loop that is not native (``closed_loop``). Stage 1 is the default
 forward flow (its step rule, bead cap, swept guard, escapes and angle weights) towards a goal
 whose angles are native inside the nucleus and the start's outside; stage 2 is the default fold
 (with its fallback) from where stage 1 ended to the native. A contact's time is its
@@ -27,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from foldpath.compare import experiment_targets
+from foldpath.core import geometry as G
 from foldpath.core import run_chain
 from foldpath.protein import extended_start, fold, load_chain, resolve
 from foldpath.protein.energetics import contact_energies
@@ -39,9 +43,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def nucleus(chain, contacts, level):
-    """(first, last) residue index of the transition state's nucleus."""
+    """(first, last) residue index of the transition state's nucleus: the stretch of the
+    residues native with probability ≥ ``level`` there, or with ``level`` 0 the stretch of
+    its heaviest state (its one segment, or its two and the loop between)."""
     e = np.asarray(contact_energies(chain.residue_names, contacts), dtype=float)
     m = segment_model(chain.n_residues, contacts, e, at_top=True)
+    if level == 0:
+        a1, b1, a2, b2 = m.top_state
+        return a1, (b2 if a2 >= 0 else b1)
     on = np.flatnonzero(m.residues >= level)
     if not len(on):
         on = np.array([int(np.argmax(m.residues))])
@@ -92,13 +101,129 @@ def staged(chain, params, goals):
     return first, contacts, runs, last
 
 
-def nucleus_goals(chain, contacts, level):
-    """One stage: the nucleus (see the module's text) native, the start elsewhere."""
+def nucleus_goals(chain, contacts, level, loop="native", radius=1.5):
+    """One stage: the nucleus (see the module's text) native, the start elsewhere; with ``loop``
+    "ccd" the loop between the nucleus's two segments is not made native but closed by cyclic
+    coordinate descent from the start's angles (:func:`closed_loop`)."""
     a, b = nucleus(chain, contacts, level)
     native = np.zeros(chain.n_residues, dtype=bool)
     native[a:b + 1] = True
     w0 = extended_start(chain)
-    return [_goal(chain, w0, native)], f"{chain.residue_ids[a]}–{chain.residue_ids[b]}"
+    label = f"{chain.residue_ids[a]}–{chain.residue_ids[b]}"
+    if loop == "ccd":
+        segs = two_segments(chain, contacts, level)
+        if segs is not None:
+            goal = closed_loop(chain, w0, segs, radius)
+            if goal is not None:
+                (a1, b1), (a2, b2) = segs
+                ids = chain.residue_ids
+                return [goal], f"{ids[a1]}–{ids[b1]} + {ids[a2]}–{ids[b2]} (loop closed)"
+            label += " (no closure)"
+    return [_goal(chain, w0, native)], label
+
+
+def two_segments(chain, contacts, level):
+    """The two runs of residues native with probability ≥ ``level`` at the model's top that hold
+    the most probability (with ``level`` 0: the heaviest state's two segments), each of ≥ 3
+    residues, in chain order; None when there are fewer."""
+    e = np.asarray(contact_energies(chain.residue_names, contacts), dtype=float)
+    m = segment_model(chain.n_residues, contacts, e, at_top=True)
+    if level == 0:
+        a1, b1, a2, b2 = m.top_state
+        ok = a2 >= 0 and b1 - a1 >= 2 and b2 - a2 >= 2
+        return ((a1, b1), (a2, b2)) if ok else None
+    pr = m.residues
+    on = np.concatenate([[False], pr >= level, [False]])
+    edges = np.flatnonzero(np.diff(on.astype(int)))
+    runs = [(int(s), int(t) - 1) for s, t in zip(edges[::2], edges[1::2]) if t - s >= 3]
+    if len(runs) < 2:
+        return None
+    runs = sorted(sorted(runs, key=lambda r: -pr[r[0]:r[1] + 1].sum())[:2])
+    return runs[0], runs[1]
+
+
+def _rotate(x, start, origin, axis, angle):
+    """Rotate beads start … end of x (in place) by ``angle`` about ``axis`` through ``origin``."""
+    c, s = math.cos(angle), math.sin(angle)
+    r = x[start:] - origin
+    cross = np.cross(axis, r)
+    x[start:] = origin + r * c + cross * s + np.outer(r @ axis, axis) * (1 - c)
+
+
+def _allowed(x, j, start, kind, lo, hi, contact):
+    """A CCD turn keeps the bond angle at bead j in [lo, hi] (a θ turn) and brings no moved bead
+    within ``contact`` of a fixed one (|i − j| ≥ 2; distances inside either part are kept)."""
+    if kind == "theta":
+        u, v = x[j - 1] - x[j], x[j + 1] - x[j]
+        th = math.pi - math.acos(np.clip(u @ v / np.linalg.norm(u) / np.linalg.norm(v), -1.0, 1.0))
+        if not lo <= th <= hi:
+            return False
+    fixed, moved = x[:start], x[start:]
+    d = np.linalg.norm(fixed[:, None] - moved[None], axis=-1)
+    i = np.arange(start)[:, None]
+    k = np.arange(start, len(x))[None]
+    return bool(np.all((d >= contact) | (k - i < 2)))
+
+
+def closed_loop(chain, w0, segs, radius, sweeps=400, tol=0.3, theta_range=(80.0, 150.0)):
+    """Torsions whose two segments are native, each in its native pose relative to the other,
+    joined by a loop that is not native: the start's angles (w0) outside the segments, the
+    loop's dihedrals and bond angles turned by cyclic coordinate descent (the inverse
+    kinematics of robot arms: each joint in turn rotated to bring the second segment's first
+    three beads onto their native places, by the whole turn or the half or quarter of it that
+    brings no two beads (|i − j| ≥ 2) closer than 2·``radius`` + 0.5 Å) until those beads lie within
+    ``tol`` Å (RMSD). None when it does not close, or when the closed goal still holds such a
+    pair (the start's own)."""
+    (a1, b1), (a2, b2) = segs
+    native = np.zeros(chain.n_residues, dtype=bool)
+    native[a1:b1 + 1] = True
+    native[a2:b2 + 1] = True
+    w = _goal(chain, w0, native)
+    p = chain.n_residues
+    nt = p - 2
+    x = G.local_coords(chain.lengths, w[:nt], w[nt:])
+    rot, t = G._kabsch(chain.coords[a1:b1 + 1], x[a1:b1 + 1])  # native seg 1 onto the built one
+    target = chain.coords[a2:a2 + 3] @ rot.T + t
+    lo, hi = np.radians(theta_range)
+    for _ in range(sweeps):
+        for j in range(b1, a2):  # the joints between the segments, bonds j → j + 1 and beads j
+            for kind in ("phi", "theta"):
+                if kind == "phi":
+                    origin = x[j]
+                    axis = x[j + 1] - x[j]
+                    start = j + 2
+                else:
+                    if j == b1:
+                        continue
+                    origin = x[j]
+                    axis = np.cross(x[j - 1] - x[j], x[j + 1] - x[j])
+                    start = j + 1
+                n = np.linalg.norm(axis)
+                if n < 1e-9:
+                    continue
+                axis = axis / n
+                r = x[a2:a2 + 3] - origin
+                sv = target - origin
+                rp = r - np.outer(r @ axis, axis)
+                A = float(np.sum(sv * rp))
+                B = float(np.sum(sv * np.cross(axis, rp)))
+                angle = math.atan2(B, A)
+                keep = x.copy()
+                for part in (1.0, 0.5, 0.25):  # the turn, or a part of it that clashes nowhere
+                    _rotate(x, start, origin, axis, part * angle)
+                    if _allowed(x, j, start, kind, lo, hi, 2.0 * radius + 0.5):
+                        break
+                    x[:] = keep
+        if np.sqrt(np.mean(np.sum((x[a2:a2 + 3] - target) ** 2, axis=1))) < tol:
+            break
+    else:
+        return None
+    d = np.linalg.norm(x[:, None] - x[None], axis=-1)
+    i, j = np.triu_indices(p, 2)
+    if np.min(d[i, j]) < 2.0 * radius + 0.5:
+        return None
+    theta, phi = G.torsions_from_coords(x)
+    return np.concatenate([theta, phi])
 
 
 def waypoint_goals(chain, contacts, k):
@@ -121,6 +246,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
     ap.add_argument("--level", type=float, default=0.5)
+    ap.add_argument("--loop", choices=("native", "ccd"), default="native",
+                    help="the nucleus's loop: native, or closed by cyclic coordinate descent")
     ap.add_argument("--waypoints", type=int, default=0,
                     help="k stages along the model's native residues instead of the nucleus")
     args = ap.parse_args()
@@ -136,7 +263,9 @@ def main() -> None:
         ch = load_chain(resolve(pdb), chain=chain_id)
         c0 = fold(ch, params).contacts
         goals, what = (waypoint_goals(ch, c0, args.waypoints) if args.waypoints
-                       else nucleus_goals(ch, c0, args.level))
+                       else nucleus_goals(ch, c0, args.level, args.loop,
+                                          choose_radius(ch, params.radius, params.beta_separation,
+                                                        params.step_rule().barrier_margin)[0]))
         first, c, runs, last = staged(ch, params, goals)
         t = unit_times(ch.residue_ids, c, first, us)
         scores["staged"][pdb] = agreement(us, t)

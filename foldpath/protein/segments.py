@@ -113,16 +113,21 @@ def _visit(n, P, C, q, closure, top, PU, Z, share):
 
 
 @numba.njit(cache=True, nogil=True)
-def _at(n, P, C, q, closure, k, top, residues, D):
+def _at(n, P, C, q, closure, k, top, residues, D, best):
     """The states of k native residues once more: each residue's weight of being native into
-    ``residues`` and each residue pair's weight of being native together into the 2-D
-    difference array ``D`` (relative to top, the heaviest state's −G)."""
+    ``residues``, each residue pair's weight of being native together into the 2-D difference
+    array ``D`` (relative to top, the heaviest state's −G), and the heaviest state's segments
+    into ``best`` (a1, b1, a2, b2; a2 = b2 = −1 for one segment)."""
+    heaviest = -1.0
     for a1 in range(n):
         for b1 in range(a1, n):
             m = b1 - a1 + 1
             if m == k:
                 wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, -1, -1) - top)
                 _add_segment(residues, D, a1, b1, wt)
+                if wt > heaviest:
+                    heaviest = wt
+                    best[0], best[1], best[2], best[3] = a1, b1, -1, -1
             for a2 in range(b1 + 2, n):
                 b2 = a2 + k - m - 1  # the one second segment that makes k residues
                 if b2 < a2:
@@ -133,6 +138,9 @@ def _at(n, P, C, q, closure, k, top, residues, D):
                 _add_segment(residues, D, a1, b1, wt)
                 _add_segment(residues, D, a2, b2, wt)
                 _add_block(D, a1, b1, a2, b2, wt)
+                if wt > heaviest:
+                    heaviest = wt
+                    best[0], best[1], best[2], best[3] = a1, b1, a2, b2
 
 
 @numba.njit(cache=True, nogil=True)
@@ -157,12 +165,15 @@ class SegmentModel:
     formed probability against k; ``top``, the k of the highest G between the unfolded and the
     native state (the transition state); with ``at_top``, ``residues`` (n,), each residue's
     probability of being native there (the model's Φ), and ``pairs`` (n, n), each residue pair's
-    probability of being native together there (a contact (i, j), i < j, at [i, j])."""
+    probability of being native together there (a contact (i, j), i < j, at [i, j]), and
+    ``top_state``, the segments (a1, b1, a2, b2) of the heaviest state there (a2 = b2 = −1: one
+    segment)."""
     G: np.ndarray
     units: np.ndarray
     top: int
     residues: np.ndarray | None = None
     pairs: np.ndarray | None = None
+    top_state: tuple | None = None
 
 
 def _setup(n, contacts, energies, closure):
@@ -193,10 +204,10 @@ def _sums(n, contacts, P, C, q, loop, unit_contacts):
 
 
 def _native_at(n, P, C, q, loop, k, top_k, Z_k):
-    residues, D = np.zeros(n), np.zeros((n + 1, n + 1))
-    _at(n, P, C, q, loop, k, top_k, residues, D)
+    residues, D, best = np.zeros(n), np.zeros((n + 1, n + 1)), np.full(4, -1, dtype=np.int64)
+    _at(n, P, C, q, loop, k, top_k, residues, D, best)
     pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z_k, 0.0, 1.0)  # rounding of the sums
-    return residues / Z_k, pairs
+    return residues / Z_k, pairs, tuple(int(v) for v in best)
 
 
 def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_contacts=(),
@@ -211,8 +222,8 @@ def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_conta
     k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
     if not at_top:
         return SegmentModel(G, share / Z, k)
-    residues, pairs = _native_at(n, P, C, q, loop, k, top[k], Z[k])
-    return SegmentModel(G, share / Z, k, residues, pairs)
+    residues, pairs, best = _native_at(n, P, C, q, loop, k, top[k], Z[k])
+    return SegmentModel(G, share / Z, k, residues, pairs, best)
 
 
 def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,

@@ -73,9 +73,27 @@ def test_model_against_every_state_enumerated():
     assert at[0] == pytest.approx(_reference(n, [tuple(c) for c in contacts], list(energies),
                                              units, 2)[2], abs=1e-12)
     assert at[2] == pytest.approx(np.ones(n))
+    assert m.top_state == _heaviest(n, contacts, energies, m.top)
     # a contact's probability at the top: the residues' joint probability there
     i, j = contacts[0]
     assert m.pairs[i, j] == pytest.approx(_joint(n, contacts, energies, m.top, i, j), abs=1e-12)
+
+
+def _heaviest(n, contacts, energies, k):
+    """The segments (a1, b1, a2, b2; −1, −1 for one) of the lowest-G state of k native residues."""
+    q = sum(energies) / n
+    best, arg = math.inf, None
+    for bits in itertools.product((0, 1), repeat=n):
+        runs = _runs(bits)
+        if len(runs) > 2 or sum(bits) != k:
+            continue
+        formed = [bool(bits[a] and bits[b]) for a, b in contacts]
+        g = q * k - sum(e for e, f in zip(energies, formed) if f)
+        if len(runs) == 2 and any(f and a <= runs[0][1] < b for (a, b), f in zip(contacts, formed)):
+            g += LOOP_CLOSURE * math.log(runs[1][0] - runs[0][1] - 1)
+        if g < best:
+            best, arg = g, runs
+    return arg[0] + (arg[1] if len(arg) == 2 else (-1, -1))
 
 
 def _joint(n, contacts, energies, k, i, j):
