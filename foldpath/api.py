@@ -252,7 +252,9 @@ class Pathway:
     def phi_correlation(self, phi_file) -> dict:
         """Spearman and Pearson correlations of :meth:`profile` with experimental Φ-values, and
         beside them the contact-count baseline's (each residue's number of native contacts
-        against its Φ, over the same residues: ``contact_count_spearman``, ``..._pearson``).
+        against its Φ, over the same residues: ``contact_count_spearman``, ``..._pearson``) and
+        the two-segment model's (each residue's probability of being native at the model's
+        transition state: ``segments_spearman``, ``..._pearson``; None past 250 residues).
 
         ``phi_file``: CSV with columns ``residue`` (the structure's numbering) and ``phi``.
         A correlation that is undefined (a constant profile: the path never reached Q = 0.5) is
@@ -274,17 +276,27 @@ class Pathway:
         if m["phi"].nunique() < 2:
             raise ParameterError("every Φ-value of the residues compared is the same: no "
                                  "correlation to compute", str(phi_file))
-        from .protein.experiments import contact_count_correlation
+        from .protein.experiments import contact_count_correlation, segment_phi_correlation
 
         with warnings.catch_warnings():  # a constant profile (Q never reached 0.5): no value
             warnings.simplefilter("ignore")
             base = contact_count_correlation(self.profile(), phi)
+            seg = segment_phi_correlation(self.profile(), self._contact_indices(), phi)
             spearman = stats.spearmanr(m["fraction"], m["phi"])[0]
             pearson = stats.pearsonr(m["fraction"], m["phi"])[0]
         return {"n": int(len(m)), "spearman": _finite_or_none(spearman),
                 "pearson": _finite_or_none(pearson),
                 "contact_count_spearman": _finite_or_none(base["spearman"]),
-                "contact_count_pearson": _finite_or_none(base["pearson"])}
+                "contact_count_pearson": _finite_or_none(base["pearson"]),
+                "segments_spearman": _finite_or_none(seg["spearman"]),
+                "segments_pearson": _finite_or_none(seg["pearson"])}
+
+    def _contact_indices(self) -> np.ndarray:
+        """The native contacts (c, 2) as row indices of :meth:`profile`."""
+        where = {r: k for k, r in enumerate(self.profile()["residue"])}
+        c = self._frame("contacts.csv")
+        return np.array([[where[str(a)], where[str(b)]] for a, b in zip(c["res_i"], c["res_j"])],
+                        dtype=np.int64).reshape(-1, 2)
 
     # -- files and figures
     def save(self, folder) -> Path:

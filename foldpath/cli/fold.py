@@ -94,7 +94,8 @@ def cmd_fold(args) -> int:
         if phi:
             print(f"Formation profile at Q = 0.5 against Φ ({phi['n']} residues): Spearman "
                   f"{_signed(phi['spearman'])}, Pearson {_signed(phi['pearson'])}; contact-count "
-                  f"baseline Spearman {_signed(phi['contact_count_spearman'])}")
+                  f"baseline Spearman {_signed(phi['contact_count_spearman'])}, two-segment "
+                  f"model {_signed(phi['segments_spearman'])}")
         print(f"Wrote {out}/")
     return 0
 

@@ -26,7 +26,8 @@ from .structure import _rkey, parse_residue_range, residue_run
 
 __all__ = ["Unit", "read_experiments", "unit_contacts", "unit_times", "agreement", "COLUMNS",
            "scores_over_starts", "bootstrap_interval", "pooled_interval", "BASELINES",
-           "BASELINE_LABELS", "baseline_times", "contact_count_correlation"]
+           "BASELINE_LABELS", "baseline_times", "contact_count_correlation",
+           "segment_phi_correlation"]
 
 COLUMNS = ("pdb", "chain", "unit", "residues", "stage", "evidence", "source")
 
@@ -247,6 +248,30 @@ def contact_count_correlation(profile, phi) -> dict:
     return {"n": int(len(m)),
             "spearman": float(stats.spearmanr(m["n_contacts"], m["phi"])[0]),
             "pearson": float(stats.pearsonr(m["n_contacts"], m["phi"])[0])}
+
+
+def segment_phi_correlation(profile, contacts, phi) -> dict:
+    """The two-segment model's Φ baseline: each residue's probability of being native at the top
+    of the model's free-energy profile (:mod:`.segments`, the contacts' MJ energies) against
+    its Φ-value, Spearman and Pearson over the residues ``profile`` (residue, name, fraction, in
+    chain order) and ``phi`` share with a formation fraction; None for both when the chain is
+    longer than ``segments.MAX_RESIDUES`` or has no contact. ``contacts``: (c, 2) indices into
+    the profile's rows."""
+    from scipy import stats
+
+    from .energetics import contact_energies
+    from .segments import MAX_RESIDUES, segment_model
+
+    contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
+    n = len(profile)
+    if n > MAX_RESIDUES or not len(contacts):
+        return {"spearman": None, "pearson": None}
+    c = np.sort(contacts, axis=1)
+    model = segment_model(n, c, contact_energies(list(profile["name"]), c), at_top=True)
+    m = profile.assign(native=model.residues).merge(phi, on="residue").dropna(
+        subset=["fraction", "phi"])
+    return {"spearman": float(stats.spearmanr(m["native"], m["phi"])[0]),
+            "pearson": float(stats.pearsonr(m["native"], m["phi"])[0])}
 
 
 def agreement(units, times: dict) -> tuple[float, int]:

@@ -325,7 +325,9 @@ def test_an_undefined_phi_correlation_is_null_in_valid_json(data_dir, tmp_path, 
                      parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
     assert got["spearman"] is None and got["pearson"] is None
     assert isinstance(got["contact_count_spearman"], float)
+    assert isinstance(got["segments_spearman"], float)  # the baselines need no pathway
     assert "Spearman undefined" in out and "Warning" not in err
+    assert f"two-segment model {got['segments_spearman']:+.2f}" in out
 
 
 @pytest.mark.parametrize("command", [["batch", "1BDD", "--starts", "2"], ["compare", "1BDD"]])

@@ -425,6 +425,19 @@ def test_phi_correlation_reports_the_contact_count_baseline(chains, tmp_path):
     f.write_text("residue,phi\n" + "".join(f"{r},{v}\n" for r, v in zip(prof["residue"], phi)))
     c = path.phi_correlation(f)
     assert c["contact_count_spearman"] == pytest.approx(stats.spearmanr(prof["n_contacts"], phi)[0])
+    # the two-segment model's Φ: its residues' native probability at the top, from the chain
+    from foldpath.protein.contacts import native_contacts
+    from foldpath.protein.energetics import contact_energies
+    from foldpath.protein.segments import segment_model
+
+    ch = chains("1GB1")
+    nc = native_contacts(ch.coords, 7.0, 3)
+    native = segment_model(ch.n_residues, nc, contact_energies(ch.residue_names, nc),
+                           at_top=True).residues
+    rows = [ch.residue_ids.index(r) for r in prof["residue"]]
+    assert c["segments_spearman"] == pytest.approx(stats.spearmanr(native[rows], phi)[0])
+    again = foldpath.read(path.save(tmp_path / "out")).phi_correlation(f)  # from the files alone
+    assert again["segments_spearman"] == pytest.approx(c["segments_spearman"])
 
 
 def test_a_unit_named_twice_for_one_protein_is_refused_with_both_lines(tmp_path):
