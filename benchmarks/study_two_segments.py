@@ -11,7 +11,7 @@ top of the model's free-energy profile. Prints per protein the agreement scores,
 pooled over pairs, and for each Φ file the Spearman correlations beside the contact count's.
 Asserts nothing.
 
-    python benchmarks/study_two_segments.py [--experiments FILE] [--eps 1 4] [--no-phi]
+    python benchmarks/study_two_segments.py [--experiments FILE] [--eps 1 4] [--closure 0 3] [--no-phi]
 """
 
 
@@ -28,14 +28,15 @@ from foldpath.compare import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts
-from foldpath.protein.segments import segment_model
+from foldpath.protein.segments import LOOP_CLOSURE, segment_model
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def model(n, c, w, unit_idx, eps):
+def model(n, c, w, unit_idx, eps, closure=LOOP_CLOSURE):
     """The package's model (``foldpath.protein.segments``) with energies ε·w, at its top."""
-    return segment_model(n, c, eps * np.asarray(w, dtype=float), unit_idx, at_top=True)
+    return segment_model(n, c, eps * np.asarray(w, dtype=float), unit_idx, closure=closure,
+                         at_top=True)
 
 
 def unit_order(shares):
@@ -51,11 +52,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
     ap.add_argument("--eps", type=float, nargs="*", default=[1.0, 4.0])
+    ap.add_argument("--closure", type=float, nargs="*", default=[],
+                    help="other loop-closure costs (kT per ln loop length; the model's is 1.5)")
     ap.add_argument("--no-phi", action="store_true")
     args = ap.parse_args()
     units = read_experiments(args.experiments)
-    models = [("MJ energies in RT (the package's model)", "mj RT", 1.0)]
-    models += [(f"{wk}, mean 1, ε {e:g}", wk, e) for wk in ("count", "mj") for e in args.eps]
+    models = [("MJ energies in RT (the package's model)", "mj RT", 1.0, LOOP_CLOSURE)]
+    models += [(f"the same, loop closure {c:g} kT per ln l", "mj RT", 1.0, c)
+               for c in args.closure]
+    models += [(f"{wk}, mean 1, ε {e:g}", wk, e, LOOP_CLOSURE) for wk in ("count", "mj")
+               for e in args.eps]
     names = ["size-first", "burial-first"] + [m[0] for m in models]
     scores = {nm: {} for nm in names}
     for pdb, chain in experiment_targets(units):
@@ -68,8 +74,8 @@ def main() -> None:
         for kind, nm in (("size", "size-first"), ("burial", "burial-first")):
             scores[nm][pdb] = agreement(us, baseline_times(ch.residue_ids, c, us, kind,
                                                            ch.residue_names))
-        for nm, wk, e in models:
-            m = model(ch.n_residues, c, weights[wk], idx, e)
+        for nm, wk, e, cl in models:
+            m = model(ch.n_residues, c, weights[wk], idx, e, cl)
             t = {u.name: (tm, len(ix)) if len(ix) else (math.nan, 0)
                  for u, tm, ix in zip(us, unit_order(m.units), idx)}
             scores[nm][pdb] = agreement(us, t)
@@ -106,8 +112,8 @@ def phi_table(models) -> None:
         vv = np.array([h[1] for h in have])
         nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
         row = [stats.spearmanr(nb[ii], vv)[0]]
-        for _, wk, e in models:
-            row.append(stats.spearmanr(model(ch.n_residues, c, weights[wk], [], e).residues[ii],
+        for _, wk, e, cl in models:
+            row.append(stats.spearmanr(model(ch.n_residues, c, weights[wk], [], e, cl).residues[ii],
                                        vv)[0])
         rows.append(row)
         print(f"| {pdb} | {len(ii)} | " + " | ".join(f"{v:+.2f}" for v in row) + " |", flush=True)
