@@ -6,7 +6,9 @@ The nucleus is the stretch from the first to the last residue that the two-segme
 its transition state (``--level 0``: the stretch of its heaviest state there), its two segments
 and the loop between them. With ``--loop ccd`` that loop is not made native but closed by cyclic
 coordinate descent from the start's angles, so the two segments meet in their native pose across
-a loop that is not native (``closed_loop``). Stage 1 is the default
+a loop that is not native (``closed_loop``); with ``--loop free`` the loop's angles are left
+nearly free while the bounded contact tier pulls the two segments' contacts together
+(``free_loop_stage``). Stage 1 is the default
 forward flow (its step rule, bead cap, swept guard, escapes and angle weights) towards a goal
 whose angles are native inside the nucleus and the start's outside; stage 2 is the default fold
 (with its fallback) from where stage 1 ended to the native. A contact's time is its
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import math
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +35,7 @@ import numpy as np
 from foldpath.compare import experiment_targets
 from foldpath.core import geometry as G
 from foldpath.core import run_chain
+from foldpath.core.integrate import ContactTier
 from foldpath.protein import extended_start, fold, load_chain, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import (BASELINE_LABELS, agreement, baseline_times,
@@ -72,7 +76,41 @@ def _goal(chain, w, native):
     return goal
 
 
-def staged(chain, params, goals):
+def free_loop_stage(chain, params, contacts, segs, radius, scale=10.0, reach=1.0, loose=1e-3):
+    """Stage 1 of ``--loop free``: the forward flow towards the two segments native and the
+    start's angles elsewhere, the loop's angles weighted ``loose`` in γ (nearly free) and the
+    contacts between the segments pulled to their native distances by the bounded contact tier
+    (λ ``scale`` deg²/Å², range ``reach`` Å), so the loop takes whatever shape closes them; the
+    run converges when that attraction is below 1 deg² (no RMSD test: the goal's loop is not
+    the one taken)."""
+    (a1, b1), (a2, b2) = segs
+    p = chain.n_residues
+    nt = p - 2
+    native = np.zeros(p, dtype=bool)
+    native[a1:b1 + 1] = True
+    native[a2:b2 + 1] = True
+    w0 = extended_start(chain, params.start_theta_deg, params.start_phi_deg)
+    goal = _goal(chain, w0, native)
+    c = params.gamma_weights(contacts, chain.coords, chain.residue_names)
+    c = np.ones(2 * p - 5) if c is None else c.copy()
+    for t in range(nt):  # θ_t at bead t + 1
+        if b1 < t + 1 < a2:
+            c[t] *= loose
+    for t in range(p - 3):  # φ_t on the bond t + 1 → t + 2
+        if b1 <= t + 1 and t + 2 <= a2:
+            c[nt + t] *= loose
+    c *= len(c) / c.sum()
+    i, j = contacts[:, 0], contacts[:, 1]
+    across = ((a1 <= i) & (i <= b1) & (a2 <= j) & (j <= b2))
+    nd = np.linalg.norm(chain.coords[i] - chain.coords[j], axis=1)
+    tier = ContactTier(contacts[across], nd[across], np.ones(int(across.sum())), scale, reach)
+    return run_chain(w0, goal, chain.lengths, np.full(p, radius), contacts=contacts,
+                     cutoff=params.cutoff, beta_separation=params.beta_separation,
+                     wrap_phi=params.wrap_phi, rule=replace(params.step_rule(), rmsd_tol=0.0),
+                     escape=params.escape_policy(), contact_tier=tier, angle_weights=c)
+
+
+def staged(chain, params, goals, first_run=None):
     """The stages towards ``goals`` in turn (the default forward flow), then the default fold to
     the native: (first-formation steps over all stages, the contacts, the stages' runs, the last
     fold)."""
@@ -83,6 +121,10 @@ def staged(chain, params, goals):
     w = extended_start(chain, params.start_theta_deg, params.start_phi_deg)
     first = np.full(len(contacts), -1)
     done, runs = 0, []
+    if first_run is not None:  # a stage run already made (``--loop free``)
+        first[first_run.first_step >= 0] = first_run.first_step[first_run.first_step >= 0]
+        done, w = first_run.steps, first_run.final_w
+        runs.append(first_run)
     for goal in goals:
         r = run_chain(w, goal, chain.lengths, np.full(p, radius), contacts=contacts,
                       cutoff=params.cutoff, beta_separation=params.beta_separation,
@@ -246,8 +288,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--experiments", type=Path, default=ROOT / "data" / "experiments.csv")
     ap.add_argument("--level", type=float, default=0.5)
-    ap.add_argument("--loop", choices=("native", "ccd"), default="native",
-                    help="the nucleus's loop: native, or closed by cyclic coordinate descent")
+    ap.add_argument("--loop", choices=("native", "ccd", "free"), default="native",
+                    help="the nucleus's loop: native, closed by cyclic coordinate descent, or "
+                         "left free while the contact tier pulls the segments together")
     ap.add_argument("--waypoints", type=int, default=0,
                     help="k stages along the model's native residues instead of the nucleus")
     args = ap.parse_args()
@@ -262,11 +305,21 @@ def main() -> None:
         us = [u for u in units if u.pdb == pdb and (u.chain or None) == chain_id]
         ch = load_chain(resolve(pdb), chain=chain_id)
         c0 = fold(ch, params).contacts
-        goals, what = (waypoint_goals(ch, c0, args.waypoints) if args.waypoints
-                       else nucleus_goals(ch, c0, args.level, args.loop,
-                                          choose_radius(ch, params.radius, params.beta_separation,
-                                                        params.step_rule().barrier_margin)[0]))
-        first, c, runs, last = staged(ch, params, goals)
+        radius = choose_radius(ch, params.radius, params.beta_separation,
+                               params.step_rule().barrier_margin)[0]
+        segs = two_segments(ch, c0, args.level) if args.loop == "free" else None
+        if segs is not None:
+            (a1, b1), (a2, b2) = segs
+            ids = ch.residue_ids
+            first, c, runs, last = staged(ch, params, [], free_loop_stage(ch, params, c0, segs,
+                                                                           radius))
+            what = f"{ids[a1]}–{ids[b1]} + {ids[a2]}–{ids[b2]} (free loop)"
+        else:
+            goals, what = (waypoint_goals(ch, c0, args.waypoints) if args.waypoints
+                           else nucleus_goals(ch, c0, args.level,
+                                              "native" if args.loop == "free" else args.loop,
+                                              radius))
+            first, c, runs, last = staged(ch, params, goals)
         t = unit_times(ch.residue_ids, c, first, us)
         scores["staged"][pdb] = agreement(us, t)
         base = fold(ch, params)
