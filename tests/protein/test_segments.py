@@ -24,26 +24,31 @@ def _runs(bits):
     return out
 
 
-def _reference(n, contacts, energies, units, at=-1):
-    """Z(k), each unit's mean formed probability against k and, at k = ``at``, each residue's
-    probability of being native, by visiting all 2^n states and keeping those of at most two
-    segments, the free energy written out from its definition."""
+def _states(n, contacts, energies):
+    """Every state of at most two native segments, by visiting all 2^n residue states: (0/1
+    tuple, native count, each contact formed or not, free energy written out from its
+    definition)."""
     q = sum(energies) / n
-    Z = np.zeros(n + 1)
-    share = np.zeros((len(units), n + 1))
-    residues = np.zeros(n)
     for bits in itertools.product((0, 1), repeat=n):
         runs = _runs(bits)
         if len(runs) > 2:
             continue
-        k = sum(bits)
         formed = [bool(bits[i] and bits[j]) for i, j in contacts]
-        g = q * k - sum(e for e, f in zip(energies, formed) if f)
+        g = q * sum(bits) - sum(e for e, f in zip(energies, formed) if f)
         if len(runs) == 2:
-            (a1, b1), (a2, b2) = runs
-            across = any(f and i <= b1 < j and j >= a2 for (i, j), f in zip(contacts, formed))
-            if across:
+            (_, b1), (a2, _) = runs
+            if any(f and i <= b1 < j for (i, j), f in zip(contacts, formed)):
                 g += LOOP_CLOSURE * math.log(a2 - b1 - 1)
+        yield bits, sum(bits), formed, g
+
+
+def _reference(n, contacts, energies, units, at=-1):
+    """Z(k), each unit's mean formed probability against k and, at k = ``at``, each residue's
+    probability of being native."""
+    Z = np.zeros(n + 1)
+    share = np.zeros((len(units), n + 1))
+    residues = np.zeros(n)
+    for bits, k, formed, g in _states(n, contacts, energies):
         wt = math.exp(-g)
         Z[k] += wt
         for u, idx in enumerate(units):
@@ -51,6 +56,23 @@ def _reference(n, contacts, energies, units, at=-1):
         if k == at:
             residues += wt * np.array(bits)
     return Z, share / Z, residues / Z[at]
+
+
+def _heaviest(n, contacts, energies, k):
+    """The segments (a1, b1, a2, b2; −1, −1 for one) of the lowest-G state of k native residues."""
+    g, bits = min((g, bits) for bits, kk, _, g in _states(n, contacts, energies) if kk == k)
+    runs = _runs(bits)
+    return runs[0] + (runs[1] if len(runs) == 2 else (-1, -1))
+
+
+def _joint(n, contacts, energies, k, i, j):
+    """P(residues i and j both native | k native)."""
+    num = den = 0.0
+    for bits, kk, _, g in _states(n, contacts, energies):
+        if kk == k:
+            den += math.exp(-g)
+            num += math.exp(-g) * (bits[i] and bits[j])
+    return num / den
 
 
 def test_model_against_every_state_enumerated():
@@ -77,42 +99,6 @@ def test_model_against_every_state_enumerated():
     # a contact's probability at the top: the residues' joint probability there
     i, j = contacts[0]
     assert m.pairs[i, j] == pytest.approx(_joint(n, contacts, energies, m.top, i, j), abs=1e-12)
-
-
-def _heaviest(n, contacts, energies, k):
-    """The segments (a1, b1, a2, b2; −1, −1 for one) of the lowest-G state of k native residues."""
-    q = sum(energies) / n
-    best, arg = math.inf, None
-    for bits in itertools.product((0, 1), repeat=n):
-        runs = _runs(bits)
-        if len(runs) > 2 or sum(bits) != k:
-            continue
-        formed = [bool(bits[a] and bits[b]) for a, b in contacts]
-        g = q * k - sum(e for e, f in zip(energies, formed) if f)
-        if len(runs) == 2 and any(f and a <= runs[0][1] < b for (a, b), f in zip(contacts, formed)):
-            g += LOOP_CLOSURE * math.log(runs[1][0] - runs[0][1] - 1)
-        if g < best:
-            best, arg = g, runs
-    return arg[0] + (arg[1] if len(arg) == 2 else (-1, -1))
-
-
-def _joint(n, contacts, energies, k, i, j):
-    """P(residues i and j both native | k native), by the same enumeration."""
-    q = sum(energies) / n
-    num = den = 0.0
-    for bits in itertools.product((0, 1), repeat=n):
-        runs = _runs(bits)
-        if len(runs) > 2 or sum(bits) != k:
-            continue
-        formed = [bool(bits[a] and bits[b]) for a, b in contacts]
-        g = q * k - sum(e for e, f in zip(energies, formed) if f)
-        if len(runs) == 2:
-            (a1, b1), (a2, b2) = runs
-            if any(f and a <= b1 < b for (a, b), f in zip(contacts, formed)):
-                g += LOOP_CLOSURE * math.log(a2 - b1 - 1)
-        den += math.exp(-g)
-        num += math.exp(-g) * (bits[i] and bits[j])
-    return num / den
 
 
 def test_a_strongly_bound_long_range_pair_forms_before_its_loop():
