@@ -18,7 +18,6 @@ Asserts nothing.
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +27,7 @@ from foldpath.compare import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts
-from foldpath.protein.segments import LOOP_CLOSURE, segment_model
+from foldpath.protein.segments import LOOP_CLOSURE, segment_model, segment_unit_times
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,15 +36,6 @@ def model(n, c, w, unit_idx, eps, closure=LOOP_CLOSURE):
     """The package's model (``foldpath.protein.segments``) with energies ε·w, at its top."""
     return segment_model(n, c, eps * np.asarray(w, dtype=float), unit_idx, closure=closure,
                          at_top=True)
-
-
-def unit_order(shares):
-    """A unit's time: the smallest n at which its mean formed fraction reaches ½."""
-    out = []
-    for row in shares:
-        hit = np.flatnonzero(row >= 0.5)
-        out.append(float(hit[0]) if len(hit) else math.inf)
-    return out
 
 
 def main() -> None:
@@ -75,9 +65,8 @@ def main() -> None:
             scores[nm][pdb] = agreement(us, baseline_times(ch.residue_ids, c, us, kind,
                                                            ch.residue_names))
         for nm, wk, e, cl in models:
-            m = model(ch.n_residues, c, weights[wk], idx, e, cl)
-            t = {u.name: (tm, len(ix)) if len(ix) else (math.nan, 0)
-                 for u, tm, ix in zip(us, unit_order(m.units), idx)}
+            times = segment_unit_times(ch.n_residues, c, e * weights[wk], idx, cl)
+            t = {u.name: (tm, len(ix)) for u, tm, ix in zip(us, times, idx)}
             scores[nm][pdb] = agreement(us, t)
         print(pdb, " ".join(f"{scores[nm][pdb][0]:.2f}" for nm in names), flush=True)
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]

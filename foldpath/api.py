@@ -292,11 +292,10 @@ class Pathway:
                 "segments_pearson": _finite_or_none(seg["pearson"])}
 
     def _contact_indices(self) -> np.ndarray:
-        """The native contacts (c, 2) as row indices of :meth:`profile`."""
-        where = {r: k for k, r in enumerate(self.profile()["residue"])}
+        """The native contacts (c, 2) as row indices of :meth:`profile` (contacts.csv's i, j
+        count the beads from 1, in the profile's order)."""
         c = self._frame("contacts.csv")
-        return np.array([[where[str(a)], where[str(b)]] for a, b in zip(c["res_i"], c["res_j"])],
-                        dtype=np.int64).reshape(-1, 2)
+        return np.stack([c["i"].to_numpy(), c["j"].to_numpy()], axis=1).astype(np.int64) - 1
 
     # -- files and figures
     def save(self, folder) -> Path:

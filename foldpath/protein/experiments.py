@@ -225,8 +225,7 @@ def _segment_times(residue_ids, contacts, units, energy) -> dict:
     n = len(residue_ids)
     if n > MAX_RESIDUES or not len(contacts):
         return {u.name: (math.nan, int(len(i))) for u, i in zip(units, idx)}
-    lo, hi = contacts.min(axis=1), contacts.max(axis=1)
-    t = segment_unit_times(n, np.stack([lo, hi], axis=1), energy, idx)
+    t = segment_unit_times(n, np.sort(contacts, axis=1), energy, idx)
     return {u.name: (v, int(len(i))) for u, v, i in zip(units, t, idx)}
 
 

@@ -128,10 +128,10 @@ def _at(n, P, C, q, closure, k, top, residues, D, best):
                 if wt > heaviest:
                     heaviest = wt
                     best[0], best[1], best[2], best[3] = a1, b1, -1, -1
+            if m >= k:  # no room left for a second segment
+                continue
             for a2 in range(b1 + 2, n):
                 b2 = a2 + k - m - 1  # the one second segment that makes k residues
-                if b2 < a2:
-                    continue
                 if b2 >= n:
                     break
                 wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, a2, b2) - top)
@@ -241,11 +241,12 @@ def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,
 
 
 def segment_unit_times(n: int, contacts: np.ndarray, energies: np.ndarray,
-                       unit_contacts) -> list[float]:
+                       unit_contacts, closure: float = LOOP_CLOSURE) -> list[float]:
     """Each unit's time under :func:`segment_model`: the smallest number of native residues at
     which its contacts' mean formed probability reaches ½ (NaN for a unit without contacts)."""
     out = []
-    for idx, row in zip(unit_contacts, segment_model(n, contacts, energies, unit_contacts).units):
+    model = segment_model(n, contacts, energies, unit_contacts, closure)
+    for idx, row in zip(unit_contacts, model.units):
         hit = np.flatnonzero(row >= 0.5)
         out.append(float(hit[0]) if len(idx) and len(hit) else math.nan)
     return out
