@@ -30,10 +30,11 @@ def structures(paths):
 
 
 def fold_once(path: Path, alongside: int, extra: list[str]) -> dict:
-    with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "foldpath.cli", "fold", str(path), "--out", out,
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "fold"  # a new folder: foldpath refuses one holding files it did not write
+        cmd = [sys.executable, "-m", "foldpath.cli", "fold", str(path), "--out", str(out),
                "--unfold-alongside", str(alongside), *extra]
-        err = Path(out) / "stderr.txt"
+        err = Path(tmp) / "stderr.txt"
         with open(err, "w") as fh:
             t0 = time.perf_counter()
             child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=fh)
@@ -43,7 +44,7 @@ def fold_once(path: Path, alongside: int, extra: list[str]) -> dict:
         if child.returncode != 0:
             lines = err.read_text().strip().splitlines()
             return {"error": lines[-1] if lines else f"exit {child.returncode}"}
-        summary = json.loads(next(Path(out).rglob("summary.json")).read_text())
+        summary = json.loads(next(out.rglob("summary.json")).read_text())
     return {
         "wall": wall,
         "cpu": usage.ru_utime + usage.ru_stime,
