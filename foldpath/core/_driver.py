@@ -233,6 +233,7 @@ def _roll_back(st, rec, wk, geo):
     st.s = st.snap_step
     st.n_frames = st.snap_frames
     st.near_eff = np.nan
+    st.near_drift = np.inf
 
 
 @inner
@@ -434,20 +435,27 @@ def _near_list(st, wk, geo, mot):
     every pair off the near list lies (−inf: no list), and the tight list.
 
     The near list (a Verlet list, wk.near) holds the pairs within ρ_m + ρ_j + ``skin`` of the
-    state it was built at; since then no bead moved more than D (superposed), so no distance
-    changed by more than 2D: it is good for skin − 2D, and rebuilt (O(p²)) when that falls below
-    ``_near_need``. From it, once per state, the tight list (wk.tight): its pairs within
-    ρ_m + ρ_j + ``_near_need`` now, in pair order (n_tight −1: none)."""
+    state it was built at; since then no bead moved more than D under one rigid alignment, so no
+    distance changed by more than 2D: it is good for skin − 2D, and rebuilt (O(p²)) when that
+    falls below ``_near_need``. D is first the steps' superposed largest moves added up
+    (st.near_drift: chaining the steps' superpositions is one rigid alignment), and only when
+    that is too large the superposition of the two states themselves. From the list, once per
+    state, the tight list (wk.tight): its pairs within ρ_m + ρ_j + ``_near_need`` now, in pair
+    order (n_tight −1: none)."""
     if not math.isnan(st.near_eff):
         return
     need = _near_need(mot)
     skin = max(NEAR_SKIN, 2.0 * need + 1.0)
     eff = -np.inf
     if st.n_near >= 0:
-        eff = skin - 2.0 * superposed_max_move(wk.local, wk.x_near) - 1e-6
+        eff = skin - 2.0 * st.near_drift - 1e-6
+        if eff < need:
+            st.near_drift = superposed_max_move(wk.local, wk.x_near)
+            eff = skin - 2.0 * st.near_drift - 1e-6
     if eff < need:
         st.n_near = near_pairs(wk.local, geo.radii, geo.min_sep, 0.5 * skin, wk.near)
         copy2(wk.x_near, wk.local)
+        st.near_drift = 0.0
         eff = skin if st.n_near >= 0 else -np.inf
     st.near_eff = eff
     st.n_tight = -1
@@ -559,6 +567,7 @@ def _accept(st, rec, wk, rd, geo, esc, trk, S_t, cont, guard):
     copy1(w, trial)
     copy2(wk.local, wk.t_local)
     st.near_eff = np.nan
+    st.near_drift += st.move if cont else np.inf
     if not guard:
         rec.counts[0] += _new_overlaps_if(wk.ft.robots, wk.local, geo, rd)
     copy2(wk.forces, wk.t_forces)
@@ -707,6 +716,7 @@ def _drive(w0, w_goal, geo, stp, mot, esc, trk, sen, rec, ft):
     st.n_near = -1
     st.n_tight = -1
     st.near_eff = np.nan
+    st.near_drift = np.inf
     cutoff2 = trk.cutoff * trk.cutoff
     st.S, st.least = _chain_state(wk.w, geo, wk.local, wk.forces, wk.pw)
     if not st.least > 0.0:  # the start itself overlaps: record it and stop

@@ -5,8 +5,8 @@ A step takes the chain along the straight torsion-space segment w → w + Δw. T
 * measure the largest bead move of a step after least-squares superposition (Kabsch), and shrink
   the step until it is at most the cap (``cap_bead_move``);
 * certify that no pair comes closer than ρ_m + ρ_j anywhere along the segment, not only at its
-  end (``swept_clearance``): the segment is cut into sub-steps on which no bead moves more than
-  ``sub_len`` (superposed), and for a pair whose distances at two consecutive sub-points are
+  end (``swept_clearance``): the segment is taken whole, or, when that does not certify it,
+  cut into sub-steps on which no bead moves more than ``sub_len`` (superposed), and for a pair whose distances at two consecutive sub-points are
   δ_a, δ_b while no bead moves more than ε between them, the distance in between is at least
   (δ_a + δ_b)/2 − ε (each bead's path from either end is at most ε long: add the two triangle
   inequalities). Pairs far enough apart at the start that even 2·(largest move) + ε cannot close
@@ -31,6 +31,11 @@ from ._records import THETA_MARGIN
 Sweep = namedtuple("Sweep", "lengths n_theta radii min_sep")
 
 MAX_SUBSTEPS = 64
+# a step certified whole takes each bead's path as at most (1 + WHOLE_ARC) × its superposed chord:
+# an arc of a rotation by α is (α/2)/sin(α/2) times its chord, 1.02 at α = 0.69 rad, so the
+# allowance covers any bead turned less than that within one step (a 1 Å move at 1.45 Å from its
+# axis); a sub-step's chord is taken as its path
+WHOLE_ARC = 0.02
 
 
 @inner
@@ -222,17 +227,18 @@ def swept_clearance(w, dw, chain, x0, x1, sub_len, shrink, total, work):
     free of overlap. ``shrink`` (Å) is taken off every ρ_m + ρ_j first: the barrier's radii may
     carry a margin the guarantee does not need. ``total``: the step's largest superposed bead move (``superposed_max_move``).
 
+    The step is first taken as one sub-step (ε = (1 + WHOLE_ARC)·total, no beads built in
+    between), which certifies it unless some pair comes within about 2·total of contact; only
+    then is it cut into sub-steps of at most ``sub_len``. Either bound is valid; the first positive one is
+    returned.
+
     x0, x1 : beads at the two ends. work : (wt (n,), subs (MAX_SUBSTEPS + 1, p, 3), eps
     (MAX_SUBSTEPS,), close (cap, 2) int, dprev (cap,)). Returns (clearance, sub-steps, largest
     sub-step move).
     """
-    n_sub, reach, eps_max = _sweep_points(w, dw, chain.lengths, chain.n_theta, x0, x1, sub_len,
-                                          total, work)
-    margin = 2.0 * reach + eps_max
-    every = np.empty((0, 2), dtype=np.int64)
-    worst = _sweep_pairs(x0, chain.radii, chain.min_sep, shrink, margin, n_sub, work, every,
-                         np.int64(-1))
-    return worst, n_sub, eps_max
+    none = np.empty((0, 2), dtype=np.int64)
+    return swept_clearance_listed(w, dw, chain, x0, x1, sub_len, shrink, total, work,
+                                  ((none, np.int64(-1), 0.0),))
 
 
 @jit
@@ -249,21 +255,36 @@ def swept_clearance_listed(w, dw, chain, x0, x1, sub_len, shrink, total, work, l
     certificate (≤ the exact one, > 0 whenever the exact one is). With no usable list every pair
     is read, as swept_clearance reads them. Returns (clearance, sub-steps, largest sub-step
     move)."""
-    lengths, n_theta, radii, min_sep = chain.lengths, chain.n_theta, chain.radii, chain.min_sep
+    lengths, n_theta = chain.lengths, chain.n_theta
+    if total > sub_len:  # the whole step as one sub-step first
+        _, subs, eps, _, _ = work
+        copy2(subs[0], x0)
+        copy2(subs[1], x1)
+        eps[0] = whole = total * (1.0 + WHOLE_ARC)
+        coarse = _certify(x0, chain, shrink, 2.0 * total + whole, 1, work, lists)
+        if coarse > 0.0:
+            return coarse, 1, whole
     n_sub, reach, eps_max = _sweep_points(w, dw, lengths, n_theta, x0, x1, sub_len, total, work)
-    margin = 2.0 * reach + eps_max
+    return _certify(x0, chain, shrink, 2.0 * reach + eps_max, n_sub, work, lists), n_sub, eps_max
+
+
+@inner
+def _certify(x0, chain, shrink, margin, n_sub, work, lists):
+    """Passes 2 and 3 (the sub-points in work) from the first list of ``lists`` that settles the
+    certificate, else min(the last usable one's minimum, its bound beyond its reach), else
+    over every pair."""
+    radii, min_sep = chain.radii, chain.min_sep
     capped = np.nan
     for pairs, n_pairs, skin in lists:
         if n_pairs >= 0 and skin > margin - shrink:
             worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, pairs, n_pairs)
             if worst <= skin - margin + shrink:
-                return worst, n_sub, eps_max
+                return worst
             capped = min(worst, skin - margin + shrink)
     if not math.isnan(capped):
-        return capped, n_sub, eps_max
+        return capped
     every = np.empty((0, 2), dtype=np.int64)
-    worst = _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, every, np.int64(-1))
-    return worst, n_sub, eps_max
+    return _sweep_pairs(x0, radii, min_sep, shrink, margin, n_sub, work, every, np.int64(-1))
 
 
 @inner

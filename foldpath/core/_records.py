@@ -128,6 +128,9 @@ DRIVER_STATE = np.dtype([
     ("blocked", np.int64),  # 0 or 1; every field 8 bytes, so every field is aligned
     ("n_near", np.int64),  # pairs on the near list (wk.near); −1 not built, −2 too many
     ("near_eff", np.float64),  # Å the near list is good for at this state; NaN: not yet measured
+    # Å no bead has moved since the near list's state, under one rigid alignment (the steps'
+    # superposed largest moves added up, or a direct superposition); inf: unknown
+    ("near_drift", np.float64),
     ("n_tight", np.int64),  # pairs on this state's tight list (wk.tight); −1 none
     ("pair_pending", np.int64),  # 1: the trial passed the guard, its pair term not yet computed
     # written by the caller only, from another thread while the run goes on: nonzero ends the

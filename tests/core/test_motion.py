@@ -141,16 +141,19 @@ def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
     rng = np.random.default_rng(3)
     p, nt = 25, 23
     radii = np.full(p, 1.5)
-    checked = 0
-    for _ in range(60):
+    checked = whole = cut = 0
+    for case in range(90):
         lengths, w = _chain(p, rng)
+        # the last 30: steps of 0.3-1 Å on chains opened up, so that many are certified whole
+        if case >= 60:
+            w[:nt] = rng.uniform(2.4, 2.8, nt)
         dw = rng.normal(size=w.size) * rng.uniform(0.001, 0.012)
         x0, x1 = np.empty((p, 3)), np.empty((p, 3))
         nerf(lengths, w[:nt], w[nt:], x0)
         nerf(lengths, (w + dw)[:nt], (w + dw)[nt:], x1)
         total = superposed_max_move(x1, x0)
-        clr, _, _ = swept_clearance(w, dw, Sweep(lengths, nt, radii, 2), x0, x1, 0.25, 0.0, total,
-                                    _work(p, w.size))
+        clr, n_sub, _ = swept_clearance(w, dw, Sweep(lengths, nt, radii, 2), x0, x1, 0.25, 0.0,
+                                        total, _work(p, w.size))
         dense = np.inf
         for t in np.linspace(0, 1, 201):
             x = np.empty((p, 3))
@@ -159,11 +162,15 @@ def test_swept_clearance_is_a_lower_bound_of_the_sampled_motion():
             i, j = np.triu_indices(p, 2)
             dense = min(dense, (np.linalg.norm(x[i] - x[j], axis=1) - 3.0).min())
         assert clr <= dense + 1e-9
+        whole += n_sub == 1 and total > 0.25
+        cut += n_sub > 1
         if np.isfinite(clr) and dense < 3:
-            # a pair far enough apart is certified with the margin 2·(largest move) + sub-step
-            assert dense - clr <= 2 * superposed_max_move(x1, x0) + 0.25 + 1e-6
+            # a pair far enough apart is certified with the margin 2·(largest move) + sub-step;
+            # a step certified whole (one sub-step, ε = 1.02·total) with the margin 3.02·total
+            slack = 3.02 * total if n_sub == 1 else 2 * total + 0.25
+            assert dense - clr <= slack + 1e-6
             checked += 1
-    assert checked > 10
+    assert checked > 10 and whole > 3 and cut > 3
 
 
 def test_top_eigenvector_by_jacobi_matches_lapack_also_when_degenerate():
@@ -344,3 +351,27 @@ def test_listed_sweep_and_slide_equal_the_full_pair_loops():
                                    _work(p, w.size), ((np.empty((0, 2), dtype=np.int64), 0, 4.0),))
     assert 4.0 - 3 * total - 0.25 + 0.5 <= empty[0] < full[0]  # skin − margin + shrink
     assert listed_used > 10 and slid > 5 and capped >= 1
+
+
+def test_summed_step_moves_bound_every_distance_change_since_the_near_list():
+    """The driver keeps its near list while the steps' superposed largest moves since the list's
+    state add up to less than (skin − need)/2 (``_driver._near_list``): chaining the steps'
+    superpositions is one rigid alignment, so no pair distance has changed by more than twice
+    that sum. Checked on random walks of a chain against every pair's distance change (numpy)."""
+    rng = np.random.default_rng(8)
+    p, nt = 30, 28
+    for _ in range(20):
+        lengths, w = _chain(p, rng)
+        x_then = np.empty((p, 3))
+        nerf(lengths, w[:nt], w[nt:], x_then)
+        i, j = np.triu_indices(p, 2)
+        d_then = np.linalg.norm(x_then[i] - x_then[j], axis=1)
+        x_prev, drift = x_then.copy(), 0.0
+        for _ in range(8):
+            w = w + rng.normal(size=w.size) * 0.01
+            x = np.empty((p, 3))
+            nerf(lengths, w[:nt], w[nt:], x)
+            drift += superposed_max_move(x, x_prev)
+            change = np.abs(np.linalg.norm(x[i] - x[j], axis=1) - d_then).max()
+            assert change <= 2 * drift + 1e-9
+            x_prev = x
