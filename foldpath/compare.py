@@ -58,7 +58,7 @@ class CompareRow:
     sequence: list
     status: str
     rmsd: float
-    route: str = ""  # how the extended start's pathway was made: "forward" or the fallback's
+    route: str = ""  # how the extended start's pathway was made: FoldResult.route["kind"]
     majority: list | None = None
     majority_pct: float | None = None
     thesis_apf: str = ""
@@ -77,7 +77,7 @@ class CompareRow:
     exp_energy: float = math.nan  # the energy-first predictor on the same pairs
     exp_segments: float = math.nan  # the two-segment model on the same pairs
     exp_starts: int = 0  # converged perturbed starts scored
-    exp_starts_forward: int = 0  # of them, those whose pathway is the forward flow's
+    exp_starts_forward: int = 0  # of them, those whose pathway is the route's, not the fallback's
     exp_score_starts: float = math.nan  # mean agreement over them
     exp_ci: tuple = (math.nan, math.nan)  # its 95 % percentile bootstrap interval
     exp_units_starts: str = ""  # unit=stage:mean time over starts, …
@@ -197,7 +197,7 @@ def _score_starts(row, res, df, units) -> None:
     row.exp_starts = int(len(ok))
     if "route" in df.columns:  # per_start and scores follow the converged rows in order
         route = df.set_index("start")["route"]
-        row.exp_starts_forward = int(sum(route[s] == "forward"
+        row.exp_starts_forward = int(sum(route[s] != "reversed-unfolding"
                                          for (s, _, _), v in zip(per_start, scores) if np.isfinite(v)))
     row.exp_score_starts = float(ok.mean()) if len(ok) else math.nan
     row.exp_ci = bootstrap_interval(ok)
@@ -292,7 +292,7 @@ def markdown_table(rows) -> str:
     for r in rows:
         maj = f"{_pretty_seq(r.majority)} ({r.majority_pct:g} %)" if r.majority else ""
         seq = _pretty_seq(r.sequence) if r.status != "unavailable" else f"unavailable: {r.note}"
-        if _by_fallback(r):
+        if r.route == "reversed-unfolding":
             seq += " *"
         cells = [r.pdb, f"{r.p} ({r.dof})" if r.p else "", seq, maj]
         if thesis:
@@ -302,7 +302,7 @@ def markdown_table(rows) -> str:
         if scored:
             cells += [_plain(getattr(r, f"exp_{kind}")) for kind in BASELINE_LABELS]
         lines.append("| " + " | ".join(cells + ([_over_starts(r)] if over else [])) + " |")
-    if any(_by_fallback(r) for r in rows):
+    if any(r.route == "reversed-unfolding" for r in rows):
         lines.append("\n\\* the fallback's pathway (the unfolding from the native read backwards, "
                      "its angle weights the reciprocal of the attraction's), not the forward flow "
                      "of the chosen attraction, which did not converge: its order is the "
@@ -317,11 +317,6 @@ def markdown_table(rows) -> str:
             lines.append(f"Over perturbed starts: {point:.2f} [95 % CI {lo:.2f}, {hi:.2f}]; "
                          f"{baselines_line(rows)}")
     return "\n".join(lines)
-
-
-def _by_fallback(r) -> bool:
-    """The extended start's pathway is the fallback's, not the forward flow's."""
-    return bool(r.route) and r.route != "forward"
 
 
 def _over_starts(r) -> str:

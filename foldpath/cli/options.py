@@ -111,7 +111,7 @@ def add_run(p: argparse.ArgumentParser) -> None:
              "every step's whole motion is checked free of overlap, so the path is a motion the "
              "chain can make; thesis: the thesis's rule, which checks only the end of each step, "
              "and --fallback none (default with --preset thesis)")
-    add_params(p, ("run", "attraction", "step", "escape", "unfolding", "start"))
+    add_params(p, ("run", "attraction", "step", "escape", "unfolding", "model", "start"))
 
 
 # what --motion thesis and --preset thesis change (the fields' help says so); --preset thesis

@@ -16,7 +16,9 @@ from .contacts import formation_sequence, formation_table, native_contacts
 from .jams import describe, threading
 from .params import FALLBACKS, UNFOLD_FACTOR, WORK_FACTOR, FoldParams  # noqa: F401 (re-exported)
 from .alongside import side_by_side
-from .reverse import reversed_unfolding
+from .energetics import contact_energies
+from .reverse import held_stages, reversed_unfolding
+from .segments import MAX_RESIDUES, nested_native_sets
 from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldResult", "fold", "extended_start", "warm_up"]  # FoldParams: params.py
@@ -242,18 +244,24 @@ def fold(
         return reversed_unfolding(chain, params, w0, radius, contacts, path_stride, said, control)
 
     say = progress or (lambda line: None)
-    if params.fallback == "unfold" and params.bead_cap > 0:
-        run, unfolded = side_by_side(
-            forward, unfolding, params.unfold_alongside, say,
-            ended=lambda run: say(_forward_line(chain, params, run)),
-            converged=lambda run: run.status == "converged" or _overlaps(run))
-    else:
-        run, unfolded = forward(None), None
-    route = {"kind": "forward"}
+    run = None
+    if params.route == "model-stages":
+        staged = _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say)
+        if staged is not None:
+            run, route, stride = staged
+    if run is None:
+        if params.fallback == "unfold" and params.bead_cap > 0:
+            run, unfolded = side_by_side(
+                forward, unfolding, params.unfold_alongside, say,
+                ended=lambda run: say(_forward_line(chain, params, run)),
+                converged=lambda run: run.status == "converged" or _overlaps(run))
+        else:
+            run, unfolded = forward(None), None
+        route = {"kind": "forward"}
+        if unfolded is not None:
+            run, route, stride = _unfold_instead(chain, run, unfolded, stride, path_stride, notes,
+                                                 params.unfolding_work())
     overlaps = _overlaps(run)
-    if unfolded is not None:
-        run, route, stride = _unfold_instead(chain, run, unfolded, stride, path_stride, notes,
-                                             params.unfolding_work())
     seconds = time.perf_counter() - t0
     if overlaps:
         notes.append("the start overlaps itself (two C-alpha closer than 2ρ): no step possible")
@@ -281,6 +289,45 @@ def fold(
         run_seconds=seconds, radius=radius, start_label=label, notes=notes, best_rmsd=best,
         frame_stride=stride, jam=jam, route=route,
     )
+
+
+def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
+    """The model-stages route (``params.route``): the unfolding from the native held in the
+    two-segment model's nested residue sets (``segments.nested_native_sets``,
+    ``reverse.held_stages``), then unfolded to the start, read backwards. Returns (run, route
+    record, stride), or None when the route cannot be taken (a chain the model
+    does not take, or an unfolding that does not reach the start; said in the notes): the fold
+    then takes the forward route."""
+    p = chain.n_residues
+    if p > MAX_RESIDUES or params.bead_cap <= 0:
+        why = (f"the two-segment model takes chains of up to {MAX_RESIDUES} residues"
+               if p > MAX_RESIDUES else "the route needs continuous motion (a bead cap)")
+        notes.append(f"route model-stages not taken ({why}): the forward route instead")
+        return None
+    energies = np.asarray(contact_energies(chain.residue_names, contacts), dtype=float)
+    sets = nested_native_sets(p, contacts, energies, params.model_stages)
+    held = held_stages(chain, contacts, w0, sets, params.model_hold)
+    say(f"model stages: {' ⊂ '.join(str(int(s.sum())) for s in sets)} of {p} residues held in "
+        f"turn while the chain unfolds from the native")
+    path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride, say,
+                                          None, held)
+    unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
+                     work_budget=params.unfolding_work(), n_escape_attempts=len(un.escapes),
+                     escapes=un.escapes, phases=phases)
+    if path is None:
+        notes.append(f"route model-stages: the held unfolding ended {un.status} short of the "
+                     f"start; the forward route instead")
+        return None
+    join = path.steps - un.steps
+    sizes = [int(s.sum()) for s in sets]
+    notes.append(f"this pathway is the unfolding from the native held in the two-segment model's "
+                 f"stages ({' ⊂ '.join(map(str, sizes))} of {p} residues, {len(held)} held) and "
+                 f"then unfolded to the start ({un.steps} steps), read backwards after {join} "
+                 f"straight step{'s' if join != 1 else ''} from the start: formation times are "
+                 f"the reverse of the order in which the unfolding last broke each contact")
+    route = {"kind": "model-stages", "sets": sizes, "held_stages": len(held),
+             "unfolding": unfolding, "join_steps": join}
+    return path, route, path_stride(path.steps)
 
 
 def _overlaps(run):

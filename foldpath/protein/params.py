@@ -35,6 +35,9 @@ UNFOLD_FACTOR = 4  # default work budget of the fallback's unfolding, times max_
 # every one that jammed used more than twice as many (docs/performance.md, long chains)
 UNFOLD_ALONGSIDE = 10000
 FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next (reverse.py)
+# how a fold makes its pathway: the forward flow (with its fallback), or the unfolding held in
+# the two-segment model's stages, read backwards (reverse.held_stages; method §11)
+ROUTES = ("forward", "model-stages")
 # the fallback unfolding's per-angle weights in γ: the reciprocal of the forward flow's (an angle
 # the forward flow pulls c times harder unfolds c times slower, so read backwards the regions the
 # forward flow forms first still form first), or none (γ alone)
@@ -68,6 +71,7 @@ GROUPS = {
     "step": "step rule (fine control)",
     "escape": "stalls and escapes (fine control)",
     "unfolding": "fallback unfolding (fine control)",
+    "model": "the model-stages route (fine control)",
     "start": "start",
     "output": "output",
 }
@@ -134,6 +138,10 @@ def _checks(p: "FoldParams") -> list:
         (p.seed >= 0, "seed must be ≥ 0"),
         (p.frame_stride >= 0, "frame stride must be ≥ 1 (0: automatic)"),
         (p.fallback in FALLBACKS, f"fallback must be one of {', '.join(FALLBACKS)}"),
+        (p.route in ROUTES, f"route must be one of {', '.join(ROUTES)}"),
+        (p.model_stages >= 1, "model_stages must be ≥ 1"),
+        (math.isfinite(p.model_hold) and p.model_hold > 0, "model_hold must be finite and > 0"),
+        (p.model_stage_work >= 1, "model_stage_work must be ≥ 1"),
         (p.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
         (p.unfold_phase_work >= 1, "unfold_phase_work must be ≥ 1"),
         (p.unfold_work >= 0, "unfold_work must be ≥ 0 (0: automatic)"),
@@ -280,6 +288,17 @@ class FoldParams:
         "to the start and, if that reaches the start, reports that motion read backwards as the "
         "pathway (said in the notes and summary.json 'route'); none keeps the jammed run"),
         choices=FALLBACKS)
+    route: str = param("forward", (
+        "forward: the APF flow from the start to the native (and its fallback); model-stages: "
+        "the unfolding from the native held in the stages of the two-segment model's folding "
+        "order (--model-stages nested sets of residues, each kept in contact while the chain "
+        "around it unfolds), read backwards, so that the model's early residues form first "
+        "(chains of up to 250 residues; longer ones take the forward route, with a note)"),
+        choices=ROUTES)
+    model_stages: int = param(3, "the model-stages route's nested residue sets", group="model")
+    model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
+                                     "deg²/Å²", group="model")
+    model_stage_work: int = param(3000, "steps of one held stage at most", group="model")
     unfold_lever_power: float = param(1.0, "the fallback unfolding's direction of every second "
                                            "phase (--lever-power of the others)", group="unfolding")
     unfold_phase_work: int = param(5000, "work steps of one unfolding phase", group="unfolding")

@@ -27,15 +27,16 @@ from dataclasses import replace
 import numpy as np
 
 from ..core._kinematics import frame_contacts
-from ..core.integrate import SERIES_COLUMNS, ChainRun, run_chain, straight_join
+from ..core.integrate import (SERIES_COLUMNS, ChainRun, ContactTier, EscapePolicy, run_chain,
+                              straight_join)
 
-__all__ = ["reversed_unfolding", "unfold", "join_runs"]
+__all__ = ["held_stages", "reversed_unfolding", "unfold", "join_runs"]
 
 CHUNK = 512  # pathway frames read at a time while the pathway is composed (_compose): ~10 MB at 1000 beads
 
 
 def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progress=None,
-                       control=None):
+                       control=None, held=()):
     """Unfold ``chain`` from its native to ``w0`` and return (pathway, unfolding, phases).
 
     pathway : a :class:`ChainRun` from ``w0`` to the native (status "converged"), or None when
@@ -46,8 +47,9 @@ def reversed_unfolding(chain, params, w0, radius, contacts, frame_stride, progre
         per phase (direction, status, steps, work).
     control : a :class:`~foldpath.core.integrate.RunControl` that another thread may stop (the
         unfolding then ends "cancelled" and no pathway is returned).
+    held : stages run from the native before the unfolding proper (:func:`held_stages`).
     """
-    un, phases = unfold(chain, params, w0, radius, contacts, progress, control)
+    un, phases = unfold(chain, params, w0, radius, contacts, progress, control, held)
     if un.status != "converged":
         return None, un, phases
     # a flip during the unfolding turns its goal by 2π: the conformation is the start's, the
@@ -91,7 +93,51 @@ def _turns(w, w0, nt):
     return turns
 
 
-def unfold(chain, params, w0, radius, contacts, progress=None, control=None):
+def held_stages(chain, contacts, w0, sets, hold):
+    """Stages of an unfolding that keep the residue sets ``sets`` (bool (k, p), nested, the
+    smallest first) together, the largest first: (goal, tier) each, the goal's dihedrals native
+    inside the set and ``w0``'s outside (every bond angle native), the tier pulling every native contact between two of the set's
+    residues to its native distance (harmonic, λ = ``hold`` deg²/Å²), so that the set's
+    segments stay in contact while the chain between them unfolds. A set without a contact
+    gives no stage."""
+    p = chain.n_residues
+    nt = p - 2
+    nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
+    out = []
+    for s in sets[::-1]:
+        both = s[contacts[:, 0]] & s[contacts[:, 1]]
+        if not both.any():
+            continue
+        # θ stays native everywhere (the held stages turn dihedrals only): pulled towards the
+        # start's nearly straight 170° against the held contacts, bond angles outside the set
+        # were driven onto the straight clamp (180°), where the chain's frame degenerates
+        goal = np.array(w0, dtype=float)
+        goal[:nt] = chain.torsions[:nt]
+        bond = np.flatnonzero(s[1:p - 2] & s[2:p - 1])  # φ_t about the bond t + 1 → t + 2
+        goal[nt + bond] = chain.torsions[nt + bond]
+        out.append((goal, ContactTier(contacts[both], nd[both], np.ones(int(both.sum())),
+                                      float(hold), 0.0)))
+    return out
+
+
+def _held_runs(chain, params, radius, contacts, held, control):
+    """The held stages from the native, each from where the last ended: (runs, end state)."""
+    p = chain.n_residues
+    cur, runs = chain.torsions, []
+    rule = replace(params.step_rule(), rmsd_tol=0.0, max_steps=params.model_stage_work)
+    for i, (goal, tier) in enumerate(held):
+        r = run_chain(cur, goal, chain.lengths, np.full(p, radius), contacts=contacts,
+                      cutoff=params.cutoff, beta_separation=params.beta_separation,
+                      wrap_phi=params.wrap_phi, rule=rule, escape=EscapePolicy(strategy="none"),
+                      contact_tier=tier, control=control)
+        runs.append(r)
+        cur = r.final_w
+        if r.status == "cancelled":
+            break
+    return runs, cur
+
+
+def unfold(chain, params, w0, radius, contacts, progress=None, control=None, held=()):
     """The APF flow from the native to ``w0`` in phases of at most ``params.unfold_phase_work``
     work steps, each a kernel run from where the last one ended, alternating the fold's own
     direction (``params.lever_power``) and the lever-scaled one (``params.unfold_lever_power``),
@@ -107,18 +153,31 @@ def unfold(chain, params, w0, radius, contacts, progress=None, control=None):
     the guarantee; a φ wound by 2π by a flip stays wound (the next phase's goal is wound with it).
     ``progress``, if given, is called with one line of text after every phase; ``control`` (a
     ``RunControl``) is handed to every phase's kernel run, and no phase starts once it is stopped.
+    ``held`` (:func:`held_stages`): stages run first, from the native, each at most
+    ``params.model_stage_work`` steps without escapes; the phases then start where they ended.
     """
     p = chain.n_residues
     nt = p - 2
     powers = (params.lever_power, params.unfold_lever_power)
     total = params.unfolding_work()
     weights = params.unfold_angle_weights(contacts, chain.coords, chain.residue_names)
-    runs, phases, cur, used = [], [], chain.torsions, 0
+    runs, cur = _held_runs(chain, params, radius, contacts, held, control)
+    phases = [dict(kind="held", status=r.status, steps=r.steps, work_steps=r.work_steps,
+                   held_contacts=len(t.pairs), final_gamma=float(r.final_gamma))
+              for r, (_, t) in zip(runs, held)]
+    used = 0
     # every phase's frames go straight into one store, rows in step order; it is sized for the
     # whole budget (a step costs at least one work step), but only the rows written take memory
-    store, n_rows = np.empty((total + 2, 2 * p - 5)), 0
-    while used < total:
-        i = len(runs)
+    store = np.empty((total + sum(r.steps for r in runs) + 2, 2 * p - 5))
+    n_rows = 0
+    for r in runs:
+        rows = r.frames if n_rows == 0 else r.frames[1:]
+        store[n_rows:n_rows + len(rows)] = rows
+        n_rows += len(rows)
+    runs = [replace(r, frames=None) for r in runs]
+    n_held = len(runs)
+    while used < total and not (runs and runs[-1].status == "cancelled"):
+        i = len(runs) - n_held
         budget = min(params.unfold_phase_work, total - used)
         rule = replace(params.step_rule(), lever_power=powers[i % 2], max_steps=budget,
                        slide_after=params.unfold_slide_after)
@@ -128,11 +187,11 @@ def unfold(chain, params, w0, radius, contacts, progress=None, control=None):
                       beta_separation=params.beta_separation, wrap_phi=params.wrap_phi, rule=rule,
                       escape=esc, angle_weights=weights,
                       control=control)  # every step kept: thinned once it is known
-        rows = r.frames if not runs else r.frames[1:]  # a phase starts at the last one's end
+        rows = r.frames if not n_rows else r.frames[1:]  # a phase starts at the last one's end
         store[n_rows:n_rows + len(rows)] = rows
         n_rows += len(rows)
         runs.append(replace(r, frames=None))
-        phases.append(dict(lever_power=powers[i % 2], status=r.status, steps=r.steps,
+        phases.append(dict(kind="unfold", lever_power=powers[i % 2], status=r.status, steps=r.steps,
                            work_steps=r.work_steps, n_escape_attempts=len(r.escapes),
                            final_gamma=float(r.final_gamma)))
         used += max(r.work_steps, 1)

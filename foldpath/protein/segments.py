@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "native_probabilities", "segment_model",
-           "segment_unit_times"]
+__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "native_probabilities",
+           "nested_native_sets", "segment_model", "segment_unit_times"]
 
 LOOP_CLOSURE = 1.5  # kT per ln(loop length): a Gaussian chain's closure entropy
 MAX_RESIDUES = 250  # longer chains: no model (O(N⁴) states; about 10 s at 250)
@@ -250,3 +250,15 @@ def segment_unit_times(n: int, contacts: np.ndarray, energies: np.ndarray,
         hit = np.flatnonzero(row >= 0.5)
         out.append(float(hit[0]) if len(idx) and len(hit) else math.nan)
     return out
+
+
+def nested_native_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: int,
+                       closure: float = LOOP_CLOSURE) -> np.ndarray:
+    """The model's folding order as k nested sets of residues S_1 ⊆ … ⊆ S_k (bool (k, n)): S_j
+    holds the residues native with probability ≥ ½ among the states of round(j·n/(k + 1))
+    native residues, and those of S_1 … S_{j−1}."""
+    if k < 1:
+        raise ValueError("k must be ≥ 1")
+    ks = [min(n, max(1, round(j * n / (k + 1)))) for j in range(1, k + 1)]
+    prob = native_probabilities(n, contacts, energies, ks, closure)
+    return np.logical_or.accumulate(prob >= 0.5, axis=0)

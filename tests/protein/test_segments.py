@@ -9,7 +9,7 @@ import pytest
 
 from foldpath.protein.experiments import Unit, agreement, baseline_times
 from foldpath.protein.segments import (LOOP_CLOSURE, MAX_RESIDUES, native_probabilities,
-                                       segment_model, segment_unit_times)
+                                       nested_native_sets, segment_model, segment_unit_times)
 
 
 def _runs(bits):
@@ -138,3 +138,25 @@ def test_model_refuses_mismatched_input():
         segment_model(5, np.array([[0, 3]]), np.array([1.0, 2.0]))
     with pytest.raises(ValueError):
         segment_model(5, np.array([[3, 0]]), np.array([1.0]))
+
+
+def test_nested_sets_are_the_enumerated_probabilities_accumulated():
+    """S_j: the residues native with probability ≥ ½ among the states of round(j·n/(k + 1))
+    native residues, or in an earlier set (the plain enumeration's probabilities)."""
+    rng = np.random.default_rng(5)
+    n, k = 11, 4
+    pairs = [(i, j) for i in range(n) for j in range(i + 3, n)]
+    pick = rng.choice(len(pairs), size=12, replace=False)
+    contacts = np.array([pairs[q] for q in sorted(pick)])
+    energies = rng.uniform(0.5, 4.0, len(contacts))
+    sets = nested_native_sets(n, contacts, energies, k)
+    assert sets.shape == (k, n) and sets.dtype == bool
+    want = np.zeros(n, dtype=bool)
+    for j in range(1, k + 1):
+        at = round(j * n / (k + 1))
+        residues = _reference(n, [tuple(c) for c in contacts], list(energies), [], at)[2]
+        want = want | (residues >= 0.5)
+        assert np.array_equal(sets[j - 1], want)
+    assert all(np.all(sets[j] >= sets[j - 1]) for j in range(1, k))
+    with pytest.raises(ValueError):
+        nested_native_sets(n, contacts, energies, 0)

@@ -1,0 +1,107 @@
+"""The model-stages route (FoldParams.route): the unfolding from the native held in the
+two-segment model's nested residue sets (reverse.held_stages), read backwards. Checked: the
+stages' goals and tiers against their definition, the pathway by the path checker on the written
+trajectory.pdb, the model's order carried into the formation steps, and the fallback to the
+forward route where the model does not apply."""
+
+import importlib
+import json
+
+import numpy as np
+import pytest
+from pathcheck import check_path, read_models
+
+from foldpath.cli import main
+from foldpath.protein import FoldParams, fold
+from foldpath.protein.energetics import contact_energies
+from foldpath.protein.fold import extended_start
+from foldpath.protein.reverse import held_stages
+from foldpath.protein.segments import nested_native_sets
+
+
+def test_held_stages_hold_each_sets_contacts_and_unfold_the_rest(chains):
+    ch = chains("1BDD")
+    p, nt = ch.n_residues, ch.n_residues - 2
+    res = fold(ch, FoldParams(max_steps=1, fallback="none"))
+    contacts = res.contacts
+    w0 = extended_start(ch)
+    small = np.zeros(p, dtype=bool)
+    small[24:38] = True  # helix 2
+    big = small.copy()
+    big[40:57] = True  # and helix 3, apart from it in sequence
+    lone = np.zeros(p, dtype=bool)
+    lone[0] = True  # no contact inside: no stage
+    held = held_stages(ch, contacts, w0, np.array([lone, small, big]), 100.0)
+    assert len(held) == 2
+    nd = np.linalg.norm(ch.coords[contacts[:, 0]] - ch.coords[contacts[:, 1]], axis=1)
+    for (goal, tier), s in zip(held, (big, small)):  # the largest set first
+        assert np.array_equal(goal[:nt], ch.torsions[:nt])  # every bond angle stays native
+        for t in range(p - 3):  # φ_t about the bond t + 1 → t + 2
+            want = ch.torsions[nt + t] if s[t + 1] and s[t + 2] else w0[nt + t]
+            assert goal[nt + t] == want
+        inside = [k for k, (i, j) in enumerate(contacts) if s[i] and s[j]]
+        assert np.array_equal(tier.pairs, contacts[inside])
+        assert tier.distances == pytest.approx(nd[inside])
+        assert tier.scale == 100.0 and tier.range == 0.0 and np.all(tier.weights == 1.0)
+
+
+@pytest.fixture(scope="module")
+def staged_1gb1(data_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("stages") / "o"
+    assert main(["fold", str(data_dir / "1GB1.pdb"), "--route", "model-stages", "--out",
+                 str(out), "--quiet"]) == 0
+    return json.loads((out / "summary.json").read_text()), out
+
+
+def test_the_route_is_a_motion_from_the_start_to_the_native(staged_1gb1, chains):
+    s, out = staged_1gb1
+    assert s["status"] == "converged" and s["route"]["kind"] == "model-stages"
+    phases = s["route"]["unfolding"]["phases"]
+    assert [ph["kind"] for ph in phases[:s["route"]["held_stages"]]] == ["held"] * 3
+    assert phases[-1]["kind"] == "unfold" and phases[-1]["status"] == "converged"
+    models = read_models(out / "trajectory.pdb")
+    assert len(models) == s["steps"] + 1
+    c = check_path(models)
+    assert c["max_move"].max() <= 1.0 + 2e-3
+    assert c["closest"].min() > 3.0 - 2e-3
+    assert any("two-segment model's stages" in n for n in s["notes"])
+
+
+def test_the_models_first_set_forms_first(chains):
+    """The contacts inside the model's smallest set S_1 form, on average, before those with a
+    residue outside its largest S_k (the order the held stages carry)."""
+    ch = chains("1GB1")
+    params = FoldParams(route="model-stages")
+    res = fold(ch, params)
+    c = res.contacts
+    e = np.asarray(contact_energies(ch.residue_names, c), dtype=float)
+    sets = nested_native_sets(ch.n_residues, c, e, params.model_stages)
+    first = res.run.first_step
+    assert np.all(first >= 0)
+    in_first = sets[0][c[:, 0]] & sets[0][c[:, 1]]
+    outside = ~(sets[-1][c[:, 0]] & sets[-1][c[:, 1]])
+    assert in_first.any() and outside.any()
+    assert first[in_first].mean() < first[outside].mean()
+    assert res.route["sets"] == [int(x.sum()) for x in sets]
+
+
+def test_the_route_falls_back_where_the_model_does_not_apply(chains, monkeypatch):
+    F = importlib.import_module("foldpath.protein.fold")  # the module (the package's name
+    monkeypatch.setattr(F, "MAX_RESIDUES", 20)            # ``fold`` is the function)
+    res = fold(chains("1BDD"), FoldParams(route="model-stages"))
+    assert res.route["kind"] == "forward" and res.status == "converged"
+    assert any("route model-stages not taken" in n for n in res.notes)
+    res = fold(chains("1BDD"), FoldParams(route="model-stages", bead_cap=0.0))
+    assert res.route["kind"] == "forward"
+
+
+def test_route_parameters_are_checked(tmp_path, data_dir, capsys):
+    args = ["fold", str(data_dir / "1BDD.pdb"), "--out", str(tmp_path / "o")]
+    with pytest.raises(SystemExit) as info:
+        main([*args, "--route", "sideways"])
+    assert info.value.code == 2
+    capsys.readouterr()
+    for bad in (["--model-stages", "0"], ["--model-hold", "0"], ["--model-stage-work", "0"]):
+        assert main([*args, *bad]) == 2
+        assert not (tmp_path / "o").exists()
+        assert "--model-" in capsys.readouterr().err
