@@ -322,25 +322,33 @@ def main() -> None:
             first, c, runs, last = staged(ch, params, goals)
         t = unit_times(ch.residue_ids, c, first, us)
         scores["staged"][pdb] = agreement(us, t)
-        base = fold(ch, params)
-        t0 = unit_times(ch.residue_ids, c, base.run.first_step, us)
-        scores["default"][pdb] = agreement(us, t0)
-        for kind, label in BASELINE_LABELS.items():
-            scores[label][pdb] = agreement(us, same_pairs(
-                baseline_times(ch.residue_ids, c, us, kind, ch.residue_names), t))
-        cells = [f"{scores[k][pdb][0]:.2f}" if math.isfinite(scores[k][pdb][0]) else ""
-                 for k in cols]
+        cells = score_beside(scores, cols, pdb, ch, c, us, t, fold(ch, params))
         name = Path(str(pdb)).stem
         print(f"| {name} | {what} of {ch.n_residues} | "
               f"{' '.join(f'{r.status} {r.steps}' for r in runs)} | {last.run.status} "
               f"{last.route['kind']} | "
               + " | ".join(cells) + " |", flush=True)
+    print("| overall | | | | " + " | ".join(overall_row(scores, cols)) + " |")
+
+
+def score_beside(scores, cols, pdb, ch, c, us, t, base):
+    """Score the reading's unit times ``t`` (into scores[cols[0]]), the default fold ``base``'s
+    and the native-only baselines' on the same pairs, for protein ``pdb``; its table cells."""
+    scores["default"][pdb] = agreement(us, unit_times(ch.residue_ids, c, base.run.first_step, us))
+    for kind, label in BASELINE_LABELS.items():
+        scores[label][pdb] = agreement(us, same_pairs(
+            baseline_times(ch.residue_ids, c, us, kind, ch.residue_names), t))
+    return [f"{scores[k][pdb][0]:.2f}" if math.isfinite(scores[k][pdb][0]) else "" for k in cols]
+
+
+def overall_row(scores, cols):
+    """Each column's score over all proteins (pairs weighted), with its pair count."""
     row = []
     for k in cols:
         num = sum(s * n for s, n in scores[k].values() if n and math.isfinite(s))
         den = sum(n for s, n in scores[k].values() if n and math.isfinite(s))
         row.append(f"{num / den:.2f} ({den})" if den else "")
-    print("| overall | | | | " + " | ".join(row) + " |")
+    return row
 
 
 if __name__ == "__main__":

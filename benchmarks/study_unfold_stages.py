@@ -22,7 +22,6 @@ step at which the unfolding had it formed.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import warnings
 from dataclasses import replace
@@ -36,14 +35,13 @@ from foldpath.core import run_chain
 from foldpath.core.integrate import ContactTier, EscapePolicy
 from foldpath.protein import extended_start, fold, load_chain, resolve
 from foldpath.protein.energetics import contact_energies
-from foldpath.protein.experiments import (BASELINE_LABELS, agreement, baseline_times,
-                                          read_experiments, same_pairs, unit_times)
+from foldpath.protein.experiments import BASELINE_LABELS, agreement, read_experiments, unit_times
 from foldpath.protein.fold import FoldParams, choose_radius
 from foldpath.protein.segments import MAX_RESIDUES, nested_native_sets
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from study_stages import _goal  # noqa: E402  (native inside a residue set, w elsewhere)
+from study_stages import _goal, overall_row, score_beside  # noqa: E402
 
 
 def model_sets(chain, contacts, k):
@@ -123,22 +121,11 @@ def main() -> None:
         first = forward_steps(ch, frames, c, params.cutoff)
         t = unit_times(ch.residue_ids, c, first, us)
         scores[cols[0]][pdb] = agreement(us, t)
-        scores["default"][pdb] = agreement(us, unit_times(ch.residue_ids, c, base.run.first_step,
-                                                          us))
-        for kind, label in BASELINE_LABELS.items():
-            scores[label][pdb] = agreement(us, same_pairs(
-                baseline_times(ch.residue_ids, c, us, kind, ch.residue_names), t))
-        cells = [f"{scores[k][pdb][0]:.2f}" if math.isfinite(scores[k][pdb][0]) else ""
-                 for k in cols]
+        cells = score_beside(scores, cols, pdb, ch, c, us, t, base)
         print(f"| {Path(str(pdb)).stem} | {' '.join(str(int(s.sum())) for s in sets)} of "
               f"{ch.n_residues} | {' '.join(f'{r.status} {r.steps}' for r in runs)} | "
               + " | ".join(cells) + " |", flush=True)
-    row = []
-    for k in cols:
-        num = sum(s * n for s, n in scores[k].values() if n and math.isfinite(s))
-        den = sum(n for s, n in scores[k].values() if n and math.isfinite(s))
-        row.append(f"{num / den:.2f} ({den})" if den else "")
-    print("| overall | | | " + " | ".join(row) + " |")
+    print("| overall | | | " + " | ".join(overall_row(scores, cols)) + " |")
 
 
 if __name__ == "__main__":
