@@ -96,10 +96,10 @@ def _turns(w, w0, nt):
 def held_stages(chain, contacts, w0, sets, hold):
     """Stages of an unfolding that keep the residue sets ``sets`` (bool (k, p), nested, the
     smallest first) together, the largest first: (goal, tier) each, the goal's dihedrals native
-    inside the set and ``w0``'s outside (every bond angle native), the tier pulling every native contact between two of the set's
-    residues to its native distance (harmonic, λ = ``hold`` deg²/Å²), so that the set's
-    segments stay in contact while the chain between them unfolds. A set without a contact
-    gives no stage."""
+    inside the set and ``w0``'s outside (every bond angle native), the tier pulling every native
+    contact between two of the set's residues to its native distance (harmonic, λ = ``hold``
+    deg²/Å²), so that the set's segments stay in contact while the chain between them unfolds.
+    A set without a contact gives no stage."""
     p = chain.n_residues
     nt = p - 2
     nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
@@ -125,7 +125,7 @@ def _held_runs(chain, params, radius, contacts, held, control):
     p = chain.n_residues
     cur, runs = chain.torsions, []
     rule = replace(params.step_rule(), rmsd_tol=0.0, max_steps=params.model_stage_work)
-    for i, (goal, tier) in enumerate(held):
+    for goal, tier in held:
         r = run_chain(cur, goal, chain.lengths, np.full(p, radius), contacts=contacts,
                       cutoff=params.cutoff, beta_separation=params.beta_separation,
                       wrap_phi=params.wrap_phi, rule=rule, escape=EscapePolicy(strategy="none"),
