@@ -307,27 +307,31 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
     energies = np.asarray(contact_energies(chain.residue_names, contacts), dtype=float)
     sets = nested_native_sets(p, contacts, energies, params.model_stages)
     held = held_stages(chain, contacts, w0, sets, params.model_hold)
-    say(f"model stages: {' ⊂ '.join(str(int(s.sum())) for s in sets)} of {p} residues held in "
-        f"turn while the chain unfolds from the native")
+    sizes = [int(s.sum()) for s in sets]
+    say(f"model stages: {' ⊂ '.join(map(str, sizes))} of {p} residues held in turn while the "
+        f"chain unfolds from the native")
     path, un, phases = reversed_unfolding(chain, params, w0, radius, contacts, path_stride, say,
                                           None, held)
-    unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
-                     work_budget=params.unfolding_work(), n_escape_attempts=len(un.escapes),
-                     escapes=un.escapes, phases=phases)
     if path is None:
         notes.append(f"route model-stages: the held unfolding ended {un.status} short of the "
                      f"start; the forward route instead")
         return None
     join = path.steps - un.steps
-    sizes = [int(s.sum()) for s in sets]
     notes.append(f"this pathway is the unfolding from the native held in the two-segment model's "
                  f"stages ({' ⊂ '.join(map(str, sizes))} of {p} residues, {len(held)} held) and "
                  f"then unfolded to the start ({un.steps} steps), read backwards after {join} "
                  f"straight step{'s' if join != 1 else ''} from the start: formation times are "
                  f"the reverse of the order in which the unfolding last broke each contact")
     route = {"kind": "model-stages", "sets": sizes, "held_stages": len(held),
-             "unfolding": unfolding, "join_steps": join}
+             "unfolding": _unfolding_record(un, phases, params.unfolding_work()),
+             "join_steps": join}
     return path, route, path_stride(path.steps)
+
+
+def _unfolding_record(un, phases, budget):
+    """The route record's account of an unfolding (summary.json ``route.unfolding``)."""
+    return dict(status=un.status, steps=un.steps, work_steps=un.work_steps, work_budget=budget,
+                n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
 
 
 def _overlaps(run):
@@ -356,9 +360,7 @@ def _unfold_instead(chain, run, unfolded, stride, path_stride, notes, budget):
                    final_rmsd=round(fwd_rmsd, 4), n_escape_attempts=len(run.escapes),
                    n_escapes=sum(e["accepted"] for e in run.escapes))
     path, un, phases = unfolded
-    unfolding = dict(status=un.status, steps=un.steps, work_steps=un.work_steps,
-                     work_budget=budget,
-                     n_escape_attempts=len(un.escapes), escapes=un.escapes, phases=phases)
+    unfolding = _unfolding_record(un, phases, budget)
     if path is None:
         notes.append(f"the forward flow ended {run.status} at {fwd_rmsd:.2f} Å; the unfolding "
                      f"from the native to the start ended {un.status} too ({len(phases)} phase"
