@@ -694,25 +694,10 @@ def load_chain(
             f"{what} has {len(res)} residues with a C-alpha; at least {MIN_RESIDUES} are needed",
             where,
         )
-    for b in breaks:
-        if b.kind == "gap":
-            gap_note = f", {b.missing} residues missing" if b.missing else ""
-            notes.append(f"chain break {b.left} → {b.right} ({b.length:.1f} Å{gap_note}) bridged "
-                         "by a virtual link of that length")
-        else:
-            notes.append(f"chains joined {b.left} → {b.right} by a virtual link of {b.length:.1f} Å")
-    if fmt == "pdb":
-        notes += _repeated_numbers(text, {c.id for c in picked})
     names = tuple(r.get_resname().strip().upper() for r in res)
     seq = "".join(table.get(n, "X") for n in names)
-    if ligands:
-        notes.append(f"{len(ligands)} HETATM group(s) named like amino acids but bonded to no "
-                     f"residue of the chain left out as ligands: {', '.join(ligands[:5])}"
-                     + (", …" if len(ligands) > 5 else ""))
-    unknown = sorted({n for n in names if n not in table})
-    if unknown:
-        notes.append(f"{sum(n in unknown for n in names)} residue(s) of unknown type (X): "
-                     f"{', '.join(unknown)}")
+    notes += _load_notes(breaks, _repeated_numbers(text, {c.id for c in picked}) if fmt == "pdb"
+                         else [], ligands, names, table)
     theta, phi = torsions_from_coords(coords)
     if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(phi))):
         raise StructureError("degenerate geometry (collinear C-alpha atoms)", where)
@@ -740,6 +725,28 @@ def load_chain(
         notes=tuple(notes),
         breaks=tuple(breaks),
     )
+
+
+def _load_notes(breaks, repeated, ligands, names, table) -> list[str]:
+    """The loader's notes on what it bridged, joined, left out or could not name."""
+    notes = []
+    for b in breaks:
+        if b.kind == "gap":
+            gap_note = f", {b.missing} residues missing" if b.missing else ""
+            notes.append(f"chain break {b.left} → {b.right} ({b.length:.1f} Å{gap_note}) bridged "
+                         "by a virtual link of that length")
+        else:
+            notes.append(f"chains joined {b.left} → {b.right} by a virtual link of {b.length:.1f} Å")
+    notes += repeated
+    if ligands:
+        notes.append(f"{len(ligands)} HETATM group(s) named like amino acids but bonded to no "
+                     f"residue of the chain left out as ligands: {', '.join(ligands[:5])}"
+                     + (", …" if len(ligands) > 5 else ""))
+    unknown = sorted({n for n in names if n not in table})
+    if unknown:
+        notes.append(f"{sum(n in unknown for n in names)} residue(s) of unknown type (X): "
+                     f"{', '.join(unknown)}")
+    return notes
 
 
 def closest_nonbonded(coords: np.ndarray, beta_separation: int = 2) -> float:
