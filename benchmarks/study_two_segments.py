@@ -2,8 +2,9 @@
 a disordered loop, so a contact can form before the chain between its residues) against the
 unit order of an experiments file and the shipped Φ-values, beside size-first and burial-first.
 
-Rows: the package's model (the contacts' Miyazawa–Jernigan energies −e_ij in RT, as their table
-gives them), and the same with every contact's energy ε (``count``) or ε · (−e_ij scaled to mean
+Rows: the model with the contacts' Miyazawa–Jernigan energies −e_ij in RT alone, as their table
+gives them (the package now also weighs each by its heavy-atom contacts:
+``benchmarks/study_atom_contacts.py``), and the same with every contact's energy ε (``count``) or ε · (−e_ij scaled to mean
 1) (``mj``) for each ``--eps``, to show how the order depends on the energy scale. A unit's time
 is the number of native residues at which its contacts' mean formed probability reaches ½
 (``segment_unit_times``); the predicted Φ of a residue is its probability of being native at the
@@ -33,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def model(n, c, w, unit_idx, eps, closure=LOOP_CLOSURE):
-    """The package's model (``foldpath.protein.segments``) with energies ε·w, at its top."""
+    """The model (``foldpath.protein.segments``) with energies ε·w, at its top."""
     return segment_model(n, c, eps * np.asarray(w, dtype=float), unit_idx, closure=closure,
                          at_top=True)
 
@@ -47,7 +48,7 @@ def main() -> None:
     ap.add_argument("--no-phi", action="store_true")
     args = ap.parse_args()
     units = read_experiments(args.experiments)
-    models = [("MJ energies in RT (the package's model)", "mj RT", 1.0, LOOP_CLOSURE)]
+    models = [("MJ energies in RT", "mj RT", 1.0, LOOP_CLOSURE)]
     models += [(f"the same, loop closure {c:g} kT per ln l", "mj RT", 1.0, c)
                for c in args.closure]
     models += [(f"{wk}, mean 1, ε {e:g}", wk, e, LOOP_CLOSURE) for wk in ("count", "mj")

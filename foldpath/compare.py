@@ -155,7 +155,8 @@ def _score(row, res, units) -> None:
     row.exp_score, row.exp_pairs = agreement(units, times)
     for kind in BASELINES:  # each on the pairs the path scored
         setattr(row, f"exp_{kind}", agreement(units, same_pairs(
-            baseline_times(ids, res.contacts, units, kind, res.chain.residue_names), times))[0])
+            baseline_times(ids, res.contacts, units, kind, res.chain.residue_names,
+                           res.chain.heavy_atom_counts(res.contacts)), times))[0])
     row.exp_units = ", ".join(f"{u.name}={u.stage}:{'-' if not math.isfinite(times[u.name][0]) else round(times[u.name][0], 1)}"
                               for u in units)
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["CONTACT_WEIGHTS", "BURIAL_WEIGHTS", "contact_weights", "contact_energies",
-           "angle_weights", "mean_contact_energy", "DEFAULTS", "THESIS"]
+           "angle_weights", "mean_contact_energy", "model_energies", "DEFAULTS", "THESIS"]
 
 CONTACT_WEIGHTS = ("uniform", "burial", "loop", "mj")
 BURIAL_WEIGHTS = ("count", "mj")  # how the burial count counts a native contact
@@ -101,6 +101,21 @@ def contact_energies(residue_names, contacts: np.ndarray) -> np.ndarray:
     e = np.full(len(contacts), table.mean())
     e[known] = table[a[known], b[known]]
     return -e
+
+
+def model_energies(residue_names, contacts: np.ndarray, atom_counts=None) -> np.ndarray:
+    """The two-segment model's contact energies in kT (:mod:`.segments`): each native contact's
+    −e_ij (:func:`contact_energies`) times its residues' native heavy-atom contacts
+    (``atom_counts``, c, from ``Chain.heavy_atom_counts``), scaled so that their total is the
+    −e_ij total. Structure-based Ising models weigh a residue pair by its heavy atoms in
+    contact; the MJ factor keeps the sequence's part and the total keeps the MJ stability scale.
+    Without ``atom_counts`` (a file without side chains) or with none in contact: −e_ij alone."""
+    mj = contact_energies(residue_names, contacts)
+    if atom_counts is None:
+        return mj
+    w = mj * np.asarray(atom_counts, dtype=float)
+    total = w.sum()
+    return w * (mj.sum() / total) if total > 0 else mj
 
 
 def native_stiffness(coords: np.ndarray, contacts: np.ndarray) -> np.ndarray:

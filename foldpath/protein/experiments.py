@@ -169,7 +169,7 @@ BASELINE_LABELS = {"local": "local-first", "size": "size-first", "burial": "buri
 
 
 def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
-                   residue_names=None) -> dict:
+                   residue_names=None, atom_counts=None) -> dict:
     """A predictor's unit "times" from the native alone, in :func:`unit_times`' form.
 
     ``local`` (local-first): the mean sequence separation |i − j| of the unit's native contacts,
@@ -183,10 +183,11 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
     units of the most strongly interacting (hydrophobic) contacts come first, however many
     contacts they have. ``segments`` (two-segment): the number of native residues at which the
     unit forms in a statistical model of at most two native segments joined by a disordered loop
-    (:mod:`.segments`: the contacts' MJ energies in kT, the folding midpoint, a loop's closure
-    entropy), so a unit of long-range contacts can form before the chain between them; chains
-    longer than ``segments.MAX_RESIDUES`` have no times (NaN). A unit without native contacts
-    has no time (NaN).
+    (:mod:`.segments`: the contacts' energies in kT, ``energetics.model_energies`` of their MJ
+    energies and ``atom_counts``, their native heavy-atom contacts; the folding midpoint, a
+    loop's closure entropy), so a unit of long-range contacts can form before the chain between
+    them; chains longer than ``segments.MAX_RESIDUES`` have no times (NaN). A unit without native
+    contacts has no time (NaN).
     """
     if kind not in BASELINES:
         raise ValueError(f"unknown baseline {kind!r} ({', '.join(BASELINES)})")
@@ -194,11 +195,12 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
     if kind in ("energy", "segments"):
         if residue_names is None:
             raise ValueError(f"the {BASELINE_LABELS[kind]} baseline needs the residue names")
-        from .energetics import contact_energies
+        from .energetics import contact_energies, model_energies
 
         energy = contact_energies(residue_names, contacts)
     if kind == "segments":
-        return _segment_times(residue_ids, contacts, units, energy)
+        return _segment_times(residue_ids, contacts, units,
+                              model_energies(residue_names, contacts, atom_counts))
     per_residue = np.bincount(contacts.ravel(), minlength=len(residue_ids))
     out = {}
     for u in units:

@@ -16,7 +16,7 @@ from .contacts import formation_sequence, formation_table, native_contacts
 from .jams import describe, threading
 from .params import FALLBACKS, UNFOLD_FACTOR, WORK_FACTOR, FoldParams  # noqa: F401 (re-exported)
 from .alongside import side_by_side
-from .energetics import contact_energies
+from .energetics import model_energies
 from .reverse import held_stages, reversed_unfolding
 from .segments import MAX_RESIDUES, nested_native_sets
 from .structure import Chain, closest_nonbonded
@@ -304,7 +304,7 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
                if p > MAX_RESIDUES else "the route needs continuous motion (a bead cap)")
         notes.append(f"route model-stages not taken ({why}): the forward route instead")
         return None
-    energies = np.asarray(contact_energies(chain.residue_names, contacts), dtype=float)
+    energies = model_energies(chain.residue_names, contacts, chain.heavy_atom_counts(contacts))
     sets = nested_native_sets(p, contacts, energies, params.model_stages)
     held = held_stages(chain, contacts, w0, sets, params.model_hold)
     sizes = [int(s.sum()) for s in sets]

@@ -39,7 +39,7 @@ from ..errors import SelectionError, StructureError
 from .sse import assign_from_trace
 
 __all__ = ["Chain", "SSE", "Break", "load_chain", "read_structure_text", "output_name",
-           "BREAK_DISTANCE", "MIN_RESIDUES", "GAP_MODES"]
+           "ATOM_CONTACT", "BREAK_DISTANCE", "MIN_RESIDUES", "GAP_MODES"]
 
 BREAK_DISTANCE = 4.2  # Å, consecutive C-alpha farther apart = chain break
 PEPTIDE_BOND = 2.0  # Å, C(i)-N(i+1) at most: a residue outside ATOM records is in the chain
@@ -47,6 +47,7 @@ MIN_BOND = 2.5  # Å, consecutive C-alpha closer than this is not a peptide bond
 MIN_RESIDUES = 5
 MAX_COORD = 9999.0  # Å; PDB columns hold at most 8 characters
 GAP_MODES = ("bridge", "refuse", "longest")
+ATOM_CONTACT = 4.5  # Å, heavy atoms this close are in contact (structure-based Ising models)
 JOIN_SEPARATION = 10_000  # sequence positions between joined chains: never a local pair
 
 
@@ -89,7 +90,10 @@ class Chain:
     sequence : one-letter codes, length p; residue_names : three-letter names;
     residue_ids : PDB numbers with insertion code, e.g. ``"52"``, ``"52A"``;
     coords : ndarray (p, 3), Å; lengths : (p − 1,), Å; theta : (p − 2,), rad; phi : (p − 3,), rad;
-    sses : secondary-structure elements; sse_source : where they came from.
+    sses : secondary-structure elements; sse_source : where they came from;
+    atom_contacts : (m, 3) int rows (i, j, count), i < j in key order, the residue pairs with
+    heavy atoms (not hydrogen) within ATOM_CONTACT Å in the native and their number of such atom
+    pairs; None when the file has no side chains (fewer heavy atoms than two per residue).
     """
 
     pdb_id: str
@@ -107,6 +111,23 @@ class Chain:
     sse_source: str = "none"
     notes: tuple = field(default_factory=tuple)
     breaks: tuple = ()
+    atom_contacts: np.ndarray | None = None
+
+    def heavy_atom_counts(self, contacts: np.ndarray) -> np.ndarray | None:
+        """The native heavy-atom pairs within ATOM_CONTACT Å of each residue pair of
+        ``contacts`` (c, 2) (either order), or None when the file gave no side chains."""
+        if self.atom_contacts is None:
+            return None
+        c = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
+        n = self.n_residues
+        lo, hi = c.min(axis=1), c.max(axis=1)
+        key = self.atom_contacts[:, 0] * n + self.atom_contacts[:, 1]
+        want = lo * n + hi
+        at = np.searchsorted(key, want)
+        found = (at < len(key)) & (key[np.minimum(at, len(key) - 1)] == want)
+        out = np.zeros(len(c), dtype=np.int64)
+        out[found] = self.atom_contacts[at[found], 2]
+        return out
 
     @property
     def n_residues(self) -> int:
@@ -724,6 +745,7 @@ def load_chain(
         sse_source=source,
         notes=tuple(notes),
         breaks=tuple(breaks),
+        atom_contacts=_heavy_atom_contacts(res),
     )
 
 
@@ -747,6 +769,31 @@ def _load_notes(breaks, repeated, ligands, names, table) -> list[str]:
         notes.append(f"{sum(n in unknown for n in names)} residue(s) of unknown type (X): "
                      f"{', '.join(unknown)}")
     return notes
+
+
+def _heavy_atom_contacts(res) -> np.ndarray | None:
+    """(m, 3) rows (i, j, count), i < j sorted, of the residues ``res`` (chain order) whose heavy
+    atoms come within ATOM_CONTACT Å; None without side chains."""
+    from scipy.spatial import cKDTree
+
+    xyz, owner = [], []
+    for i, r in enumerate(res):
+        for atom in r:
+            if atom.element not in ("H", "D"):
+                xyz.append(atom.coord)
+                owner.append(i)
+    if len(xyz) < 2 * len(res):
+        return None
+    owner = np.asarray(owner, dtype=np.int64)
+    pairs = cKDTree(np.asarray(xyz, dtype=float)).query_pairs(ATOM_CONTACT, output_type="ndarray")
+    a, b = owner[pairs[:, 0]], owner[pairs[:, 1]]
+    keep = a != b
+    n = len(res)
+    key = np.minimum(a, b)[keep] * n + np.maximum(a, b)[keep]
+    uniq, count = np.unique(key, return_counts=True)
+    out = np.stack([uniq // n, uniq % n, count], axis=1).astype(np.int64)
+    out.setflags(write=False)
+    return out
 
 
 def closest_nonbonded(coords: np.ndarray, beta_separation: int = 2) -> float:

@@ -2,12 +2,14 @@
 the shipped CSV read with the csv module and a plain loop over angles and contacts."""
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from foldpath.errors import ParameterError
-from foldpath.protein.energetics import angle_weights, contact_energies
+from foldpath.protein import load_chain, native_contacts
+from foldpath.protein.energetics import angle_weights, contact_energies, model_energies
 from foldpath.protein.params import FoldParams
 
 
@@ -150,3 +152,48 @@ def test_the_unfoldings_weights_are_the_reciprocal_of_the_forward_flows(chains):
     assert FoldParams(angle_burial=0.0).unfold_angle_weights(c, ch.coords) is None  # γ alone
     with pytest.raises(ParameterError):
         FoldParams(unfold_weights="inverse")
+
+
+def _heavy_atoms_by_residue(path):
+    """{residue number: [(x, y, z) of each heavy atom]} read from the ATOM lines by their columns
+    (first altloc or blank only), without Biopython."""
+    out = {}
+    for line in Path(path).read_text().splitlines():
+        if line.startswith("ATOM") and line[16] in " A" and line[76:78].strip() not in ("H", "D"):
+            out.setdefault(int(line[22:26]), []).append(
+                (float(line[30:38]), float(line[38:46]), float(line[46:54])))
+    return out
+
+
+def test_heavy_atom_counts_against_a_plain_loop_over_the_pdb_lines(data_dir):
+    ch = load_chain(data_dir / "1BDD.pdb")
+    atoms = _heavy_atoms_by_residue(data_dir / "1BDD.pdb")
+    xyz = [np.array(atoms[int(r)]) for r in ch.residue_ids]
+    pairs = [(i, j) for i in range(ch.n_residues) for j in range(i + 1, ch.n_residues)]
+    want = np.array([int((np.linalg.norm(xyz[i][:, None] - xyz[j][None], axis=2) <= 4.5).sum())
+                     for i, j in pairs])
+    got = ch.heavy_atom_counts(np.array(pairs)[:, ::-1])  # either order of the two residues
+    assert want.sum() > 500 and np.array_equal(got, want)
+
+
+def test_a_c_alpha_only_file_has_no_heavy_atom_counts(tmp_path, data_dir):
+    ca = tmp_path / "ca.pdb"
+    ca.write_text("".join(l for l in (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+                          if not l.startswith("ATOM") or l[12:16] == " CA "))
+    ch = load_chain(ca)
+    c = native_contacts(ch.coords, 7.0, 3)
+    assert ch.heavy_atom_counts(c) is None
+    assert np.array_equal(model_energies(ch.residue_names, c, None),
+                          contact_energies(ch.residue_names, c))
+
+
+def test_model_energies_are_mj_times_atom_count_at_the_mj_total():
+    names = ["LEU", "ALA", "GLY", "PHE", "LYS", "ILE"]
+    c = np.array([(0, 3), (1, 4), (2, 5), (0, 5)])
+    counts = np.array([12, 0, 3, 7])
+    mj = contact_energies(names, c)
+    e = model_energies(names, c, counts)
+    assert e.sum() == pytest.approx(mj.sum()) and e[1] == 0.0
+    ratio = e / (mj * counts)
+    assert np.allclose(ratio[counts > 0], ratio[0])
+    assert np.array_equal(model_energies(names, c, np.zeros(4)), mj)  # none in contact: MJ alone

@@ -126,6 +126,9 @@ def test_segments_baseline_is_the_models_unit_order():
     t = baseline_times(ids, contacts, units, "segments", names)
     assert t["ends"][1] == 3 and t["loop"][1] == 3
     assert agreement(units, t) == (1.0, 1)  # hydrophobic ends before the alanine loop
+    # the loop's residues packed by many heavy atoms, the ends' by few: the loop first
+    t = baseline_times(ids, contacts, units, "segments", names, np.array([1, 1, 1, 30, 30, 30]))
+    assert agreement(units, t) == (0.0, 1)
     with pytest.raises(ValueError, match="residue names"):
         baseline_times(ids, contacts, units, "segments")
     long_ids = tuple(str(i) for i in range(MAX_RESIDUES + 1))
