@@ -13,7 +13,8 @@ atom pair). Rows:
   ``energetics.model_energies``);
 - ``atom set``: the residue pairs with at least one heavy-atom contact (|i − j| ≥ 3) as the
   model's contacts, each weighing its count, scaled the same way; the units' contacts read on
-  that set.
+  that set;
+- ``mj·atom set``: that set, each pair weighing −e_ij times its count (``model_energies``).
 Each at ``--scale`` times that total. Φ: a residue's probability of being native at the top (as
 ``Pathway.phi_correlation`` reads it), and the energy share of its contacts formed there
 (Σ_j ε_ij P_ij / Σ_j ε_ij). Prints the per-protein scores and the pooled rows. Asserts nothing.
@@ -36,7 +37,7 @@ from foldpath.protein.experiments import agreement, baseline_times, read_experim
 from foldpath.protein.segments import segment_model, segment_unit_times
 
 ROOT = Path(__file__).resolve().parents[1]
-KINDS = ("mj", "atoms", "mj·atoms", "atom set")
+KINDS = ("mj", "atoms", "mj·atoms", "atom set", "mj·atom set")
 
 
 def setups(ch):
@@ -50,6 +51,7 @@ def setups(ch):
     a = np.asarray(ch.atom_contacts)
     a = a[a[:, 1] - a[:, 0] >= 3]
     out["atom set"] = (a[:, :2].copy(), a[:, 2] * mj.sum() / a[:, 2].sum())
+    out["mj·atom set"] = (a[:, :2].copy(), model_energies(ch.residue_names, a[:, :2], a[:, 2]))
     return out
 
 

@@ -13,7 +13,7 @@ from pathcheck import check_path, read_models
 
 from foldpath.cli import main
 from foldpath.protein import FoldParams, fold
-from foldpath.protein.energetics import contact_energies
+from foldpath.protein.energetics import model_energies
 from foldpath.protein.fold import extended_start
 from foldpath.protein.reverse import held_stages
 from foldpath.protein.segments import nested_native_sets
@@ -74,7 +74,7 @@ def test_the_models_first_set_forms_first(chains):
     params = FoldParams(route="model-stages")
     res = fold(ch, params)
     c = res.contacts
-    e = np.asarray(contact_energies(ch.residue_names, c), dtype=float)
+    e = model_energies(ch.residue_names, c, ch.heavy_atom_counts(c))
     sets = nested_native_sets(ch.n_residues, c, e, params.model_stages)
     first = res.run.first_step
     assert np.all(first >= 0)
