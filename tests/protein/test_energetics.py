@@ -194,6 +194,7 @@ def test_model_energies_are_mj_times_atom_count_at_the_mj_total():
     mj = contact_energies(names, c)
     e = model_energies(names, c, counts)
     assert e.sum() == pytest.approx(mj.sum()) and e[1] == 0.0
-    ratio = e / (mj * counts)
-    assert np.allclose(ratio[counts > 0], ratio[0])
+    touch = counts > 0
+    ratio = e[touch] / (mj[touch] * counts[touch])
+    assert np.allclose(ratio, ratio[0])
     assert np.array_equal(model_energies(names, c, np.zeros(4)), mj)  # none in contact: MJ alone
