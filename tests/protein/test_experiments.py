@@ -404,7 +404,7 @@ def test_compare_prints_and_writes_the_baselines(tmp_path, data_dir, capsys):
     for col, kind in (("exp_local", "local"), ("exp_size", "size"), ("exp_burial", "burial"),
                       ("exp_energy", "energy"), ("exp_segments", "segments")):
         want = agreement(units, baseline_times(ch.residue_ids, c, units, kind,
-                                               ch.residue_names))[0]
+                                               ch.residue_names, ch.heavy_atom_counts(c)))[0]
         assert float(row[col]) == pytest.approx(want, abs=1e-4)
     assert row["exp_pairs"] == "2" and row["route"] == "forward"
     line = [l for l in out.splitlines() if l.startswith("Agreement with experiment")][0]
