@@ -196,11 +196,11 @@ def baseline_times(residue_ids, contacts: np.ndarray, units, kind: str,
         if residue_names is None:
             raise ValueError(f"the {BASELINE_LABELS[kind]} baseline needs the residue names")
         from .energetics import contact_energies, model_energies
-
-        energy = contact_energies(residue_names, contacts)
     if kind == "segments":
         return _segment_times(residue_ids, contacts, units,
                               model_energies(residue_names, contacts, atom_counts))
+    if kind == "energy":
+        energy = contact_energies(residue_names, contacts)
     per_residue = np.bincount(contacts.ravel(), minlength=len(residue_ids))
     out = {}
     for u in units:

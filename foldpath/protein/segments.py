@@ -10,9 +10,10 @@ closes). In units of kT, a state's free energy is
     G = q · (native residues) − Σ ε_c (formed contacts) + (3/2) ln(loop length)  [two segments
                                                                                    in contact]
 
-with ε_c the contact's energy (the package reads it as :func:`.energetics.model_energies`: the
-energy −e_ij of Miyazawa & Jernigan, in RT as their Table III gives it, times the pair's native
-heavy-atom contacts, scaled to the −e_ij total), q = Σ ε_c / N so that the native state and the
+with ε_c the contact's energy (``compare``'s two-segment baseline and the model-stages route read
+it as :func:`.energetics.model_energies`: the energy −e_ij of Miyazawa & Jernigan, in RT as their
+Table III gives it, times the pair's native heavy-atom contacts, scaled to the −e_ij total; the Φ
+reading of a pathway's files, which hold no side chains, as −e_ij alone), q = Σ ε_c / N so that the native state and the
 unfolded one have the same G (the folding midpoint), and (3/2) ln l the closure entropy of a Gaussian loop
 of l residues. Along n, the number of native residues, the states are weighed by exp(−G); a
 contact's probability of being formed at n is its weighted share of the states with n native

@@ -93,7 +93,9 @@ class Chain:
     sses : secondary-structure elements; sse_source : where they came from;
     atom_contacts : (m, 3) int rows (i, j, count), i < j in key order, the residue pairs with
     heavy atoms (not hydrogen) within ATOM_CONTACT Å in the native and their number of such atom
-    pairs; None when the file has no side chains (fewer heavy atoms than two per residue).
+    pairs; None when the file has no side chains (fewer than half of its residues other than
+    glycine and alanine with a heavy atom past C-beta: C-alpha-only, backbone-only or C-beta
+    models).
     """
 
     pdb_id: str
@@ -120,12 +122,16 @@ class Chain:
             return None
         c = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
         n = self.n_residues
+        if len(c) and (c.min() < 0 or c.max() >= n):
+            raise ValueError(f"contact indices must lie in 0 … {n - 1}")
+        out = np.zeros(len(c), dtype=np.int64)
+        if not len(self.atom_contacts) or not len(c):
+            return out
         lo, hi = c.min(axis=1), c.max(axis=1)
         key = self.atom_contacts[:, 0] * n + self.atom_contacts[:, 1]
         want = lo * n + hi
-        at = np.searchsorted(key, want)
-        found = (at < len(key)) & (key[np.minimum(at, len(key) - 1)] == want)
-        out = np.zeros(len(c), dtype=np.int64)
+        at = np.minimum(np.searchsorted(key, want), len(key) - 1)
+        found = key[at] == want
         out[found] = self.atom_contacts[at[found], 2]
         return out
 
@@ -771,18 +777,28 @@ def _load_notes(breaks, repeated, ligands, names, table) -> list[str]:
     return notes
 
 
+_BACKBONE = frozenset({"N", "CA", "C", "O", "OXT", "CB"})  # CB: a C-beta model has no side chain
+
+
 def _heavy_atom_contacts(res) -> np.ndarray | None:
     """(m, 3) rows (i, j, count), i < j sorted, of the residues ``res`` (chain order) whose heavy
-    atoms come within ATOM_CONTACT Å; None without side chains."""
+    atoms come within ATOM_CONTACT Å; None without side chains (``Chain.atom_contacts``)."""
     from scipy.spatial import cKDTree
 
     xyz, owner = [], []
+    with_side, longer = 0, 0  # of the residues other than GLY and ALA: those with an atom
+    # past C-beta, and all of them
     for i, r in enumerate(res):
+        side = False
         for atom in r:
             if atom.element not in ("H", "D"):
                 xyz.append(atom.coord)
                 owner.append(i)
-    if len(xyz) < 2 * len(res):
+                side = side or atom.get_id() not in _BACKBONE
+        if r.get_resname().strip().upper() not in ("GLY", "ALA"):
+            longer += 1
+            with_side += side
+    if with_side < 0.5 * longer or len(xyz) < 2:
         return None
     owner = np.asarray(owner, dtype=np.int64)
     pairs = cKDTree(np.asarray(xyz, dtype=float)).query_pairs(ATOM_CONTACT, output_type="ndarray")

@@ -176,15 +176,27 @@ def test_heavy_atom_counts_against_a_plain_loop_over_the_pdb_lines(data_dir):
     assert want.sum() > 500 and np.array_equal(got, want)
 
 
-def test_a_c_alpha_only_file_has_no_heavy_atom_counts(tmp_path, data_dir):
-    ca = tmp_path / "ca.pdb"
-    ca.write_text("".join(l for l in (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
-                          if not l.startswith("ATOM") or l[12:16] == " CA "))
-    ch = load_chain(ca)
+@pytest.mark.parametrize("kept", [(" CA ",), (" N  ", " CA ", " C  ", " O  ", " CB ")])
+def test_a_file_without_side_chains_has_no_heavy_atom_counts(tmp_path, data_dir, kept):
+    """C-alpha-only and backbone + C-beta models: no count, the model reads −e_ij alone."""
+    cut = tmp_path / "cut.pdb"
+    cut.write_text("".join(l for l in (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+                           if not l.startswith("ATOM") or l[12:16] in kept))
+    ch = load_chain(cut)
     c = native_contacts(ch.coords, 7.0, 3)
     assert ch.heavy_atom_counts(c) is None
     assert np.array_equal(model_energies(ch.residue_names, c, None),
                           contact_energies(ch.residue_names, c))
+
+
+def test_heavy_atom_counts_refuse_residues_outside_the_chain(data_dir):
+    ch = load_chain(data_dir / "1BDD.pdb")
+    n = ch.n_residues
+    with pytest.raises(ValueError, match="contact indices"):
+        ch.heavy_atom_counts(np.array([[2, n]]))
+    with pytest.raises(ValueError, match="contact indices"):
+        ch.heavy_atom_counts(np.array([[-1, 5]]))
+    assert ch.heavy_atom_counts(np.zeros((0, 2), dtype=np.int64)).shape == (0,)
 
 
 def test_model_energies_are_mj_times_atom_count_at_the_mj_total():
