@@ -131,6 +131,11 @@ def compare_proteins(targets, params, starts: int = 0, out: Path | None = None, 
             bdir = run_batch(chain, BatchSpec(starts=starts, params=params), out / f"{row.pdb}-batch",
                              workers=workers, progress=progress, figures=write_batch_figures)
             df = read_starts(bdir)
+            failed = df[df["status"] == "error"] if "status" in df.columns else df.iloc[:0]
+            if log and len(failed):
+                why = failed["reason"].iloc[0] if "reason" in failed.columns else "no reason kept"
+                log(f"{row.pdb}: {len(failed)} of {len(df)} starts ended in an error (first: "
+                    f"{why}); see {bdir / 'starts.csv'}")
             seqs, total = sequence_counts(df)
             if seqs:
                 row.majority, row.majority_pct = seqs[0][0].split(), round(seqs[0][2], 1)
@@ -316,8 +321,15 @@ def markdown_table(rows) -> str:
         point, lo, hi = overall_over_starts(rows)
         if math.isfinite(point):
             lines.append(f"Over perturbed starts: {point:.2f} [95 % CI {lo:.2f}, {hi:.2f}]; "
-                         f"{baselines_line(rows)}")
+                         f"{baselines_line(rows)}{_left_out(rows)}")
     return "\n".join(lines)
+
+
+def _left_out(rows) -> str:
+    """The proteins with scored pairs but no scored start, which the pooled score leaves out."""
+    gone = [r.pdb for r in rows if r.exp_pairs and r.exp_start_scores is not None
+            and r.exp_starts == 0]
+    return f" (left out, no start scored: {', '.join(gone)})" if gone else ""
 
 
 def _over_starts(r) -> str:

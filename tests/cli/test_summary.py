@@ -185,3 +185,19 @@ def test_compare_says_how_many_starts_the_fallback_made():
     all_forward = _row("1TEN", exp_score=0.5, exp_pairs=4, exp_starts=30, exp_starts_forward=30,
                        exp_score_starts=0.5, exp_ci=(0.4, 0.6), exp_start_scores=[0.5] * 30)
     assert "(30 starts) |" in markdown_table([all_forward])
+
+
+def test_compare_names_the_proteins_whose_starts_all_failed():
+    """The pooled score over starts leaves out a protein with no scored start (every start an
+    error or stuck); the summary line says which."""
+    from foldpath.compare import markdown_table
+
+    kept = _row("1TEN", exp_score=0.5, exp_pairs=4, exp_starts=30, exp_starts_forward=30,
+                exp_score_starts=0.5, exp_ci=(0.4, 0.6), exp_start_scores=[0.5] * 30)
+    gone = _row("1FKI", exp_score=1.0, exp_pairs=1, exp_starts=0, exp_starts_forward=0,
+                exp_score_starts=float("nan"), exp_ci=(float("nan"), float("nan")),
+                exp_start_scores=[float("nan")] * 30)
+    line = [ln for ln in markdown_table([kept, gone]).splitlines()
+            if ln.startswith("Over perturbed starts")][0]
+    assert line.endswith("(left out, no start scored: 1FKI)")
+    assert "left out" not in markdown_table([kept])
