@@ -25,6 +25,7 @@ Each at ``--scale`` times that total. Φ: a residue's probability of being nativ
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,9 @@ from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies, model_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts
 from foldpath.protein.segments import segment_model, segment_unit_times
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from study_two_segments import phi_points  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("mj", "atoms", "mj·atoms", "atom set", "mj·atom set")
@@ -91,25 +95,14 @@ def order_rows(files, scales):
 
 
 def phi_rows(scales):
-    from foldpath.api import read_phi
-
     cols = ["contact count"] + [f"{k} ×{s:g} {r}" for k in KINDS for s in scales
                                 for r in ("P_native", "energy share")]
     print("\n| Φ file | n | " + " | ".join(cols) + " |")
     print("|---|---|" + "---|" * len(cols))
     rows = []
     for path in sorted((ROOT / "data" / "phi").glob("*.csv")):
-        phi = read_phi(path)
-        src = resolve(path.stem)
-        ch = load_chain(src)
-        c = native_contacts(ch.coords, 7.0, 3)
-        where = {r: i for i, r in enumerate(ch.residue_ids)}
-        have = [(where[r], v) for r, v in zip(phi["residue"], phi["phi"])
-                if r in where and np.isfinite(v)]
-        ii = np.array([h[0] for h in have])
-        vv = np.array([h[1] for h in have])
-        nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
-        row = [stats.spearmanr(nb[ii], vv)[0]]
+        ch, _, ii, vv, rho_count = phi_points(path)
+        row = [rho_count]
         for kind, (cc, w) in setups(ch).items():
             for s in scales:
                 m = segment_model(ch.n_residues, cc, s * w, (), at_top=True)

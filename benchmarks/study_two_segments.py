@@ -82,26 +82,33 @@ def main() -> None:
         phi_table(models)
 
 
-def phi_table(models) -> None:
+def phi_points(path):
+    """A shipped Φ file's chain, its native contacts, the chain indices and Φ-values of its
+    residues with a finite Φ, and the contact count's Spearman correlation with them."""
     from foldpath.api import read_phi
 
+    phi = read_phi(path)
+    ch = load_chain(resolve(path.stem))
+    c = native_contacts(ch.coords, 7.0, 3)
+    where = {r: i for i, r in enumerate(ch.residue_ids)}
+    have = [(where[r], v) for r, v in zip(phi["residue"], phi["phi"])
+            if r in where and np.isfinite(v)]
+    ii = np.array([h[0] for h in have])
+    vv = np.array([h[1] for h in have])
+    nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
+    return ch, c, ii, vv, stats.spearmanr(nb[ii], vv)[0]
+
+
+def phi_table(models) -> None:
     print("\n| Φ file | n | contact count | " + " | ".join(m[0] for m in models) + " |")
     print("|---|---|---|" + "---|" * len(models))
     rows = []
     for path in sorted((ROOT / "data" / "phi").glob("*.csv")):
         pdb = path.stem
-        phi = read_phi(path)
-        ch = load_chain(resolve(pdb))
-        c = native_contacts(ch.coords, 7.0, 3)
+        ch, c, ii, vv, rho_count = phi_points(path)
         mj = np.asarray(contact_energies(ch.residue_names, c), dtype=float)
         weights = {"count": np.ones(len(c)), "mj": mj / mj.mean(), "mj RT": mj}
-        where = {r: i for i, r in enumerate(ch.residue_ids)}
-        have = [(where[r], v) for r, v in zip(phi["residue"], phi["phi"])
-                if r in where and np.isfinite(v)]
-        ii = np.array([h[0] for h in have])
-        vv = np.array([h[1] for h in have])
-        nb = np.bincount(c.ravel(), minlength=ch.n_residues).astype(float)
-        row = [stats.spearmanr(nb[ii], vv)[0]]
+        row = [rho_count]
         for _, wk, e, cl in models:
             row.append(stats.spearmanr(model(ch.n_residues, c, weights[wk], [], e, cl).residues[ii],
                                        vv)[0])
