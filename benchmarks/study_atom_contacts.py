@@ -38,7 +38,7 @@ from foldpath.protein.experiments import agreement, baseline_times, read_experim
 from foldpath.protein.segments import segment_model, segment_unit_times
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from study_two_segments import phi_points  # noqa: E402
+from study_two_segments import phi_points, score_table  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("mj", "atoms", "mj·atoms", "atom set", "mj·atom set")
@@ -79,15 +79,9 @@ def order_rows(files, scales):
                     scores[f"{kind} ×{s:g}"][pdb] = agreement(
                         us, {u.name: (t, len(ix)) for u, t, ix in zip(us, times, idx)})
             print(f.name, pdb, " ".join(f"{scores[nm][pdb][0]:.2f}" for nm in names), flush=True)
-        proteins = [p for p, (_, k) in scores["size-first"].items() if k]
-        print(f"\n{f.name}\n| predictor | " + " | ".join(proteins) + " | overall |")
-        print("|---|" + "---|" * (len(proteins) + 1))
-        for nm in names:
-            num = sum(s * k for s, k in scores[nm].values() if k)
-            den = sum(k for _, k in scores[nm].values() if k)
-            cells = [f"{scores[nm][p][0]:.2f}" for p in proteins]
-            print(f"| {nm} | " + " | ".join(cells) + f" | {num / den:.2f} ({den}) |")
-            pooled.setdefault(nm, []).append(f"{num / den:.2f} ({den})")
+        print(f"\n{f.name}")
+        for nm, cell in score_table(scores, names).items():
+            pooled.setdefault(nm, []).append(cell)
     print("\n| predictor | " + " | ".join(f.name for f in files) + " |")
     print("|---|" + "---|" * len(files))
     for nm, cells in pooled.items():

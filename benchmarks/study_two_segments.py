@@ -70,16 +70,27 @@ def main() -> None:
             t = {u.name: (tm, len(ix)) for u, tm, ix in zip(us, times, idx)}
             scores[nm][pdb] = agreement(us, t)
         print(pdb, " ".join(f"{scores[nm][pdb][0]:.2f}" for nm in names), flush=True)
+    print()
+    score_table(scores, names)
+    if not args.no_phi:
+        phi_table(models)
+
+
+def score_table(scores, names) -> dict:
+    """Print the per-protein table of ``scores`` ({name: {pdb: (score, pairs)}}, the proteins
+    with pairs under size-first) with each row's score pooled over pairs; returns
+    {name: "pooled (pairs)"}."""
     proteins = [p for p, (_, k) in scores["size-first"].items() if k]
-    print("\n| predictor | " + " | ".join(proteins) + " | overall |")
+    print("| predictor | " + " | ".join(proteins) + " | overall |")
     print("|---|" + "---|" * (len(proteins) + 1))
+    pooled = {}
     for nm in names:
         num = sum(s * k for s, k in scores[nm].values() if k)
         den = sum(k for _, k in scores[nm].values() if k)
         cells = [f"{scores[nm][p][0]:.2f}" for p in proteins]
-        print(f"| {nm} | " + " | ".join(cells) + f" | {num / den:.2f} ({den}) |")
-    if not args.no_phi:
-        phi_table(models)
+        pooled[nm] = f"{num / den:.2f} ({den})"
+        print(f"| {nm} | " + " | ".join(cells) + f" | {pooled[nm]} |")
+    return pooled
 
 
 def phi_points(path):
