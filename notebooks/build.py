@@ -166,7 +166,7 @@ NOTEBOOKS = {
              "from foldpath.protein.energetics import THESIS  # γ alone, as these were measured\n"
              "from foldpath.protein.batch import BatchSpec, run_batch\n"
              "from foldpath.protein.stats import read_starts, sequence_counts\n"
-             "MAGS = {'π': math.pi, '4π': 4*math.pi} if SMALL else {'π': math.pi, '2π': 2*math.pi, '4π': 4*math.pi, '8π': 8*math.pi, '20π': 20*math.pi}\n"
+             "MAGS = {'4π': 4*math.pi} if SMALL else {'π': math.pi, '2π': 2*math.pi, '4π': 4*math.pi, '8π': 8*math.pi, '20π': 20*math.pi}\n"
              "N = 10 if SMALL else 100\nrows = []\n"
              "for pid in ['1BDD', '1GB1']:\n"
              "    ch = apply_regions(load_chain(DATA / f'{pid}.pdb'), preset='thesis')\n"

@@ -18,8 +18,9 @@ pytestmark = pytest.mark.integration
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(build.NOTEBOOKS))
-def test_notebook_executes_small(name, monkeypatch):
+def test_notebook_executes_small(name, monkeypatch, tmp_path):
     monkeypatch.setenv("FOLDPATH_NB_SMALL", "1")
+    monkeypatch.setenv("TMPDIR", str(tmp_path))  # the notebook's output folder, removed with it
     nb = build.build(name, timeout=300)  # a cell takes under a minute here: a stuck one fails
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors

@@ -44,14 +44,13 @@ def _cache_files(d: Path) -> dict:
 
 
 @pytest.mark.integration
-def test_the_install_compile_is_all_a_small_fold_compiles(tmp_path):
-    """The install's child process, then a fold of protein A, in one empty numba cache: the
-    fold converges and adds or rewrites no cache file (it compiled nothing)."""
-    cache = tmp_path / "numba"
+def test_the_install_compile_is_all_a_small_fold_compiles(copy_install_cache, tmp_path):
+    """The install's child process, then a fold of protein A, in one numba cache that was empty
+    before the child ran: the fold converges and adds or rewrites no cache file (it compiled
+    nothing)."""
+    cache = copy_install_cache()
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache),
                PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    subprocess.run([sys.executable, "-c", _build.CHILD], env=env, check=True, cwd=tmp_path,
-                   capture_output=True)
     before = _cache_files(cache)
     assert before
     fold = ("from foldpath.api import load; from foldpath.protein.fold import FoldParams, fold; "

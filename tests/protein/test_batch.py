@@ -186,35 +186,33 @@ from foldpath.protein.batch import warm_workers
 from foldpath.protein.fold import FoldParams, extended_start, fold
 chain, params = load(sys.argv[1]), FoldParams()
 fold(chain, params)  # the batch's reference fold
-if sys.argv[2] == "ref":
-    sys.exit(0)
-if sys.argv[2] == "warm":
+""" + COMPILE_LISTENER + """if sys.argv[2] == "warm":
     warm_workers(chain, params)
-""" + COMPILE_LISTENER + """fold(chain, replace(params, seed=3), start=extended_start(chain, 160.0, 170.0))
-fold(chain, replace(params, max_steps=1, unfold_work=3000))  # a start the fallback unfolds
+else:
+    fold(chain, replace(params, seed=3), start=extended_start(chain, 160.0, 170.0))
+    fold(chain, replace(params, max_steps=1, unfold_work=3000))  # a start the fallback unfolds
 print(" ".join(seen) or "-")
 """
 
 
 @pytest.mark.integration
-def test_the_workers_warm_up_leaves_nothing_for_a_start_to_compile(tmp_path):
-    """A batch's workers compile nothing once the reference fold and ``warm_workers`` ran (in an
-    empty numba cache): neither a start's forward flow nor the fallback's unfolding. Without
-    ``warm_workers`` the unfolding's first use compiles (the check can fail)."""
+def test_the_workers_warm_up_leaves_nothing_for_a_start_to_compile(copy_install_cache):
+    """A batch's workers compile nothing once the reference fold and ``warm_workers`` ran (in the
+    numba cache a fresh install leaves, which holds what a reference fold of protein A compiles:
+    test_build_backend): neither a start's forward flow nor the fallback's unfolding. The warm-up
+    itself must compile something the reference fold did not (the unfolding's kernels), or the
+    listener could not tell a compile from a load and the check could not fail."""
     import os
-    import shutil
 
     pdb = str(DATA / "1BDD.pdb")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(copy_install_cache()))
 
-    def run(how, cache):
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / cache))
+    def run(how):
         return subprocess.run([sys.executable, "-c", _WORKER_COMPILES, pdb, how], env=env,
                               capture_output=True, text=True, check=True).stdout.split()
 
-    run("ref", "a")  # a cache holding what the reference fold compiled
-    shutil.copytree(tmp_path / "a", tmp_path / "b")
-    assert run("cold", "a") != ["-"]  # the unfolding compiled at its first use
-    assert run("warm", "b") == ["-"]
+    assert run("warm") != ["-"]  # the parent: the reference fold, then the workers' warm-up
+    assert run("starts") == ["-"]  # a worker, in the cache the parent left
 
 
 def test_a_batch_warms_its_workers_with_warm_workers(bdd, tmp_path, monkeypatch):

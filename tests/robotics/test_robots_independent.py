@@ -215,9 +215,10 @@ import numba.core.event as ev
 from foldpath import robot_figures as F
 from foldpath.core.integrate import compile_free_bodies
 from foldpath.robotics import independent as M
-if sys.argv[1] == "warm":
-    compile_free_bodies()
-""" + COMPILE_LISTENER + """for e in ("tightness", "noise", "range", "range-noise"):
+""" + COMPILE_LISTENER + """compile_free_bodies()
+print(" ".join(seen) or "-")
+seen.clear()
+for e in ("tightness", "noise", "range", "range-noise"):
     spec = M.ExperimentSpec(experiment=e, runs=1)
     scen = M.scenario_for(spec)
     for i in range(min(2, len(spec.swept()))):
@@ -231,14 +232,11 @@ print(" ".join(seen) or "-")
 @pytest.mark.integration
 def test_the_independent_sweeps_warm_up_leaves_nothing_for_a_run_to_compile(tmp_path):
     """After compile_free_bodies (the independent and scaling sweeps' warm-up before their
-    workers start), none of their runs compiles anything, in an empty numba cache; without it
-    they do (the check can fail)."""
+    workers start), none of their runs compiles anything, in an empty numba cache. The warm-up
+    itself compiles (the listener sees compiles, so the check can fail)."""
     import os
 
-    def run(how, cache):
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / cache))
-        return subprocess.run([sys.executable, "-c", _SWEEP_COMPILES, how], env=env,
-                              capture_output=True, text=True, check=True).stdout.split()
-
-    assert run("warm", "a") == ["-"]
-    assert run("cold", "b") != ["-"]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    warm, runs = subprocess.run([sys.executable, "-c", _SWEEP_COMPILES], env=env,
+                                capture_output=True, text=True, check=True).stdout.splitlines()
+    assert warm != "-" and runs == "-", (warm, runs)
