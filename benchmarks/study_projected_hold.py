@@ -20,7 +20,8 @@ Printed per stage:
 - the closest approach of two beads at least two apart (the sketch's only guard: no step
   brings two such beads closer than 3.5 Å, checked at the step's end, not along it).
 
-``--score FILE``: the whole route with projected stages. The sketch's stages run from the native,
+``--score FILE``: the whole route with projected stages (with ``--unit-stages``, the stages of
+``benchmarks/study_element_stages.py``, read on the chain's own units). The sketch's stages run from the native,
 then the package's free unfolding (``reverse.unfold`` without held stages) runs from where they
 end. The path is read backwards: each native contact forms at the first frame with its C-alpha
 distance under 7 Å. The script prints each protein's agreement with FILE's units, beside the
@@ -133,7 +134,7 @@ def main(ids):
                       + f"  closest {closest(x):.2f} Å", flush=True)
 
 
-def projected_route_score(pdb, chain_id, units):
+def projected_route_score(pdb, chain_id, units, units_sets=False):
     """The route with projected stages (this sketch), then the package's free unfolding, read
     backwards: (agreement with ``units``, pairs, the package's route's agreement); a reason
     instead when the route is not taken or the unfolding does not reach the start."""
@@ -146,8 +147,17 @@ def projected_route_score(pdb, chain_id, units):
         return ("route not taken", 0, float("nan"))
     c = ref.contacts
     e = model_energies(ch.residue_names, c, ch.heavy_atom_counts(c))
-    held = R.held_stages(ch, c, ref.start, nested_native_sets(ch.n_residues, c, e, 3),
-                         params.model_hold)
+    if units_sets:  # the stages of benchmarks/study_element_stages.py (the chain's own units)
+        import study_element_stages as U
+        from foldpath.protein.segments import contact_residues
+
+        U.CURRENT.update(chain=ch, reading="half")
+        masks = U.element_sets(ch.n_residues, c, e, 3)
+        held = R.held_stages(ch, c, ref.start, contact_residues(ch.n_residues, c, masks),
+                             params.model_hold, masks)
+    else:
+        held = R.held_stages(ch, c, ref.start, nested_native_sets(ch.n_residues, c, e, 3),
+                             params.model_hold)
     nt = ch.n_residues - 2
     theta, phi = ch.torsions[:nt], ch.torsions[nt:].copy()
     frames = [phi.copy()]
@@ -172,7 +182,7 @@ def projected_route_score(pdb, chain_id, units):
     return mine[0], mine[1], theirs[0]
 
 
-def score(path, part=0, parts=1):
+def score(path, part=0, parts=1, units_sets=False):
     from foldpath.compare import experiment_targets
     from foldpath.protein.experiments import read_experiments
 
@@ -181,7 +191,7 @@ def score(path, part=0, parts=1):
     den = 0
     for pdb, chain_id in experiment_targets(units)[part::parts]:
         mine = [u for u in units if u.pdb == pdb and (u.chain or None) == chain_id]
-        r = projected_route_score(pdb, chain_id, mine)
+        r = projected_route_score(pdb, chain_id, mine, units_sets)
         print(pdb, r, flush=True)
         if r is None or isinstance(r[0], str) or not r[1]:
             continue
@@ -201,8 +211,10 @@ if __name__ == "__main__":
     ap.add_argument("--score", type=Path)
     ap.add_argument("--part", type=int, default=0)
     ap.add_argument("--parts", type=int, default=1)
+    ap.add_argument("--unit-stages", action="store_true",
+                    help="hold the stages of study_element_stages.py (the chain's own units)")
     args = ap.parse_args()
     if args.score:
-        score(args.score, args.part, args.parts)
+        score(args.score, args.part, args.parts, args.unit_stages)
     else:
         main(args.ids)
