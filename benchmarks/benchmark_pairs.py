@@ -1,8 +1,9 @@
 """Per-call cost of the pair term at long chains: the blocked kernel (PAIRS_BLOCKED, one thread)
 and its parallel form (PAIRS_PARALLEL), old (blocks of rows, each by the plain loop,
 ``_pair_block``, which is still the serial path's kernel, and the old block reduction) against new
-(bands of diagonals by ``_pair_block_fast``), plus the near-list rebuild (``near_pairs``) against
-the plain double loop (``_near_pairs_plain``) at the driver's reach (half its skin, ≥ 4 Å). CPU
+(the same rows by ``_pair_block_fast``, whose row sums LLVM vectorises), plus the near-list
+rebuild (``near_pairs``) against the plain double loop (``_near_pairs_plain``) at the driver's
+reach (half its skin, ≥ 4 Å). CPU
 time (time.process_time, all threads), best of N rounds; prints a table and checks that old and
 new agree to rounding, blocked == parallel bitwise and the near lists are the same. Asserts
 nothing.
@@ -116,7 +117,7 @@ def main() -> None:
         for name, x in (("coil", random_coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords)),
                         ("extended", extended(p))):
             radii = np.full(p, 1.5)
-            bounds = P.block_bounds(p, 2)  # the new kernels' bands of diagonals
+            bounds = P.block_bounds(p, 2)  # the new kernels' blocks of rows
             rows = row_bounds(p, 2)
             nb = bounds.shape[0] - 1
 

@@ -10,41 +10,40 @@ import math
 import numba
 import numpy as np
 from llvmlite import ir
-from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ._jit import inner, jit
 from ._records import PAIRS_BLOCKED, PAIRS_SERIAL
 
 N_BLOCKS = 32  # fixed, so the reduction order never depends on the thread count
-PROD_LO, PROD_HI = 1e-200, 1e200  # the running product of excesses is logged before it leaves these
-# the blocked kernel's products (one per bead m, of its pairs (m, m + k)) take one factor per
-# diagonal k and are checked every CHECK_ROWS diagonals: from [1e-200, 1e200] they stay normal
-# while every factor lies in [FAST_LO, FAST_HI] (1e±(200 + 8·12) = 1e±296). A block with a
-# smaller excess (an overlap, or a near-touching pair) or a chain too wide for FAST_HI is summed
-# by the plain loop instead
-CHECK_ROWS = 8
-STRIP = 512  # beads per strip of the fast block kernel, so that a strip's arrays stay in L1
+PROD_LO, PROD_HI = 1e-200, 1e200  # the plain loop's running product is logged before it leaves these
+# the fast row kernel takes a block unless some excess is below FAST_LO (an overlap, or a
+# near-touching pair) or the chain is wider than √FAST_HI; such a block is summed by the plain loop
 FAST_LO, FAST_HI = 1e-12, 1e12
+CHUNK = 512  # pairs of a row per product of mantissas (each in [1, 2): the product stays < 2^512)
+MANTISSA, ONE = np.int64(0x000FFFFFFFFFFFFF), np.int64(0x3FF0000000000000)
+LN2 = math.log(2.0)
 NEAR_BLOCK = 8  # beads per bounding sphere of near_pairs
-MIN_BAND_PAIRS = 4096  # pairs per band of block_bounds at least (but one band, or N_BLOCKS)
+MIN_BLOCK_PAIRS = 4096  # pairs per block of block_bounds at least (but one block, or N_BLOCKS)
 
 
 @intrinsic
-def _least(typingctx, a, b):
-    """min(a, b) of two floats as LLVM's ``minnum``: ``b if b < a else a`` wherever neither is
-    NaN (a NaN operand gives the other one), bitwise, except that ±0 ties may give either zero.
-
-    A diagonal kernel's ``low[m] = b if b < low[m] else low[m]`` stores only where b is smaller,
-    which LLVM vectorises with masked stores (``vmaskmovpd``: on AMD Zen a dozen or more cycles
-    each, most of the pair loop's time); the stored ``minnum`` is one plain vector store."""
+def _bits(typingctx, v):
+    """The bits of a float64 as an int64 (for e > 0 their order is the floats' order; the
+    exponent field is bits >> 52)."""
     def codegen(context, builder, signature, args):
-        f64 = ir.DoubleType()
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(f64, [f64, f64]),
-                                            "llvm.minnum.f64")
-        return builder.call(fn, args)
+        return builder.bitcast(args[0], ir.IntType(64))
 
-    return numba.types.float64(numba.types.float64, numba.types.float64), codegen
+    return numba.types.int64(numba.types.float64), codegen
+
+
+@intrinsic
+def _float(typingctx, v):
+    """The float64 of the bits of an int64 (the inverse of :func:`_bits`)."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return numba.types.float64(numba.types.int64), codegen
 
 
 @jit
@@ -60,20 +59,19 @@ def pair_barrier(x, radii, min_sep, forces):
 
 
 def block_bounds(p, min_sep, n_blocks=N_BLOCKS):
-    """Block boundaries (n_blocks + 1,) of the blocked kernels: bands of diagonals k = j − m
-    (block b holds the pairs (m, m + k), bounds[b] ≤ k < bounds[b + 1], every m), splitting the
-    pair triangle into equal pair counts, and into fewer non-empty bands (the last ones empty)
-    when there are fewer than MIN_BAND_PAIRS pairs a band: a band's fixed cost is O(p)."""
-    k = np.arange(p)
-    pairs = np.where(k >= min_sep, np.maximum(p - k, 0), 0).astype(np.float64)
+    """Block boundaries (n_blocks + 1,) of the blocked kernels: runs of rows (block b holds the
+    pairs (m, j), bounds[b] ≤ m < bounds[b + 1], j ≥ m + min_sep), splitting the pair triangle
+    into near-equal pair counts, and into fewer non-empty blocks (the last ones empty) when there
+    are fewer than MIN_BLOCK_PAIRS pairs a block: a block's fixed cost is O(p)."""
+    m = np.arange(p)
+    pairs = np.maximum(p - m - max(min_sep, 0), 0).astype(np.float64)
     cum = np.concatenate((np.zeros(1), np.cumsum(pairs)))
-    used = int(min(n_blocks, max(1, math.ceil(cum[-1] / MIN_BAND_PAIRS))))
-    targets = np.linspace(0.0, cum[-1], used + 1)
+    used = int(min(n_blocks, max(1, math.ceil(cum[-1] / MIN_BLOCK_PAIRS))))
     b = np.full(n_blocks + 1, p, dtype=np.int64)
-    b[: used + 1] = np.searchsorted(cum, targets)
-    b[0] = min(max(min_sep, 0), p)
+    b[: used + 1] = np.searchsorted(cum, np.linspace(0.0, cum[-1], used + 1))
+    b[0] = 0
     b[used:] = p
-    return np.maximum(np.maximum.accumulate(b), b[0])
+    return np.maximum.accumulate(b)
 
 
 @inner
@@ -126,9 +124,9 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
 
 @inner
 def _fast_setup(x, radii):
-    """The fast block kernel's shared input: (x and radii as four contiguous rows (4, p); its
-    bounds hold, i.e. no excess above FAST_HI, since δ² − ρ² ≤ δ² ≤ the squared diagonal of
-    the chain's bounding box; all radii equal)."""
+    """The fast row kernel's shared input: (x and radii as four contiguous rows (4, p), whether
+    its bounds hold (every excess finite and below FAST_HI, since δ² − ρ² ≤ δ² ≤ the squared
+    diagonal of the chain's bounding box; false for non-finite input), all radii equal)."""
     p = x.shape[0]
     xs = np.empty((4, p))
     if p == 0:
@@ -157,213 +155,111 @@ def _fast_setup(x, radii):
 
 
 @inner
-def _band_plain(x, radii, k0, k1, buf):
-    """The pairs (m, m + k), k0 ≤ k < k1, by the plain loop's arithmetic (a running product
-    logged before it leaves [PROD_LO, PROD_HI]), into one block's force buffer: the fast band
-    kernel's fallback."""
-    p = x.shape[0]
-    for m in range(p):
-        buf[m, 0] = 0.0
-        buf[m, 1] = 0.0
-        buf[m, 2] = 0.0
-    total = 0.0
-    prod = 1.0
-    least = np.inf
-    for k in range(k0, k1):
-        for m in range(numba.uint64(p - k)):
-            j = m + numba.uint64(k)
-            d0 = x[m, 0] - x[j, 0]
-            d1 = x[m, 1] - x[j, 1]
-            d2 = x[m, 2] - x[j, 2]
-            r = radii[m] + radii[j]
-            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
-            if e < least:
-                least = e
-            if e > 0.0:
-                prod *= e
-                if not PROD_LO < prod < PROD_HI:
-                    total += math.log(prod)
-                    prod = 1.0
-                c = 2.0 / e
-                buf[m, 0] += c * d0
-                buf[m, 1] += c * d1
-                buf[m, 2] += c * d2
-                buf[j, 0] -= c * d0
-                buf[j, 1] -= c * d1
-                buf[j, 2] -= c * d2
-    return total + math.log(prod), least
+def _excess(d0, d1, d2, r2):
+    """δ² − r2 as the plain loop computes it (compiled without fastmath, so the row kernel's
+    reassociation never reaches it: every excess, and so the least, is the plain loop's)."""
+    return d0 * d0 + d1 * d1 + d2 * d2 - r2
 
 
 @inner
-def _pair_block_fast(x, radii, min_sep, k0, k1, buf, xs, fast, uniform):
-    """The pairs (m, m + k), k0 ≤ k < k1 (one band of :func:`block_bounds`), into ``buf``, in
-    loops LLVM vectorises without reassociating anything (numba runs no SLP vectoriser, and a
-    plain FP sum or min is never vectorised without fastmath). Along a diagonal every update is
-    elementwise: the pair (m, m + k) adds its force on m to fa[m] and on m + k to fb[m + k] (two
-    arrays, so no iteration touches another's), its excess to the least excess of m, low[m], and
-    to the product of m's excesses, prd[m]. The beads are taken in strips of STRIP, every
-    diagonal of the band over each strip in turn. Products are logged when they leave [PROD_LO,
-    PROD_HI], checked every CHECK_ROWS diagonals, and folded in bead order at the end. Every sum
-    has a fixed order, so the result depends on the input and the band only.
+def _sum_radius(rm, rj):
+    return (rm + rj) * (rm + rj)
 
-    Excesses are as :func:`_pair_block` computes them (with all radii equal, (ρ_m + ρ_j)² is one
-    hoisted constant: the same number), so the least excess is bitwise the plain loop's; S and
-    the forces are the same terms summed in another order. When ``fast`` is false or any excess
-    is below FAST_LO (an overlap, or a near-touching pair) the band is redone by
-    :func:`_band_plain`, whose running product has no such bound."""
-    p = x.shape[0]
-    if k0 >= k1:  # an empty band
-        for m in range(p):
-            buf[m, 0] = 0.0
-            buf[m, 1] = 0.0
-            buf[m, 2] = 0.0
-        return 0.0, np.inf
-    if not fast:
-        return _band_plain(x, radii, k0, k1, buf)
+
+# The row kernel alone may reassociate: its sums over a row's pairs (the forces on bead m, the
+# exponents and the product of mantissas) are then vectorised by LLVM as reductions, in an order
+# fixed by the compiled code (the vector width of the CPU) and by nothing else. No contraction,
+# no approximate division, no assumption about NaN or infinity.
+_reassoc = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc"},
+                      no_cpython_wrapper=True, no_cfunc_wrapper=True)
+
+
+@_reassoc
+def _row(xs, m, j0, rr, uniform, f):
+    """The pairs (m, j), j0 ≤ j < p, of one row: adds each pair's force on j to f[:, j] and their
+    sum on m to f[:, m]; returns (Σ log e, the least excess's bits). Σ log e is ln 2 times the sum
+    of the excesses' binary exponents plus the log of the product of their mantissas (each in
+    [1, 2), CHUNK at a time, renormalised by frexp between chunks): no log per pair and no
+    product to overflow. Valid only when every excess is ≥ FAST_LO (the caller checks the bits)."""
+    p = xs.shape[1]
     x0 = xs[0]
     x1 = xs[1]
     x2 = xs[2]
     rad = xs[3]
-    a = np.empty((8, p))
-    fa0 = a[0]
-    fa1 = a[1]
-    fa2 = a[2]
-    fb0 = a[3]
-    fb1 = a[4]
-    fb2 = a[5]
-    low = a[6]
-    prd = a[7]
-    n = p - k0 if k0 < p else 0  # beads m with pairs in the band: 0 … n − 1
-    for m in range(p):
-        fa0[m] = 0.0
-        fa1[m] = 0.0
-        fa2[m] = 0.0
-        fb0[m] = 0.0
-        fb1[m] = 0.0
-        fb2[m] = 0.0
-    for m in range(n):
-        low[m] = np.inf
-        prd[m] = 1.0
+    f0 = f[0]
+    f1 = f[1]
+    f2 = f[2]
+    y0 = x0[m]
+    y1 = x1[m]
+    y2 = x2[m]
+    rm = rad[m]
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    low = np.int64(0x7FFFFFFFFFFFFFFF)
+    expo = np.int64(0)
+    mant = 1.0
+    mexp = 0
+    for c0 in range(j0, p, CHUNK):
+        c1 = min(c0 + CHUNK, p)
+        prod = 1.0
+        for j in range(numba.uint64(c0), numba.uint64(c1)):
+            d0 = y0 - x0[j]
+            d1 = y1 - x1[j]
+            d2 = y2 - x2[j]
+            e = _excess(d0, d1, d2, rr if uniform else _sum_radius(rm, rad[j]))
+            b = _bits(e)
+            low = min(low, b)
+            expo += b >> 52
+            prod *= _float((b & MANTISSA) | ONE)
+            c = 2.0 / e
+            a0 += c * d0
+            a1 += c * d1
+            a2 += c * d2
+            f0[j] -= c * d0
+            f1[j] -= c * d1
+            f2[j] -= c * d2
+        fr, fe = math.frexp(prod)
+        mant *= fr
+        mexp += fe
+        fr, fe = math.frexp(mant)
+        mant = fr
+        mexp += fe
+    f0[m] += a0
+    f1[m] += a1
+    f2[m] += a2
+    return (expo - 1023 * (p - j0) + mexp) * LN2 + math.log(mant), low
+
+
+@inner
+def _pair_block_fast(x, radii, min_sep, lo, hi, buf, xs, fast, uniform):
+    """The pairs (m, j), lo ≤ m < hi, j ≥ m + min_sep (one block of :func:`block_bounds`), into
+    ``buf``, row by row (:func:`_row`, whose sums LLVM vectorises). The excesses are the plain
+    loop's (:func:`_pair_block`; with all radii equal, (ρ_m + ρ_j)² is one hoisted constant: the
+    same number), so the least excess is bitwise the plain loop's; S and the forces are the same
+    terms summed in another order. When ``fast`` is false or any excess is below FAST_LO (an
+    overlap, or a near-touching pair, or a NaN) the block is summed by :func:`_pair_block`."""
+    p = x.shape[0]
+    if not fast:
+        return _pair_block(x, radii, min_sep, lo, hi, buf)
+    f = np.zeros((3, p))
+    rr = _sum_radius(xs[3, 0], xs[3, 0]) if p > 0 else 0.0
     total = 0.0
-    rr = (rad[0] + rad[0]) * (rad[0] + rad[0]) if p > 0 else 0.0
-    beads = (x0, x1, x2)  # the diagonals' arrays by role (a tuple is passed as its members)
-    fa = (fa0, fa1, fa2)
-    fb = (fb0, fb1, fb2)
-    lp = (low, prd)
-    for s0 in range(0, n, STRIP):
-        s1 = min(s0 + STRIP, n)
-        for k in range(k0, k1):
-            e1 = min(s1, p - k)
-            if e1 <= s0:
-                break
-            if uniform:
-                _diag_uniform(beads, fa, fb, lp, rr, k, s0, e1)
-            else:
-                _diag(beads, rad, fa, fb, lp, k, s0, e1)
-            if (k - k0) % CHECK_ROWS == CHECK_ROWS - 1:
-                inside = True  # an elementwise test (vectorised), then the rare scalar pass
-                for m in range(s0, s1):
-                    inside &= (prd[m] > PROD_LO) & (prd[m] < PROD_HI)
-                if not inside:
-                    for m in range(s0, s1):
-                        if not PROD_LO < prd[m] < PROD_HI:
-                            total += math.log(prd[m])
-                            prd[m] = 1.0
-        inside = True  # and after the strip's last diagonal
-        for m in range(s0, s1):
-            inside &= (prd[m] > PROD_LO) & (prd[m] < PROD_HI)
-        if not inside:
-            for m in range(s0, s1):
-                if not PROD_LO < prd[m] < PROD_HI:
-                    total += math.log(prd[m])
-                    prd[m] = 1.0
-    least = np.inf
-    for m in range(n):
-        if low[m] < least:
-            least = low[m]
-    if not least >= FAST_LO:  # an excess the products cannot take (or a NaN)
-        return _band_plain(x, radii, k0, k1, buf)
-    prod = 1.0
-    for m in range(n):
-        v = prd[m]  # in [PROD_LO, PROD_HI]; folded into prod only from within 1e±100
-        if 1e-100 < v < 1e100:
-            prod *= v
-            if not PROD_LO < prod < PROD_HI:
-                total += math.log(prod)
-                prod = 1.0
-        else:
-            total += math.log(v)
+    low = np.int64(0x7FFFFFFFFFFFFFFF)
+    for m in range(lo, hi):
+        if m + min_sep >= p:
+            break
+        s, b = _row(xs, m, max(m + min_sep, 0), rr, uniform, f)
+        total += s
+        low = min(low, b)
+    least = _float(low) if low < np.int64(0x7FFFFFFFFFFFFFFF) else np.inf
+    if not least >= FAST_LO:  # an excess the fast sums cannot take (or a negative one)
+        return _pair_block(x, radii, min_sep, lo, hi, buf)
     for m in range(p):
-        buf[m, 0] = fa0[m] + fb0[m]
-        buf[m, 1] = fa1[m] + fb1[m]
-        buf[m, 2] = fa2[m] + fb2[m]
-    return total + math.log(prod), least
-
-
-@inner
-def _diag_uniform(beads, fa, fb, lp, rr, k, m0, m1):
-    """The pairs (m, m + k), m0 ≤ m < m1, all radii equal (see :func:`_pair_block_fast`):
-    ``beads`` the coordinate columns (x, y, z), ``fa`` and ``fb`` the force columns of the pairs'
-    first and second beads, ``lp`` the least excess and the running product of each first bead,
-    ``rr`` (2ρ)²."""
-    x0, x1, x2 = beads
-    fa0, fa1, fa2 = fa
-    fb0, fb1, fb2 = fb
-    low, prd = lp
-    uk = numba.uint64(k)
-    for m in range(numba.uint64(m0), numba.uint64(m1)):
-        j = m + uk
-        d0 = x0[m] - x0[j]
-        d1 = x1[m] - x1[j]
-        d2 = x2[m] - x2[j]
-        e = d0 * d0 + d1 * d1 + d2 * d2 - rr
-        pos = e > 0.0
-        # both stores unconditional (see _least): low[m] = e if e < low[m] else low[m] (e is
-        # never −0.0, a difference of squares), and prd[m] times e if pos else 1.0 (max(0.0, e)
-        # is e when pos, else 0.0, plus 1.0 when not pos: the same factor, bitwise)
-        low[m] = _least(low[m], e)
-        prd[m] = prd[m] * (max(0.0, e) + (1.0 - np.float64(pos)))
-        c = 2.0 / e if pos else 0.0
-        c0 = c * d0
-        c1 = c * d1
-        c2 = c * d2
-        fa0[m] += c0
-        fa1[m] += c1
-        fa2[m] += c2
-        fb0[j] -= c0
-        fb1[j] -= c1
-        fb2[j] -= c2
-
-
-@inner
-def _diag(beads, rad, fa, fb, lp, k, m0, m1):
-    """The pairs (m, m + k), m0 ≤ m < m1, as :func:`_diag_uniform` with each bead's radius
-    ``rad``."""
-    x0, x1, x2 = beads
-    fa0, fa1, fa2 = fa
-    fb0, fb1, fb2 = fb
-    low, prd = lp
-    uk = numba.uint64(k)
-    for m in range(numba.uint64(m0), numba.uint64(m1)):
-        j = m + uk
-        d0 = x0[m] - x0[j]
-        d1 = x1[m] - x1[j]
-        d2 = x2[m] - x2[j]
-        r = rad[m] + rad[j]
-        e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
-        pos = e > 0.0
-        low[m] = _least(low[m], e)  # as in _diag_uniform
-        prd[m] = prd[m] * (max(0.0, e) + (1.0 - np.float64(pos)))
-        c = 2.0 / e if pos else 0.0
-        c0 = c * d0
-        c1 = c * d1
-        c2 = c * d2
-        fa0[m] += c0
-        fa1[m] += c1
-        fa2[m] += c2
-        fb0[j] -= c0
-        fb1[j] -= c1
-        fb2[j] -= c2
+        buf[m, 0] = f[0, m]
+        buf[m, 1] = f[1, m]
+        buf[m, 2] = f[2, m]
+    return total, least
 
 
 @inner

@@ -1,5 +1,6 @@
-"""The blocked pair kernel (PAIRS_BLOCKED / PAIRS_PARALLEL, _pairs._pair_block_fast) against an
-independent plain loop, finite differences of S, and blocked == parallel bitwise."""
+"""The blocked pair kernel (PAIRS_BLOCKED / PAIRS_PARALLEL, _pairs._pair_block_fast: rows whose
+sums LLVM vectorises) against an independent plain loop, finite differences of S, and blocked ==
+parallel bitwise."""
 
 import math
 
@@ -236,12 +237,12 @@ def test_near_pairs_with_non_finite_input_is_the_plain_loops_list(where):
 
 @pytest.mark.parametrize("p", [0, 1, 2, 3, 10, 200, 250, 1000, 1181])
 @pytest.mark.parametrize("min_sep", [2, 3])
-def test_block_bounds_split_the_diagonals_once(p, min_sep):
+def test_block_bounds_split_the_rows_once(p, min_sep):
     b = P.block_bounds(p, min_sep)
     assert len(b) == P.N_BLOCKS + 1 and np.all(np.diff(b) >= 0)
-    assert b[0] == min(min_sep, p) and b[-1] == p
-    pairs = [sum(max(p - k, 0) for k in range(lo, hi)) for lo, hi in zip(b[:-1], b[1:])]
+    assert b[0] == 0 and b[-1] == p
+    pairs = [sum(max(p - m - min_sep, 0) for m in range(lo, hi)) for lo, hi in zip(b[:-1], b[1:])]
     assert sum(pairs) == max(p - min_sep, 0) * max(p - min_sep + 1, 0) // 2
     used = [n for n in pairs if n]
-    if len(used) > 1:  # equal shares up to one diagonal
+    if len(used) > 1:  # equal shares up to one row
         assert max(used) - min(used) <= 2 * p
