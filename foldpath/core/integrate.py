@@ -38,7 +38,8 @@ ESCAPES = {
 }
 RULES = {"normalized": R.RULE_NORMALIZED, "fixed": R.RULE_FIXED, "clipped": R.RULE_CLIPPED,
          "lever": R.RULE_LEVER}
-PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there)
+PARALLEL_FROM = 200  # beads; smaller chains run the plain serial pair loop (faster there), longer
+# ones the blocked row kernel
 SERIES_COLUMNS = R.SERIES_NAMES  # ChainRun.series, the kernel's columns R.SER_* in order
 
 
@@ -270,8 +271,11 @@ def run_chain(
     frame_stride : keep the torsion state every this many steps (and the last one).
     start_pose, goal_pose : ndarray (6,), extrinsic pose (b_1 Å, κ rad) for eq. 3.13.
     parallel : the pair loop in fixed blocks over all threads (True), the same blocks on one
-        thread (False, bitwise the same path), or the plain serial loop (None: chosen by size,
-        blocks in parallel from PARALLEL_FROM beads on).
+        thread (False, bitwise the same path), or chosen by size (None: the plain serial loop
+        under PARALLEL_FROM beads, the blocks on one thread from there on: the vectorised row
+        kernel makes a 1181-bead pair term 0.5-0.7 ms, and two threads' region launches cost
+        about what they share up to a few thousand beads; the second core runs the fallback's
+        unfolding alongside instead, ``protein.alongside``).
     sensing : μ_i per bead (scalar or (p,)): partial information (Ch. 3). Every bead i then has
         its own potential over the beads whose order lies between the lowest and highest it
         senses; the step follows Σ_i −∇ log φ̂_i (each robot's own descent direction; summing the
@@ -469,7 +473,7 @@ def straight_join(w_from, w_to, lengths, radius, beta_separation, bead_cap, sub_
 def _sensing(p: int, min_sep: int, parallel, sensing, noise_std: float) -> R.Sensing:
     """The pair-loop mode (serial below PARALLEL_FROM beads unless told) and partial info."""
     if parallel is None:
-        mode = R.PAIRS_PARALLEL if p >= PARALLEL_FROM else R.PAIRS_SERIAL
+        mode = R.PAIRS_BLOCKED if p >= PARALLEL_FROM else R.PAIRS_SERIAL
     else:
         mode = R.PAIRS_PARALLEL if parallel else R.PAIRS_BLOCKED
     bounds = _pairs.block_bounds(p, min_sep) if mode else np.zeros(1, dtype=np.int64)
