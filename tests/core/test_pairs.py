@@ -146,6 +146,21 @@ def test_blocked_and_parallel_are_bitwise_the_same_for_any_thread_count(uniform)
     assert s2 == s and l2 == least and np.array_equal(f2, f)
 
 
+@pytest.mark.parametrize("uniform", [True, False])
+def test_rows_longer_than_a_chunk_equal_the_plain_loop(uniform):
+    """Rows of more than CHUNK pairs (the product of mantissas renormalised between chunks),
+    against the serial plain loop (the running product of excesses, logged as it leaves 1e±200)."""
+    p = 2 * P.CHUNK + 150
+    x = np.ascontiguousarray(random_coil(p, 17))
+    radii = np.full(p, 1.5) if uniform else np.random.default_rng(17).uniform(1.0, 1.9, p)
+    f_ser = np.empty((p, 3))
+    s_ser, l_ser = P.pair_barrier(x, radii, 2, f_ser)
+    s, least, f = blocked(x, radii)
+    assert least == l_ser
+    assert s == pytest.approx(s_ser, rel=1e-13)
+    np.testing.assert_allclose(f, f_ser, rtol=1e-10, atol=1e-12 * np.abs(f_ser).max())
+
+
 def test_least_excess_is_bitwise_the_serial_loops():
     x = random_coil(300, 11)
     radii = np.full(300, 1.5)
