@@ -5,9 +5,10 @@ can start; on a long chain that is half of the fold's time. Here the unfolding s
 second thread once the forward flow has spent ``after`` work steps, and runs while the forward
 flow goes on. Which pathway a fold reports does not depend on it: the forward flow's when it
 converges (the unfolding is then stopped and dropped), else the unfolding's, exactly as when the
-two run one after the other. The kernels release the GIL, so the two runs use two cores: while
-both run, each run's parallel pair loop uses one thread, and the one left running gets them all
-back (the pair loop's sums are bitwise the same for any thread count).
+two run one after the other. The kernels release the GIL, so the two runs use two cores. Long
+chains run the pair loop's blocks on one thread by default, so each run holds one core; a run
+that asks for the parallel pair loop uses one thread while both run, and the one left running
+gets them all back (the pair loop's sums are bitwise the same for any thread count).
 """
 
 from __future__ import annotations
