@@ -1,5 +1,5 @@
 """Per-call cost of the pair term at long chains: the blocked kernel (PAIRS_BLOCKED, one thread)
-and its parallel form (PAIRS_PARALLEL), old (blocks of rows, each by the plain loop,
+and its parallel form (PAIRS_PARALLEL), old (the same blocks of rows, each by the plain loop,
 ``_pair_block``, which is still the serial path's kernel, and the old block reduction) against new
 (the same rows by ``_pair_block_fast``, whose row sums LLVM vectorises), plus the near-list
 rebuild (``near_pairs``) against the plain double loop (``_near_pairs_plain``) at the driver's
@@ -73,16 +73,6 @@ def old_parallel(x, radii, min_sep, forces, bounds, bufs, totals, leasts):
 old_near_pairs = P._near_pairs_plain  # the old near_pairs, kept as its definition
 
 
-def row_bounds(p, min_sep, n_blocks=P.N_BLOCKS):
-    """The old kernels' blocks: row boundaries splitting the triangle into equal pair counts."""
-    rows = np.maximum(p - np.arange(p) - min_sep, 0).astype(np.float64)
-    cum = np.concatenate((np.zeros(1), np.cumsum(rows)))
-    b = np.searchsorted(cum, np.linspace(0.0, cum[-1], n_blocks + 1)).astype(np.int64)
-    b[0] = 0
-    b[-1] = p
-    return np.maximum.accumulate(b)
-
-
 def extended(p):
     """The bundle's extended start (the fold's first state)."""
     from foldpath.core import geometry as G
@@ -117,8 +107,7 @@ def main() -> None:
         for name, x in (("coil", random_coil(p)), ("bundle", np.ascontiguousarray(helix_bundle(p).coords)),
                         ("extended", extended(p))):
             radii = np.full(p, 1.5)
-            bounds = P.block_bounds(p, 2)  # the new kernels' blocks of rows
-            rows = row_bounds(p, 2)
+            bounds = P.block_bounds(p, 2)  # the blocks of rows, for old and new alike
             nb = bounds.shape[0] - 1
 
             def ws():
@@ -128,9 +117,9 @@ def main() -> None:
             for kname, old, new in (("blocked", old_blocked, new_blocked),
                                     ("parallel", old_parallel, P.pair_barrier_parallel)):
                 wo, wn = ws(), ws()
-                to = best_of(lambda: old(x, radii, 2, wo[0], rows, *wo[1:]), args.rounds, args.calls)
+                to = best_of(lambda: old(x, radii, 2, wo[0], bounds, *wo[1:]), args.rounds, args.calls)
                 tn = best_of(lambda: new(x, radii, 2, wn[0], bounds, *wn[1:]), args.rounds, args.calls)
-                so, lo_ = old(x, radii, 2, wo[0], rows, *wo[1:])
+                so, lo_ = old(x, radii, 2, wo[0], bounds, *wo[1:])
                 sn, ln = new(x, radii, 2, wn[0], bounds, *wn[1:])
                 out[kname] = (sn, ln, wn[0].copy())
                 ferr = np.abs(wn[0] - wo[0]).max() / np.abs(wo[0]).max()

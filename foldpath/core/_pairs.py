@@ -23,6 +23,7 @@ FAST_LO, FAST_HI = 1e-12, 1e12
 CHUNK = 512  # pairs of a row per product of mantissas (each in [1, 2): the product stays < 2^512)
 MANTISSA, ONE = np.int64(0x000FFFFFFFFFFFFF), np.int64(0x3FF0000000000000)
 LN2 = math.log(2.0)
+NO_BITS = np.int64(0x7FFFFFFFFFFFFFFF)  # no float's bits exceed it: the least of no excess
 NEAR_BLOCK = 8  # beads per bounding sphere of near_pairs
 MIN_BLOCK_PAIRS = 4096  # pairs per block of block_bounds at least (but one block, or N_BLOCKS)
 
@@ -196,7 +197,7 @@ def _row(xs, m, j0, rr, uniform, f):
     a0 = 0.0
     a1 = 0.0
     a2 = 0.0
-    low = np.int64(0x7FFFFFFFFFFFFFFF)
+    low = NO_BITS
     expo = np.int64(0)
     mant = 1.0
     mexp = 0
@@ -245,14 +246,14 @@ def _pair_block_fast(x, radii, min_sep, lo, hi, buf, xs, fast, uniform):
     f = np.zeros((3, p))
     rr = _sum_radius(xs[3, 0], xs[3, 0]) if p > 0 else 0.0
     total = 0.0
-    low = np.int64(0x7FFFFFFFFFFFFFFF)
+    low = NO_BITS
     for m in range(lo, hi):
         if m + min_sep >= p:
             break
         s, b = _row(xs, m, max(m + min_sep, 0), rr, uniform, f)
         total += s
         low = min(low, b)
-    least = _float(low) if low < np.int64(0x7FFFFFFFFFFFFFFF) else np.inf
+    least = _float(low) if low < NO_BITS else np.inf
     if not least >= FAST_LO:  # an excess the fast sums cannot take (or a negative one)
         return _pair_block(x, radii, min_sep, lo, hi, buf)
     for m in range(p):
