@@ -77,32 +77,53 @@ def block_bounds(p, min_sep, n_blocks=N_BLOCKS):
 
 @inner
 def _pair_block(x, radii, min_sep, lo, hi, buf):
-    """Pairs (m, j), lo ≤ m < hi, j ≥ m + min_sep, into one block's own force buffer."""
+    """Pairs (m, j), lo ≤ m < hi, j ≥ m + min_sep, into one block's own force buffer.
+
+    Row by row in two passes: the first computes each pair's excess e and its force 2 d / e
+    (independent per pair, so LLVM vectorises it), the second runs the sums in the pair order
+    (S as a running product logged before it leaves [PROD_LO, PROD_HI], the least excess, the
+    row's force and the force on each j). Each number is the same IEEE operation on the same
+    operands as in a single loop over the pairs, so the results are bitwise that loop's
+    (the golden outputs); the split only lets the first pass run on vectors."""
     p = x.shape[0]
+    xs = np.empty((4, p))
     for m in range(p):
+        xs[0, m] = x[m, 0]
+        xs[1, m] = x[m, 1]
+        xs[2, m] = x[m, 2]
+        xs[3, m] = radii[m]
         buf[m, 0] = 0.0
         buf[m, 1] = 0.0
         buf[m, 2] = 0.0
+    ex = np.empty(p)  # the row's excesses
+    g = np.empty((3, p))  # and its forces (2 / e) d, by j
     total = 0.0
     prod = 1.0  # Σ log e as log Π e: one log per many pairs (the log was most of the loop's time)
     least = np.inf
     top = numba.uint64(p)
     for m in range(lo, hi):
-        xm0 = x[m, 0]
-        xm1 = x[m, 1]
-        xm2 = x[m, 2]
-        rm = radii[m]
+        xm0 = xs[0, m]
+        xm1 = xs[1, m]
+        xm2 = xs[2, m]
+        rm = xs[3, m]
+        # an unsigned index: numba then drops the negative-index wraparound of every access
+        j0 = numba.uint64(m + min_sep)
+        for j in range(j0, top):
+            d0 = xm0 - xs[0, j]
+            d1 = xm1 - xs[1, j]
+            d2 = xm2 - xs[2, j]
+            r = rm + xs[3, j]
+            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+            c = 2.0 / e
+            ex[j] = e
+            g[0, j] = c * d0
+            g[1, j] = c * d1
+            g[2, j] = c * d2
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
-        # an unsigned index: numba then drops the negative-index wraparound of every access
-        # (13 % of the loop's time; the arithmetic, and so every result, is unchanged)
-        for j in range(numba.uint64(m + min_sep), top):
-            d0 = xm0 - x[j, 0]
-            d1 = xm1 - x[j, 1]
-            d2 = xm2 - x[j, 2]
-            r = rm + radii[j]
-            e = d0 * d0 + d1 * d1 + d2 * d2 - r * r
+        for j in range(j0, top):
+            e = ex[j]
             if e < least:
                 least = e
             if e > 0.0:
@@ -110,13 +131,15 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
                 if not PROD_LO < prod < PROD_HI:
                     total += math.log(prod)
                     prod = 1.0
-                c = 2.0 / e
-                f0 += c * d0
-                f1 += c * d1
-                f2 += c * d2
-                buf[j, 0] -= c * d0
-                buf[j, 1] -= c * d1
-                buf[j, 2] -= c * d2
+                g0 = g[0, j]
+                g1 = g[1, j]
+                g2 = g[2, j]
+                f0 += g0
+                f1 += g1
+                f2 += g2
+                buf[j, 0] -= g0
+                buf[j, 1] -= g1
+                buf[j, 2] -= g2
         buf[m, 0] += f0
         buf[m, 1] += f1
         buf[m, 2] += f2
