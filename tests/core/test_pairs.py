@@ -168,6 +168,56 @@ def test_least_excess_is_bitwise_the_serial_loops():
     assert blocked(x, radii)[1] == least
 
 
+def _one_pass(x, radii, min_sep):
+    """The serial pair loop written as one pass over the pairs in Python floats: the running
+    product of the excesses, logged before it leaves [PROD_LO, PROD_HI], and each force summed
+    in pair order. The serial kernel computes every number by the same IEEE operations."""
+    p = len(x)
+    buf = np.zeros((p, 3))
+    total, prod, least = 0.0, 1.0, math.inf
+    for m in range(p):
+        f = [0.0, 0.0, 0.0]
+        for j in range(m + min_sep, p):
+            d = [float(x[m, k]) - float(x[j, k]) for k in range(3)]
+            r = float(radii[m]) + float(radii[j])
+            e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - r * r
+            if e < least:
+                least = e
+            if e > 0.0:
+                prod *= e
+                if not P.PROD_LO < prod < P.PROD_HI:
+                    total += math.log(prod)
+                    prod = 1.0
+                c = 2.0 / e
+                for k in range(3):
+                    f[k] += c * d[k]
+                    buf[j, k] -= c * d[k]
+        for k in range(3):
+            buf[m, k] += f[k]
+    return total + math.log(prod), least, buf
+
+
+@pytest.mark.parametrize("case", ["coil", "overlaps", "mixed radii", "wide"])
+def test_serial_kernel_is_bitwise_a_one_pass_loop(case):
+    """The serial kernel's two passes per row (excesses and forces first, then the sums) give
+    the one-pass loop's S, least excess and forces bit for bit, overlapping pairs included."""
+    rng = np.random.default_rng(7)
+    x = random_coil(73, 5)
+    radii = np.full(73, 1.5)
+    if case == "overlaps":
+        x[40] = x[20] + 0.3
+        x[41] = x[60]
+    elif case == "mixed radii":
+        radii = rng.uniform(0.5, 2.5, 73)
+    elif case == "wide":
+        x = x * 1e3  # long products: renormalised many times
+    got_f = np.full((73, 3), np.nan)
+    s, least = P.pair_barrier(np.ascontiguousarray(x), radii, 2, got_f)
+    rs, rl, rf = _one_pass(x, radii, 2)
+    assert (s, least) == (rs, rl) or (math.isnan(s) and math.isnan(rs))
+    assert np.array_equal(got_f.view(np.int64), rf.view(np.int64))
+
+
 def _near_both(x, radii, min_sep, reach, cap):
     a = np.full((cap, 2), -1, dtype=np.int64)
     b = np.full((cap, 2), -1, dtype=np.int64)
