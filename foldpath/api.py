@@ -122,7 +122,7 @@ def _numeric_phi(phi, where: str):
     inf = ~np.isfinite(values) & values.notna()
     if inf.any():
         row = int(inf.to_numpy().nonzero()[0][0])
-        raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {phi['phi'].iloc[row]!r} is "
+        raise ParameterError(f"residue {phi['residue'].iloc[row]}: Φ {values.iloc[row]:g} is "
                              "not finite", where)
     named = phi["residue"][phi["residue"].notna()].astype(str)
     twice = named[named.duplicated() & (named != "")]

@@ -189,7 +189,7 @@ def contact_formation(rec: FoldRecord):
     ax, axq = fig.subplots(2, 1,
                                   sharex=True, gridspec_kw={"height_ratios": [max(len(keys), 3), 3]})
     steps = rec.frame_steps
-    extent = (steps[0] - 0.5, steps[-1] + 0.5, len(keys) - 0.5, -0.5)
+    extent = (steps[0] - 0.5, steps[-1] + 0.5, max(len(keys), 1) - 0.5, -0.5)  # no pair: one blank row
     im = ax.imshow(heat, aspect="auto", cmap="coolwarm", vmin=0, vmax=1, extent=extent, interpolation="nearest")
     ax.set_yticks(range(len(keys)))
     ax.set_yticklabels([_greek(k) for k in keys], fontsize=8)

@@ -28,6 +28,14 @@ def positive_int(text: str) -> int:
     return v
 
 
+def whole_number(text: str) -> int:
+    """An integer; its range is FoldParams's to check, which names the bound (≥ 0, ≥ 1, ≥ -1)."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+
+
 def check_workers(args) -> None:
     """``--workers`` given as 0 or less: an error (not given: one per usable core)."""
     if args.workers is not None and args.workers < 1:
@@ -36,7 +44,10 @@ def check_workers(args) -> None:
 
 def model_number(text: str) -> int:
     """A model of a multi-model file: 1-based, as the file's MODEL records count."""
-    v = positive_int(text)
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
     if v < 1:
         raise argparse.ArgumentTypeError(f"{text!r}: models are numbered from 1")
     return v
@@ -191,7 +202,7 @@ def names_list(choices):
     return parse
 
 
-_TYPES = {"int": lambda choices: positive_int, "float": lambda choices: float,
+_TYPES = {"int": lambda choices: whole_number, "float": lambda choices: float,
           "str": lambda choices: str, "tuple": names_list}
 
 

@@ -128,9 +128,16 @@ def read_starts(out: Path):
     f = Path(out) / "starts.csv"
     if not f.exists():
         raise ParameterError("no starts.csv here: not a batch folder", str(out))
-    return pd.read_csv(f, dtype={"sequence": str, "reason": str, "first_steps": str},
-                       keep_default_na=False,
-                       na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
+    df = pd.read_csv(f, dtype={"sequence": str, "reason": str, "first_steps": str},
+                     keep_default_na=False,
+                     na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
+    if "status" not in df.columns:
+        raise ParameterError("starts.csv has no status column: not as foldpath writes it", str(out))
+    short = df["status"].isna() | (df["status"].astype(str).str.strip() == "")
+    if short.any():  # each start is written as one whole row: a short one is damage
+        raise ParameterError(f"starts.csv row {int(short.to_numpy().nonzero()[0][0]) + 1} of "
+                             f"{len(df)} is incomplete (a damaged or truncated file)", str(out))
+    return df
 
 
 def read_batch_identity(folder) -> dict:

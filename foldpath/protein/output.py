@@ -7,6 +7,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -345,14 +346,20 @@ MODELS_AT_ONCE = 64  # models formatted together by _write_models: ~6 MB of text
 ATOM_TAIL = "  1.00  0.00           C\n"  # an ATOM line after its coordinates
 
 
+def _rkey_text(rid: str) -> tuple[str, str]:
+    """A residue ID's number and insertion code as text: "52A" → ("52", "A"), "53?" → ("53",
+    "?"), "7" → ("7", " ") (the loader's IDs: a number and at most one character, not a digit)."""
+    m = re.fullmatch(r"(-?\d+)(\D?)", rid)
+    return (m.group(1), m.group(2) or " ") if m else (rid, " ")
+
+
 def _atom_layout(ch) -> tuple[np.ndarray | None, int, list]:
     """Each C-alpha's ATOM line as bytes with blank coordinates, (p, line length) uint8 (None
     when the lines' heads differ in length), where its coordinates start, and the lines' heads
     (up to the coordinates) for :func:`_write_chunk`'s plain formatting."""
     heads = []
     for i, (rid, name) in enumerate(zip(ch.residue_ids, ch.residue_names)):
-        num = rid.rstrip("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
-        icode = rid[len(num):] or " "
+        num, icode = _rkey_text(rid)
         heads.append(f"ATOM  {(i + 1) % 100000:5d}  CA  {name[:3]:>3s} {ch.chain_id[:1]}"
                      f"{int(num) % 10000:4d}{icode[:1]}   ")
     lines = [(h + " " * 24 + ATOM_TAIL).encode() for h in heads]

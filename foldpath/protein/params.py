@@ -135,7 +135,7 @@ def _checks(p: "FoldParams") -> list:
         (p.max_steps >= 1, "max_steps must be ≥ 1"),
         (math.isfinite(p.cutoff) and p.cutoff > 0, "cutoff must be finite and > 0 Å"),
         (p.min_separation >= 1, "min_separation must be ≥ 1"),
-        (p.radius >= 0, "radius must be ≥ 0 Å"),
+        (math.isfinite(p.radius) and p.radius >= 0, "radius must be finite and ≥ 0 Å"),
         (p.beta_separation >= 2, "beta_separation must be ≥ 2"),
         (0 < p.start_theta_deg <= 180, "start θ must lie in (0, 180] degrees"),
         (math.isfinite(p.start_phi_deg), "start φ must be a finite number of degrees"),

@@ -191,6 +191,8 @@ def read_structure_text(path: str | Path) -> str:
         raise StructureError("file not found", where)
     if path.is_dir():
         raise StructureError("is a directory, not a structure file", where)
+    if not path.is_file():  # a pipe would block the read, a device would never end it
+        raise StructureError("not a regular file (a pipe, socket or device)", where)
     try:
         raw = path.read_bytes()
     except OSError as e:
@@ -204,7 +206,8 @@ def read_structure_text(path: str | Path) -> str:
         raise StructureError("empty file", where)
     if b"\x00" in raw[:65536]:
         raise StructureError("binary data, not a PDB or mmCIF structure", where)
-    text = raw.decode("latin-1")
+    # every line ending as "\n": Windows' "\r\n" and the old Mac "\r" alike
+    text = raw.decode("latin-1").replace("\r\n", "\n").replace("\r", "\n")
     head = text[:2048].lstrip().lower()
     if head.startswith("<!doctype") or head.startswith("<html") or "<html" in head[:512]:
         raise StructureError("an HTML page, not a PDB or mmCIF structure", where)
@@ -213,7 +216,10 @@ def read_structure_text(path: str | Path) -> str:
 
 def _is_mmcif(text: str) -> bool:
     head = text.lstrip()[:200]
-    return head.startswith("data_") or "\n_atom_site." in text[:200000] or head.startswith("#")
+    if head.startswith("data_") or "\n_atom_site." in text[:200000]:
+        return True
+    # a leading comment: mmCIF's "#", unless the file has PDB coordinate records
+    return head.startswith("#") and not re.search(r"^(ATOM  |HETATM)", text, re.M)
 
 
 def _check_atom_site(d: dict, where: str) -> None:
@@ -226,8 +232,29 @@ def _check_atom_site(d: dict, where: str) -> None:
                              "table is incomplete)", where)
 
 
+_COORDINATE_RECORDS = ("ATOM  ", "HETATM", "MODEL ", "ENDMDL", "TER", "END")
+
+
+def _parse_pdb(text: str):
+    """Biopython's structure of a PDB text. Its header parser fails on some damaged headers
+    (REMARK 350 lines out of order: an UnboundLocalError) whose coordinates are sound; such a
+    file is read again from its coordinate records alone (the HELIX/SHEET records are read from
+    the text by this module, not by Biopython)."""
+    from Bio.PDB import PDBParser
+
+    try:
+        return PDBParser(QUIET=True).get_structure("x", io.StringIO(text))
+    except Exception as first:  # noqa: BLE001 - retried below, re-raised if the retry fails
+        coordinates = "\n".join(line for line in text.split("\n")
+                                if line.startswith(_COORDINATE_RECORDS))
+        try:
+            return PDBParser(QUIET=True).get_structure("x", io.StringIO(coordinates))
+        except Exception:  # noqa: BLE001 - the first failure is the one to report
+            raise first from None
+
+
 def _parse(text: str, where: str):
-    from Bio.PDB import MMCIFParser, PDBParser
+    from Bio.PDB import MMCIFParser
     from Bio.PDB.PDBExceptions import PDBConstructionException, PDBConstructionWarning
 
     with warnings.catch_warnings():
@@ -250,7 +277,7 @@ def _parse(text: str, where: str):
                         raise StructureError(
                             f"truncated or damaged coordinate record at line {n}", where
                         )
-                structure = PDBParser(QUIET=True).get_structure("x", io.StringIO(text))
+                structure = _parse_pdb(text)
                 fmt = "pdb"
         except StructureError:
             raise
@@ -563,6 +590,16 @@ def _chain_residues(picked, table, residues: str | None, where: str, ligands: li
     res = _amino_residues(picked, table, ligands)
     if not res:
         raise StructureError(f"chain {picked.id!r} holds no amino acids", where)
+    for r in res:
+        _, num, icode = r.id
+        icode = icode.strip()
+        # a residue's ID is its number and one character ("52A", a damaged file's "53?"): a
+        # digit would read as part of the number ("3" + "1": residue 31), and PDB's column
+        # holds one character
+        if len(icode) > 1 or icode.isdigit():
+            raise StructureError(f"residue {picked.id}:{num} has the insertion code {icode!r}; "
+                                 "foldpath reads insertion codes of one character, not a digit",
+                                 where)
     if residues is not None:
         run = residue_run([_rkey(_rid(r)) for r in res], *parse_residue_range(residues))
         res = res[run[0]:run[1] + 1] if run else []

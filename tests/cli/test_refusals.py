@@ -45,6 +45,9 @@ def folds(tmp_path_factory, data_dir):
     ("--walk-step-deg", "-1", "--walk-step-deg must be finite and > 0"),
     ("--seed", "-1", "seed must be ≥ 0"),
     ("--angle-burial", "1000", "the per-angle weights overflow"),
+    ("--max-steps", "-5", "--max-steps must be ≥ 1"),  # the bound the field has, not ≥ 0
+    ("--unfold-alongside", "-2", "--unfold-alongside must be ≥ -1"),
+    ("--radius", "nan", "radius must be finite and ≥ 0"),
 ])
 def test_options_out_of_range_are_one_line(option, value, says, data_dir, tmp_path, capsys):
     code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", tmp_path / "o", option, value,
@@ -302,7 +305,7 @@ def test_a_fold_never_replaces_a_folder_holding_its_own_input(folds, tmp_path, c
 
 
 @pytest.mark.parametrize("rows, says", [
-    (["10,0.5", "11,inf", "12,0.2"], "not finite"),
+    (["10,0.5", "11,inf", "12,0.2"], "residue 11: Φ inf is not finite"),
     (["10,0.5", "11,0.4", "10,0.2", "13,0.1"], "residue 10 has two rows"),
 ])
 def test_a_phi_file_with_an_infinite_value_or_a_residue_twice_is_refused(data_dir, tmp_path,
@@ -549,3 +552,31 @@ def test_compare_refuses_a_missing_file_before_any_fold(data_dir, tmp_path, caps
                             tmp_path / "c", "--max-steps", "5"], capsys)
     assert code == 2 and _one_line(err) and "none.pdb: file not found" in err
     assert not (tmp_path / "c").exists()
+
+
+def test_a_batch_whose_starts_csv_lost_its_last_cells_is_damage(folds, tmp_path, capsys):
+    """A starts.csv cut inside a row (each start is written as one whole row) is refused as
+    damaged, not read as a start without a status."""
+    import shutil
+
+    batch = tmp_path / "batch"
+    shutil.copytree(folds / "batch", batch)
+    text = (batch / "starts.csv").read_text()
+    header, row = text.split("\n")[:2]
+    (batch / "starts.csv").write_text(header + "\n" + ",".join(row.split(",")[:5]) + ",")
+    code, _, err = run_cli(["stats", batch], capsys)
+    assert code == 2 and _one_line(err) and "row 1 of 1 is incomplete" in err, err
+
+
+def test_a_fold_with_a_non_letter_insertion_code_writes_its_files(data_dir, tmp_path, capsys):
+    """A damaged file's insertion code ('*', as '?' in a real 1TIT) is kept in the residue's ID
+    and written back in native.pdb's insertion-code column."""
+    lines = (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+    f = tmp_path / "star.pdb"
+    f.write_text("".join(l[:26] + "*" + l[27:] if l.startswith("ATOM") and int(l[22:26]) == 30
+                         else l for l in lines))
+    code, _, err = run_cli(["fold", f, "--out", tmp_path / "o", "--quiet"], capsys)
+    assert code == 0, err
+    ca = [l for l in (tmp_path / "o" / "native.pdb").read_text().splitlines()
+          if l.startswith("ATOM") and l[22:26].strip() == "30"]
+    assert len(ca) == 1 and ca[0][26] == "*"

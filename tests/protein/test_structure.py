@@ -4,6 +4,8 @@ altlocs, insertion codes, mmCIF, and fuzzed PDB text (never a traceback)."""
 import gzip
 import io
 import json
+import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -228,17 +230,17 @@ def test_fuzz_mutated_pdb_never_tracebacks(data, tmp_path_factory, capsys):
 
 
 @pytest.mark.integration
-def test_remark_350_out_of_order_is_a_clear_error_not_a_traceback(tmp_path, data_dir, capsys):
+def test_remark_350_out_of_order_folds_from_the_coordinates(tmp_path, data_dir, capsys):
     """Found by the fuzz test: Biopython's header parser raises UnboundLocalError when a REMARK 350
-    'APPLY THE FOLLOWING TO CHAINS' line comes before its 'BIOMOLECULE:' line."""
+    'APPLY THE FOLLOWING TO CHAINS' line comes before its 'BIOMOLECULE:' line; the coordinates
+    are sound, so the file folds as the plain one does."""
     text = (data_dir / "1BDD.pdb").read_text()
     bad = "REMARK 350 APPLY THE FOLLOWING TO CHAINS: A\n" + text
     f = tmp_path / "remark350.pdb"
     f.write_text(bad)
-    assert main(["fold", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert "remark350.pdb" in err and "cannot parse" in err and len(err.strip().splitlines()) == 1
-    assert not (tmp_path / "o").exists()
+    assert main(["fold", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 0, capsys.readouterr().err
+    assert "Traceback" not in capsys.readouterr().err
+    assert load_chain(f).residue_ids == load_chain(data_dir / "1BDD.pdb").residue_ids
 
 
 def _renumber_as_two_domains(text: str) -> str:
@@ -340,6 +342,68 @@ def test_an_insertion_code_that_is_not_a_letter_is_not_a_traceback(tmp_path, dat
                          for l in lines))
     ch = load_chain(f)
     assert ch.n_residues == 60 and ch.residue_ids[28:31] == ("29", "30?", "31")
+
+
+@pytest.mark.parametrize("icode", ["1", "AB"])
+def test_an_insertion_code_that_is_a_digit_or_longer_is_refused(tmp_path, data_dir, icode):
+    """A digit would merge into the residue number (30 + '1' → residue 301); mmCIF can hold a
+    code longer than PDB's one column. Both are refused by name, not misread."""
+    if icode == "1":
+        lines = (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+        f = tmp_path / "digit.pdb"
+        f.write_text("".join(l[:26] + icode + l[27:] if l.startswith("ATOM") and int(l[22:26]) == 30
+                             else l for l in lines))
+    else:
+        text = (data_dir / "1FKI.cif").read_text()
+        head, rows = text.split("_atom_site.pdbx_PDB_model_num", 1)
+        cols = [c for c in re.findall(r"^_atom_site\.(\S+)", text, re.M)]
+        k = cols.index("pdbx_PDB_ins_code")
+        out = []
+        for line in rows.splitlines(keepends=True):
+            cells = line.split()
+            if line.startswith("ATOM") and len(cells) == len(cols) and cells[cols.index("auth_seq_id")] == "20":
+                cells[k] = icode
+                line = " ".join(cells) + "\n"
+            out.append(line)
+        f = tmp_path / "long.cif"
+        f.write_text(head + "_atom_site.pdbx_PDB_model_num" + "".join(out))
+    with pytest.raises(StructureError, match=f"has the insertion code '{icode}'"):
+        load_chain(f)
+
+
+@pytest.mark.parametrize("how", ["cr", "crlf", "comment"])
+def test_line_endings_and_a_leading_comment_read_as_the_plain_file(tmp_path, data_dir, how):
+    """Old Mac line endings ("\\r" alone), Windows' ("\\r\\n") and a first line starting with
+    '#' (mmCIF's comment mark, in a PDB file) give the chain the plain file gives."""
+    text = (data_dir / "1BDD.pdb").read_text()
+    f = tmp_path / f"{how}.pdb"
+    if how == "comment":
+        f.write_text("# written by hand\n" + text)
+    else:
+        f.write_bytes(text.replace("\n", "\r" if how == "cr" else "\r\n").encode())
+    a, b = load_chain(f), load_chain(data_dir / "1BDD.pdb")
+    assert a.residue_ids == b.residue_ids and np.array_equal(a.coords, b.coords)
+    assert [s.name for s in a.sses] == [s.name for s in b.sses]
+
+
+def test_a_header_biopython_cannot_parse_is_read_from_its_coordinates(tmp_path, data_dir):
+    """REMARK 350 lines out of order make Biopython's header parser fail (an
+    UnboundLocalError); the coordinates are sound, so the chain is read from them."""
+    text = (data_dir / "1BDD.pdb").read_text()
+    f = tmp_path / "remark350.pdb"
+    f.write_text("REMARK 350   BIOMT1   1  1.000000  0.000000  0.000000        0.00000\n"
+                 "REMARK 350 BIOMOLECULE: 1\n" + text[text.index("ATOM  "):])
+    a, b = load_chain(f), load_chain(data_dir / "1BDD.pdb")
+    assert a.residue_ids == b.residue_ids and np.array_equal(a.coords, b.coords)
+
+
+def test_a_pipe_or_a_device_is_refused_without_reading(tmp_path):
+    """A FIFO would block the read and /dev/zero never end it: refused as not a regular file."""
+    fifo = tmp_path / "pipe.pdb"
+    os.mkfifo(fifo)
+    for f in (fifo, Path("/dev/zero")):
+        with pytest.raises(StructureError, match="not a regular file"):
+            load_chain(f)
 
 
 def test_a_residue_number_used_twice_is_noted(data_dir, tmp_path):
