@@ -608,6 +608,21 @@ def _chain_residues(picked, table, residues: str | None, where: str, ligands: li
     return res
 
 
+def _refuse_overlaps(coords, labels, where: str) -> None:
+    """Two C-alpha atoms closer than MIN_BOND that are not neighbours in the chain: duplicated
+    coordinates or chains laid over each other (no protein has them; the collision radius would
+    have to shrink to nothing)."""
+    from scipy.spatial import cKDTree
+
+    pairs = sorted((i, j) for i, j in cKDTree(coords).query_pairs(MIN_BOND) if j - i > 1)
+    if pairs:
+        i, j = pairs[0]
+        raise StructureError(
+            f"residues {labels[i]} and {labels[j]} have C-alpha atoms only "
+            f"{float(np.linalg.norm(coords[i] - coords[j])):.2f} Å apart (duplicated or "
+            "overlapping residues)", where)
+
+
 def _links(coords, labels, chain_of, ids, gaps: str, where: str):
     """Breaks (virtual links) between consecutive beads; raises for refused breaks and for
     residues too close to be bonded."""
@@ -744,6 +759,7 @@ def load_chain(
         notes.append(f"--residues {residues} reaches beyond the residues with a C-alpha: folding "
                      f"{', '.join(narrowed)}")
     breaks = _links(coords, labels, chain_of, ids, gaps, where) if len(res) > 1 else []
+    _refuse_overlaps(coords, labels, where)
     if gaps == "longest" and any(b.kind == "gap" for b in breaks):
         cuts = [-1] + [b.index for b in breaks if b.kind == "gap"] + [len(res) - 1]
         lo, hi = max(((a + 1, b) for a, b in zip(cuts[:-1], cuts[1:])), key=lambda t: t[1] - t[0])

@@ -397,6 +397,18 @@ def test_a_header_biopython_cannot_parse_is_read_from_its_coordinates(tmp_path, 
     assert a.residue_ids == b.residue_ids and np.array_equal(a.coords, b.coords)
 
 
+def test_chains_laid_over_each_other_are_refused(tmp_path, data_dir):
+    """Chain B a copy of chain A: joined, every C-alpha would sit on another (the radius would
+    shrink to 0 Å); refused by name instead."""
+    atoms = [l for l in (data_dir / "1BDD.pdb").read_text().splitlines(keepends=True)
+             if l.startswith("ATOM")]
+    f = tmp_path / "twice.pdb"
+    f.write_text("".join(atoms) + "TER\n" + "".join(l[:21] + "B" + l[22:] for l in atoms) + "END\n")
+    with pytest.raises(StructureError, match="A:1 and B:1 have C-alpha atoms only 0.00 Å apart"):
+        load_chain(f, chain="A,B")
+    assert load_chain(f, chain="B").n_residues == 60
+
+
 def test_a_pipe_or_a_device_is_refused_without_reading(tmp_path):
     """A FIFO would block the read and /dev/zero never end it: refused as not a regular file."""
     fifo = tmp_path / "pipe.pdb"
