@@ -65,6 +65,11 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):  # no command: what there is, and a usage error
         parser.print_help(sys.stderr)
         return 2
+    if getattr(args, "out", None) is not None and not str(args.out).strip():
+        # `--out "$DIR"` with DIR unset: not the default folder, silently
+        print("foldpath: error: --out is empty (give a folder, or leave --out out for the "
+              "default)", file=sys.stderr)
+        return 2
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # the reader of our output went away: not an error

@@ -73,6 +73,8 @@ def read_experiments(path: str | Path) -> list[Unit]:
     ``data/experiments.csv`` (or another ``data/…`` name) that is not in the current folder is
     the shipped file (``shipped.shipped``)."""
     path = shipped(path)
+    if path.is_dir():
+        raise ParameterError("is a directory, not an experiments file", str(path))
     if not path.is_file():
         raise ParameterError("no such experiments file", str(path))
     try:

@@ -102,4 +102,5 @@ def resolve(arg: str) -> Path:
     if ID_PATTERN.match(arg):
         found = _local(arg)
         return found if found is not None else download(arg)
-    raise StructureError("file not found", arg)
+    raise StructureError("a link to nothing (or a loop of links)" if path.is_symlink()
+                         else "file not found", arg)

@@ -188,7 +188,8 @@ def read_structure_text(path: str | Path) -> str:
     path = Path(path)
     where = str(path)
     if not path.exists():
-        raise StructureError("file not found", where)
+        raise StructureError("a link to nothing (or a loop of links)" if path.is_symlink()
+                             else "file not found", where)
     if path.is_dir():
         raise StructureError("is a directory, not a structure file", where)
     if not path.is_file():  # a pipe would block the read, a device would never end it

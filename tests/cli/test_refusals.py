@@ -580,3 +580,19 @@ def test_a_fold_with_a_non_letter_insertion_code_writes_its_files(data_dir, tmp_
     ca = [l for l in (tmp_path / "o" / "native.pdb").read_text().splitlines()
           if l.startswith("ATOM") and l[22:26].strip() == "30"]
     assert len(ca) == 1 and ca[0][26] == "*"
+
+
+def test_an_empty_out_a_dangling_link_and_a_folder_as_experiments_are_one_line(data_dir, tmp_path,
+                                                                               capsys):
+    """`--out ""` (an unset variable in a script) is refused, not taken as the default folder; a
+    link to nothing says so; a folder given as the experiments file says it is a folder."""
+    code, _, err = run_cli(["fold", data_dir / "1BDD.pdb", "--out", ""], capsys)
+    assert code == 2 and _one_line(err) and "--out is empty" in err
+    link = tmp_path / "gone.pdb"
+    link.symlink_to(tmp_path / "nothing.pdb")
+    code, _, err = run_cli(["fold", link, "--out", tmp_path / "o"], capsys)
+    assert code == 2 and _one_line(err) and "a link to nothing" in err and str(link) in err
+    code, _, err = run_cli(["compare", data_dir / "1BDD.pdb", "--experiments", tmp_path,
+                            "--out", tmp_path / "c"], capsys)
+    assert code == 2 and _one_line(err) and "is a directory, not an experiments file" in err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "c").exists()
