@@ -106,8 +106,9 @@ def _pair_block(x, radii, min_sep, lo, hi, buf):
         xm1 = xs[1, m]
         xm2 = xs[2, m]
         rm = xs[3, m]
-        # an unsigned index: numba then drops the negative-index wraparound of every access
-        j0 = numba.uint64(m + min_sep)
+        # an unsigned index: numba then drops the negative-index wraparound of every access (a
+        # negative start clamped first, as the fast kernel clamps it: every index stays in range)
+        j0 = numba.uint64(max(m + min_sep, 0))
         for j in range(j0, top):
             d0 = xm0 - xs[0, j]
             d1 = xm1 - xs[1, j]

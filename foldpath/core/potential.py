@@ -76,6 +76,8 @@ class ChainPotential:
         if self.radii.shape != (self.p,):
             raise ValueError(f"radii must have p = {self.p} entries")
         self.beta_separation = int(beta_separation)
+        if self.beta_separation < 1:
+            raise ValueError(f"beta_separation must be ≥ 1, not {beta_separation!r}")
         self.wrap_phi = bool(wrap_phi)
         self.contact_tier = contact_tier
         self.angle_weights = (np.zeros(0) if angle_weights is None

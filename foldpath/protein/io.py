@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import io
 import json
 from pathlib import Path
 
@@ -128,13 +129,22 @@ def read_starts(out: Path):
     f = Path(out) / "starts.csv"
     if not f.exists():
         raise ParameterError("no starts.csv here: not a batch folder", str(out))
-    df = pd.read_csv(f, dtype={"sequence": str, "reason": str, "first_steps": str},
+    text = f.read_bytes().decode("utf-8", errors="replace")
+    if text and not text.endswith("\n"):
+        # each start is appended as one whole row: a last line without its end is a row being
+        # written (a running batch) or torn by a kill, which a resume drops; a finished batch
+        # (summary.json) has none
+        if (Path(out) / "summary.json").exists():
+            raise ParameterError("starts.csv ends inside a row (a damaged or truncated file)",
+                                 str(out))
+        text = text[:text.rfind("\n") + 1]
+    df = pd.read_csv(io.StringIO(text), dtype={"sequence": str, "reason": str, "first_steps": str},
                      keep_default_na=False,
                      na_values={c: [""] for c in ("start_gamma", "final_rmsd", "steps")})
     if "status" not in df.columns:
         raise ParameterError("starts.csv has no status column: not as foldpath writes it", str(out))
     short = df["status"].isna() | (df["status"].astype(str).str.strip() == "")
-    if short.any():  # each start is written as one whole row: a short one is damage
+    if short.any():  # a whole row without a status: not as foldpath writes it
         raise ParameterError(f"starts.csv row {int(short.to_numpy().nonzero()[0][0]) + 1} of "
                              f"{len(df)} is incomplete (a damaged or truncated file)", str(out))
     return df

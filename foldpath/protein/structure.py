@@ -28,6 +28,7 @@ import gzip
 import io
 import math
 import re
+import stat
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -192,8 +193,9 @@ def read_structure_text(path: str | Path) -> str:
                              else "file not found", where)
     if path.is_dir():
         raise StructureError("is a directory, not a structure file", where)
-    if not path.is_file():  # a pipe would block the read, a device would never end it
-        raise StructureError("not a regular file (a pipe, socket or device)", where)
+    mode = path.stat().st_mode
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):  # /dev/zero would never end, a terminal waits
+        raise StructureError("a device, not a structure file", where)
     try:
         raw = path.read_bytes()
     except OSError as e:
@@ -217,7 +219,7 @@ def read_structure_text(path: str | Path) -> str:
 
 def _is_mmcif(text: str) -> bool:
     head = text.lstrip()[:200]
-    if head.startswith("data_") or "\n_atom_site." in text[:200000]:
+    if head.startswith("data_") or "\n_atom_site." in text:
         return True
     # a leading comment: mmCIF's "#", unless the file has PDB coordinate records
     return head.startswith("#") and not re.search(r"^(ATOM  |HETATM)", text, re.M)
@@ -233,23 +235,23 @@ def _check_atom_site(d: dict, where: str) -> None:
                              "table is incomplete)", where)
 
 
-_COORDINATE_RECORDS = ("ATOM  ", "HETATM", "MODEL ", "ENDMDL", "TER", "END")
-
-
 def _parse_pdb(text: str):
     """Biopython's structure of a PDB text. Its header parser fails on some damaged headers
     (REMARK 350 lines out of order: an UnboundLocalError) whose coordinates are sound; such a
-    file is read again from its coordinate records alone (the HELIX/SHEET records are read from
-    the text by this module, not by Biopython)."""
+    file is read again from its first coordinate record on (the HELIX/SHEET records are read
+    from the text by this module, not by Biopython)."""
     from Bio.PDB import PDBParser
 
     try:
         return PDBParser(QUIET=True).get_structure("x", io.StringIO(text))
+    except MemoryError:
+        raise
     except Exception as first:  # noqa: BLE001 - retried below, re-raised if the retry fails
-        coordinates = "\n".join(line for line in text.split("\n")
-                                if line.startswith(_COORDINATE_RECORDS))
-        try:
-            return PDBParser(QUIET=True).get_structure("x", io.StringIO(coordinates))
+        start = re.search(r"^(ATOM  |HETATM|MODEL )", text, re.M)
+        if start is None or start.start() == 0:
+            raise
+        try:  # the coordinate section as Biopython reads it, without the header before it
+            return PDBParser(QUIET=True).get_structure("x", io.StringIO(text[start.start():]))
         except Exception:  # noqa: BLE001 - the first failure is the one to report
             raise first from None
 
@@ -597,7 +599,7 @@ def _chain_residues(picked, table, residues: str | None, where: str, ligands: li
         # a residue's ID is its number and one character ("52A", a damaged file's "53?"): a
         # digit would read as part of the number ("3" + "1": residue 31), and PDB's column
         # holds one character
-        if len(icode) > 1 or icode.isdigit():
+        if len(icode) > 1 or (icode and icode in "0123456789"):
             raise StructureError(f"residue {picked.id}:{num} has the insertion code {icode!r}; "
                                  "foldpath reads insertion codes of one character, not a digit",
                                  where)
@@ -760,7 +762,6 @@ def load_chain(
         notes.append(f"--residues {residues} reaches beyond the residues with a C-alpha: folding "
                      f"{', '.join(narrowed)}")
     breaks = _links(coords, labels, chain_of, ids, gaps, where) if len(res) > 1 else []
-    _refuse_overlaps(coords, labels, where)
     if gaps == "longest" and any(b.kind == "gap" for b in breaks):
         cuts = [-1] + [b.index for b in breaks if b.kind == "gap"] + [len(res) - 1]
         lo, hi = max(((a + 1, b) for a, b in zip(cuts[:-1], cuts[1:])), key=lambda t: t[1] - t[0])
@@ -769,6 +770,7 @@ def load_chain(
         res, chain_of, ids, labels = res[lo:hi + 1], chain_of[lo:hi + 1], ids[lo:hi + 1], labels[lo:hi + 1]
         coords = coords[lo:hi + 1]
         breaks = [replace(b, index=b.index - lo) for b in breaks if lo <= b.index < hi]
+    _refuse_overlaps(coords, labels, where)  # on the beads folded (after a --gaps longest cut)
     if len(res) < MIN_RESIDUES:
         what = f"chain {picked[0].id!r}" if len(picked) == 1 else "the chains"
         raise StructureError(

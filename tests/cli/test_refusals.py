@@ -554,18 +554,26 @@ def test_compare_refuses_a_missing_file_before_any_fold(data_dir, tmp_path, caps
     assert not (tmp_path / "c").exists()
 
 
-def test_a_batch_whose_starts_csv_lost_its_last_cells_is_damage(folds, tmp_path, capsys):
-    """A starts.csv cut inside a row (each start is written as one whole row) is refused as
-    damaged, not read as a start without a status."""
+def test_a_torn_last_row_of_starts_csv_is_damage_only_in_a_finished_batch(folds, tmp_path,
+                                                                          capsys):
+    """Each start is appended as one whole row. A last line without its end in a finished batch
+    (summary.json written) is damage; in a batch still running or killed it is the row being
+    written, left out as a resume leaves it out."""
     import shutil
 
     batch = tmp_path / "batch"
     shutil.copytree(folds / "batch", batch)
     text = (batch / "starts.csv").read_text()
-    header, row = text.split("\n")[:2]
-    (batch / "starts.csv").write_text(header + "\n" + ",".join(row.split(",")[:5]) + ",")
+    lines = text.splitlines(keepends=True)
+    (batch / "starts.csv").write_text("".join(lines[:2]) + ",".join(lines[2].split(",")[:5]) + ",")
     code, _, err = run_cli(["stats", batch], capsys)
-    assert code == 2 and _one_line(err) and "row 1 of 1 is incomplete" in err, err
+    assert code == 2 and _one_line(err) and "starts.csv ends inside a row" in err, err
+    (batch / "summary.json").unlink()  # as a killed batch leaves it
+    code, out, err = run_cli(["stats", batch], capsys)
+    assert code == 0 and "(1 converged start" in out, (out, err)
+    (batch / "starts.csv").write_text(lines[0] + ",".join(lines[1].split(",")[:5]) + "\n" + lines[2])
+    code, _, err = run_cli(["stats", batch], capsys)  # a whole line without its status
+    assert code == 2 and _one_line(err) and "row 1 of 2 is incomplete" in err, err
 
 
 def test_a_fold_with_a_non_letter_insertion_code_writes_its_files(data_dir, tmp_path, capsys):

@@ -168,16 +168,18 @@ def test_least_excess_is_bitwise_the_serial_loops():
     assert blocked(x, radii)[1] == least
 
 
-def _one_pass(x, radii, min_sep):
-    """The serial pair loop written as one pass over the pairs in Python floats: the running
-    product of the excesses, logged before it leaves [PROD_LO, PROD_HI], and each force summed
-    in pair order. The serial kernel computes every number by the same IEEE operations."""
+def _one_pass(x, radii, min_sep, lo=0, hi=None):
+    """The serial pair loop written as one pass over the pairs (m, j), lo ≤ m < hi, in Python
+    floats: the running product of the excesses, logged before it leaves [PROD_LO, PROD_HI], and
+    each force summed in pair order. The serial kernel computes every number by the same IEEE
+    operations."""
     p = len(x)
+    hi = p if hi is None else hi
     buf = np.zeros((p, 3))
     total, prod, least = 0.0, 1.0, math.inf
-    for m in range(p):
+    for m in range(lo, hi):
         f = [0.0, 0.0, 0.0]
-        for j in range(m + min_sep, p):
+        for j in range(max(m + min_sep, 0), p):
             d = [float(x[m, k]) - float(x[j, k]) for k in range(3)]
             r = float(radii[m]) + float(radii[j])
             e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - r * r
@@ -197,25 +199,54 @@ def _one_pass(x, radii, min_sep):
     return total + math.log(prod), least, buf
 
 
-@pytest.mark.parametrize("case", ["coil", "overlaps", "mixed radii", "wide"])
+@numba.njit(cache=True)
+def _block(x, radii, min_sep, lo, hi, buf):
+    return P._pair_block(x, radii, min_sep, lo, hi, buf)
+
+
+def _same(a, b):
+    """Bitwise the same float (NaN: any NaN)."""
+    return (math.isnan(a) and math.isnan(b)) or a == b
+
+
+@pytest.mark.parametrize("case", ["coil", "overlaps", "touching", "nan", "mixed radii", "wide",
+                                  "rows", "min_sep 0", "min_sep beyond"])
 def test_serial_kernel_is_bitwise_a_one_pass_loop(case):
     """The serial kernel's two passes per row (excesses and forces first, then the sums) give
-    the one-pass loop's S, least excess and forces bit for bit, overlapping pairs included."""
+    the one-pass loop's S, least excess and forces bit for bit: overlapping and exactly
+    touching pairs, a NaN bead, a block of rows (the blocked kernel's fallback), any min_sep."""
     rng = np.random.default_rng(7)
     x = random_coil(73, 5)
     radii = np.full(73, 1.5)
+    min_sep, lo, hi = 2, 0, 73
     if case == "overlaps":
         x[40] = x[20] + 0.3
         x[41] = x[60]
+    elif case == "touching":  # e exactly 0: on the barrier, left out of S and F
+        x[50] = x[10] + np.array([3.0, 0.0, 0.0])
+    elif case == "nan":
+        x[33, 1] = np.nan
     elif case == "mixed radii":
         radii = rng.uniform(0.5, 2.5, 73)
     elif case == "wide":
         x = x * 1e3  # long products: renormalised many times
+    elif case == "rows":
+        lo, hi = 17, 45
+    elif case == "min_sep 0":
+        min_sep = 0  # each bead with itself too: an overlap, in the least excess only
+    elif case == "min_sep beyond":
+        min_sep = 80
     got_f = np.full((73, 3), np.nan)
-    s, least = P.pair_barrier(np.ascontiguousarray(x), radii, 2, got_f)
-    rs, rl, rf = _one_pass(x, radii, 2)
-    assert (s, least) == (rs, rl) or (math.isnan(s) and math.isnan(rs))
-    assert np.array_equal(got_f.view(np.int64), rf.view(np.int64))
+    s, least = _block(np.ascontiguousarray(x), radii, min_sep, lo, hi, got_f)
+    rs, rl, rf = _one_pass(x, radii, min_sep, lo, hi)
+    assert _same(s, rs) and _same(least, rl)
+    assert np.array_equal(got_f.view(np.int64), rf.view(np.int64)) or (
+        case == "nan" and np.array_equal(np.isnan(got_f), np.isnan(rf))
+        and np.array_equal(got_f[~np.isnan(rf)].view(np.int64), rf[~np.isnan(rf)].view(np.int64)))
+    if case in ("coil", "overlaps", "wide"):  # the serial path's entry point is the same kernel
+        f2 = np.full((73, 3), np.nan)
+        assert (s, least) == P.pair_barrier(np.ascontiguousarray(x), radii, min_sep, f2)
+        assert np.array_equal(f2.view(np.int64), got_f.view(np.int64))
 
 
 def _near_both(x, radii, min_sep, reach, cap):

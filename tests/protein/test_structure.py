@@ -409,13 +409,21 @@ def test_chains_laid_over_each_other_are_refused(tmp_path, data_dir):
     assert load_chain(f, chain="B").n_residues == 60
 
 
-def test_a_pipe_or_a_device_is_refused_without_reading(tmp_path):
-    """A FIFO would block the read and /dev/zero never end it: refused as not a regular file."""
+def test_a_pipe_reads_and_a_device_is_refused_without_reading(tmp_path, data_dir):
+    """A pipe (`<(zcat x.pdb.gz)`, /dev/stdin) is read like a file; /dev/zero would never end
+    and a terminal would wait for typing, so a device is refused before any read."""
+    import threading
+
     fifo = tmp_path / "pipe.pdb"
     os.mkfifo(fifo)
-    for f in (fifo, Path("/dev/zero")):
-        with pytest.raises(StructureError, match="not a regular file"):
-            load_chain(f)
+    text = (data_dir / "1BDD.pdb").read_bytes()
+    writer = threading.Thread(target=lambda: fifo.write_bytes(text))
+    writer.start()
+    ch = load_chain(fifo)
+    writer.join()
+    assert ch.residue_ids == load_chain(data_dir / "1BDD.pdb").residue_ids
+    with pytest.raises(StructureError, match="a device, not a structure file"):
+        load_chain(Path("/dev/zero"))
 
 
 def test_a_residue_number_used_twice_is_noted(data_dir, tmp_path):
