@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies, model_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts

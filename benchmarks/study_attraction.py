@@ -23,7 +23,7 @@ import warnings
 from dataclasses import replace
 from pathlib import Path
 
-from foldpath.compare import compare_proteins, experiment_targets, overall_agreement, overall_over_starts
+from foldpath.comparison import compare_proteins, experiment_targets, overall_agreement, overall_over_starts
 from foldpath.protein.energetics import THESIS
 from foldpath.protein.experiments import BASELINE_LABELS, read_experiments
 from foldpath.protein.fold import FoldParams

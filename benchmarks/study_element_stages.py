@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import foldpath.protein as P
-from foldpath.compare import compare_proteins, experiment_targets
+from foldpath.comparison import compare_proteins, experiment_targets
 from foldpath.protein import FoldParams
 from foldpath.protein.contacts import element_of
 from foldpath.protein.experiments import read_experiments

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import model_energies
 from foldpath.protein.experiments import agreement, baseline_times, read_experiments, unit_contacts

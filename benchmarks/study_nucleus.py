@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import compare_proteins, experiment_targets, overall_agreement
+from foldpath.comparison import compare_proteins, experiment_targets, overall_agreement
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import BASELINE_LABELS, read_experiments
 from foldpath.protein import params as P

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import load_chain, native_contacts, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import (BASELINE_LABELS, agreement, baseline_times,

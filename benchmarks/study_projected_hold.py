@@ -183,7 +183,7 @@ def projected_route_score(pdb, chain_id, units, units_sets=False):
 
 
 def score(path, part=0, parts=1, units_sets=False):
-    from foldpath.compare import experiment_targets
+    from foldpath.comparison import experiment_targets
     from foldpath.protein.experiments import read_experiments
 
     units = read_experiments(path)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import fold, load_chain, resolve
 from foldpath.protein.energetics import contact_energies
 from foldpath.protein.experiments import (BASELINES, agreement, baseline_times, read_experiments,

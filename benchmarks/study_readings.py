@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import fold, load_chain, resolve
 from foldpath.protein.batch import DEFAULT_MAGNITUDE
 from foldpath.protein.energetics import contact_energies

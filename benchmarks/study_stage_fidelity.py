@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import FoldParams, fold, load_chain, resolve
 from foldpath.protein.energetics import model_energies
 from foldpath.protein.experiments import read_experiments

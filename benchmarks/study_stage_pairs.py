@@ -21,7 +21,7 @@ import argparse
 import math
 from pathlib import Path
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import FoldParams, fold, load_chain, resolve
 from foldpath.protein.energetics import model_energies
 from foldpath.protein.experiments import baseline_times, read_experiments, unit_contacts, unit_times

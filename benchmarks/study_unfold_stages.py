@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.core import geometry as G
 from foldpath.core import run_chain
 from foldpath.core.integrate import ContactTier, EscapePolicy

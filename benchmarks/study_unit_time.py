@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from foldpath.compare import experiment_targets
+from foldpath.comparison import experiment_targets
 from foldpath.protein import fold, load_chain, resolve
 from foldpath.protein.experiments import agreement, read_experiments, unit_times
 from foldpath.protein.fold import FoldParams

@@ -449,7 +449,7 @@ def compare(targets=(), starts: int = 0, params: FoldParams | None = None, worke
     Returns a DataFrame."""
     import pandas as pd
 
-    from .compare import compare_proteins, experiment_targets
+    from .comparison import compare_proteins, experiment_targets
 
     units = None
     if experiments is not None:

@@ -71,7 +71,7 @@ NOTEBOOKS = {
     "03_compare": [
         md("# Table 4.5: foldpath beside the thesis's APF and PRM sequences"),
         code(SETUP),
-        code("from foldpath.compare import compare_proteins, markdown_table\n"
+        code("from foldpath.comparison import compare_proteins, markdown_table\n"
              "from foldpath.protein import FoldParams\n"
              "from foldpath.protein.energetics import THESIS  # the thesis's attraction, γ alone\n"
              "ids = ['1BDD', '1GB1'] if SMALL else ['1GB1', '1BDD', '1SRL', '1SHG', '1UBQ']\n"

@@ -10,7 +10,7 @@ from .options import add_params, add_run, check_workers, fold_params, read_list
 
 
 def cmd_compare(args) -> int:
-    from ..compare import compare_proteins, markdown_table, write_compare
+    from ..comparison import compare_proteins, markdown_table, write_compare
     from ..errors import ParameterError
 
     targets = list(args.targets)
@@ -18,7 +18,7 @@ def cmd_compare(args) -> int:
         targets += read_list(args.list)
     units = None
     if args.experiments:
-        from ..compare import experiment_targets
+        from ..comparison import experiment_targets
         from ..protein.experiments import read_experiments
 
         units = read_experiments(args.experiments)

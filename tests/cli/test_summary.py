@@ -129,14 +129,14 @@ def test_progress_line_updates_in_place_on_a_terminal_only():
 
 
 def _row(pdb, **kw):
-    from foldpath.compare import CompareRow
+    from foldpath.comparison import CompareRow
 
     return CompareRow(pdb=pdb, p=60, dof=115, sequence=["a1", "a2"], status="converged",
                       rmsd=0.2, **kw)
 
 
 def test_compare_drops_the_thesis_columns_for_proteins_the_thesis_does_not_have():
-    from foldpath.compare import markdown_table
+    from foldpath.comparison import markdown_table
 
     alone = markdown_table([_row("6MSM", note="not in Table 4.5")])
     head = alone.splitlines()[0]
@@ -156,7 +156,7 @@ def test_compare_marks_a_pathway_the_fallback_made():
     footnoted, since its order is the unfolding's and not the chosen attraction's."""
     import csv
 
-    from foldpath.compare import markdown_table, write_compare
+    from foldpath.comparison import markdown_table, write_compare
 
     rows = [_row("1BDD", route="forward"), _row("1TEN", route="reversed-unfolding")]
     text = markdown_table(rows)
@@ -176,7 +176,7 @@ def test_compare_marks_a_pathway_the_fallback_made():
 
 
 def test_compare_says_how_many_starts_the_fallback_made():
-    from foldpath.compare import markdown_table
+    from foldpath.comparison import markdown_table
 
     row = _row("1TEN", route="forward", exp_score=0.5, exp_pairs=4, exp_starts=30,
                exp_starts_forward=26, exp_score_starts=0.5, exp_ci=(0.4, 0.6),
@@ -190,7 +190,7 @@ def test_compare_says_how_many_starts_the_fallback_made():
 def test_compare_names_the_proteins_whose_starts_all_failed():
     """The pooled score over starts leaves out a protein with no scored start (every start an
     error or stuck); the summary line says which."""
-    from foldpath.compare import markdown_table
+    from foldpath.comparison import markdown_table
 
     kept = _row("1TEN", exp_score=0.5, exp_pairs=4, exp_starts=30, exp_starts_forward=30,
                 exp_score_starts=0.5, exp_ci=(0.4, 0.6), exp_start_scores=[0.5] * 30)

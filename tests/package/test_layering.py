@@ -74,7 +74,7 @@ def test_imports_point_down():
             assert all(d.startswith("foldpath.core") for d in deps), (m, deps)
         if m.startswith(("foldpath.protein", "foldpath.robotics")):
             above = {d for d in deps if d.startswith(("foldpath.plot", "foldpath.cli", "foldpath.report",
-                                                      "foldpath.compare", "foldpath.api"))}
+                                                      "foldpath.comparison", "foldpath.api"))}
             assert not above, (m, above)
         if m.startswith("foldpath.robotics"):
             assert not any(d.startswith("foldpath.protein") for d in deps), (m, deps)
@@ -133,7 +133,7 @@ def test_no_import_cycle_at_any_depth():
 
 def test_protein_and_robotics_never_reach_up_even_lazily():
     graph = _full_graph()
-    up = ("foldpath.plot", "foldpath.cli", "foldpath.report", "foldpath.compare", "foldpath.api")
+    up = ("foldpath.plot", "foldpath.cli", "foldpath.report", "foldpath.comparison", "foldpath.api")
     for m, deps in graph.items():
         if m.startswith(("foldpath.protein", "foldpath.robotics", "foldpath.core")):
             assert not {d for d in deps if d.startswith(up)}, (m, deps)

@@ -147,3 +147,19 @@ def test_no_reference_outside_the_repository():
             if pattern.search(text) and path.name != "test_package.py":
                 hits.append(str(path.relative_to(ROOT)))
     assert not hits, hits
+
+
+def test_every_top_level_name_stays_the_api_after_the_submodules_are_imported():
+    """`foldpath.compare(...)` after `from foldpath.comparison import …` (a notebook does both)
+    or after the CLI ran: no submodule may share a name with the API, or importing it replaces
+    the function on the package."""
+    import importlib
+    import pkgutil
+
+    import foldpath
+    from foldpath import api
+
+    for info in pkgutil.iter_modules(foldpath.__path__):
+        importlib.import_module(f"foldpath.{info.name}")
+    for name in foldpath._API:
+        assert getattr(foldpath, name) is getattr(api, name), name

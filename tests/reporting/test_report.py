@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from foldpath.cli import main
-from foldpath.compare import kendall_agreement, parse_order
+from foldpath.comparison import kendall_agreement, parse_order
 from foldpath.protein import FoldParams, apply_regions, fold
 
 
