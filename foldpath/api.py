@@ -456,6 +456,9 @@ def compare(targets=(), starts: int = 0, params: FoldParams | None = None, worke
         from .protein.experiments import read_experiments
 
         units = read_experiments(experiments)
+    if isinstance(targets, (str, Path)):  # one file or ID, not its characters
+        targets = [targets]
+    if units is not None:
         targets = list(targets) or experiment_targets(units)
 
     out_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="foldpath-compare-"))

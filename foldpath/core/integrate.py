@@ -533,6 +533,33 @@ class FreeRun:
         return self.frames[-1]
 
 
+def _check_free_inputs(radii, mu, workspace_radius, noise_std, n0, step, near_goal, tol,
+                       max_steps, max_halvings, dt) -> None:
+    """ValueError for an input the free-body kernel cannot take: its records are sized by
+    max_steps (a negative one would write outside them), and a NaN or negative length or noise
+    level would run to a meaningless status."""
+    def whole(v):
+        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+    checks = [
+        (bool(np.all(np.isfinite(radii)) and np.all(radii >= 0)), "radii must be finite and ≥ 0"),
+        (not np.any(np.isnan(mu)) and bool(np.all(mu >= 0)), "sensing must be ≥ 0 (inf: unlimited)"),
+        (math.isfinite(workspace_radius) and workspace_radius > 0,
+         "workspace_radius must be finite and > 0"),
+        (math.isfinite(noise_std) and noise_std >= 0, "noise_std must be finite and ≥ 0"),
+        (math.isfinite(n0) and n0 > 0, "n0 must be finite and > 0"),
+        (math.isfinite(step) and step > 0 and math.isfinite(near_goal) and near_goal > 0,
+         "step and near_goal must be finite and > 0"),
+        (math.isfinite(tol) and tol > 0, "tol must be finite and > 0"),
+        (whole(max_steps) and 0 <= max_steps <= 10**8, "max_steps must be a whole number in 0…1e8"),
+        (whole(max_halvings) and max_halvings >= 0, "max_halvings must be a whole number ≥ 0"),
+        (math.isfinite(dt), "dt must be finite"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise ValueError(message)
+
+
 def run_free_bodies(
     start: np.ndarray,
     goals: np.ndarray,
@@ -578,6 +605,8 @@ def run_free_bodies(
     mu = np.broadcast_to(np.asarray(sensing, dtype=float), (p,)).copy()
     guard = (noise_std == 0) if guard is None else bool(guard)
     tol = 0.01 * workspace_radius if tol is None else float(tol)
+    _check_free_inputs(radii, mu, workspace_radius, noise_std, n0, step, near_goal, tol,
+                       max_steps, max_halvings, dt)
     nf = max_steps // max(1, frame_stride) + 2
     rec = _free.FreeRecords(np.full((max_steps + 1, len(FREE_SERIES)), np.nan),
                             np.empty((nf, p, 3)), np.empty(nf, dtype=np.int64), np.zeros(p))

@@ -49,6 +49,15 @@ class BatchSpec:
     pool_fraction: float = 0.4
 
     def __post_init__(self):
+        def whole(v):
+            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+        if not whole(self.starts):
+            raise ParameterError(f"starts must be a whole number, not {self.starts!r}")
+        if not (whole(self.seed) and 0 <= self.seed < 2**63):
+            raise ParameterError(f"seed must be a whole number ≥ 0, not {self.seed!r}")
+        if not isinstance(self.magnitude, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"magnitude must be a number of radians, not {self.magnitude!r}")
         if not 1 <= self.starts <= MAX_STARTS:
             raise ParameterError(f"--starts must lie in 1…{MAX_STARTS:,} (a batch holds its "
                                  f"starts' indices in memory), not {self.starts}")

@@ -172,6 +172,35 @@ def choose_radius(chain: Chain, radius: float, beta_separation: int,
     )
 
 
+def _start_angles(chain: Chain, params: FoldParams, start, start_label, notes: list):
+    """(torsions, label) of the fold's start: the extended one, a Chain of the same residues, or
+    angles (2p − 5,) in radians, each checked (real, finite, of the chain's length)."""
+    p = chain.n_residues
+    if start is None:
+        return (extended_start(chain, params.start_theta_deg, params.start_phi_deg),
+                start_label or "extended")
+    if isinstance(start, Chain):
+        if start.n_residues != p:
+            raise SelectionError(
+                f"start has {start.n_residues} residues, the native {p}; select the same range",
+                start.source,
+            )
+        if start.residue_names != chain.residue_names:
+            notes.append("the start's residue names differ from the native's")
+        return start.torsions, start_label or f"pdb:{start.source}"
+    raw = np.asarray(start)
+    if raw.dtype.kind not in "iuf":  # a complex array would lose its imaginary part
+        raise ParameterError(f"start must be an array of angles in radians (real numbers), "
+                             f"not {type(start).__name__} of {raw.dtype}")
+    w0 = raw.astype(float)
+    if w0.shape != (2 * p - 5,):
+        raise ParameterError(f"start must have 2p−5 = {2 * p - 5} angles")
+    if not np.all(np.isfinite(w0)):
+        raise ParameterError(f"start angle {int(np.flatnonzero(~np.isfinite(w0))[0])} is not "
+                             "finite")
+    return w0, start_label or "custom"
+
+
 def fold(
     chain: Chain,
     params: FoldParams = FoldParams(),
@@ -196,24 +225,7 @@ def fold(
         if sep >= p:  # no pair of residues is that far apart: nothing to track or guard
             raise ParameterError(f"{name} (--{name.replace('_', '-')}) {sep} leaves no pair of "
                                  f"the chain's {p} residues (at most {p - 1})", chain.source)
-    if start is None:
-        w0 = extended_start(chain, params.start_theta_deg, params.start_phi_deg)
-        label = start_label or "extended"
-    elif isinstance(start, Chain):
-        if start.n_residues != p:
-            raise SelectionError(
-                f"start has {start.n_residues} residues, the native {p}; select the same range",
-                start.source,
-            )
-        if start.residue_names != chain.residue_names:
-            notes.append("the start's residue names differ from the native's")
-        w0 = start.torsions
-        label = start_label or f"pdb:{start.source}"
-    else:
-        w0 = np.asarray(start, dtype=float)
-        if w0.shape != (2 * p - 5,):
-            raise ParameterError(f"start must have 2p−5 = {2 * p - 5} angles")
-        label = start_label or "custom"
+    w0, label = _start_angles(chain, params, start, start_label, notes)
     radius, note = choose_radius(chain, params.radius, params.beta_separation,
                                  params.step_rule().barrier_margin)
     if note:

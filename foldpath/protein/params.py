@@ -203,6 +203,23 @@ def _real_numbers(p: "FoldParams") -> None:
         object.__setattr__(p, f.name, float(v))
 
 
+def _flags_and_lists(p: "FoldParams") -> None:
+    """A ``bool`` field must be True or False (the text "no" would read as on), a ``tuple``
+    field a sequence of names (a plain string would be read letter by letter); a list is
+    taken as the tuple it holds."""
+    for f in fields(p):
+        v = getattr(p, f.name)
+        if f.type == "bool":
+            if not isinstance(v, (bool, np.bool_)):
+                raise ParameterError(f"{f.name} must be True or False, not {v!r}")
+            object.__setattr__(p, f.name, bool(v))
+        elif f.type == "tuple":
+            if isinstance(v, str) or not isinstance(v, (tuple, list)) or not all(
+                    isinstance(x, str) for x in v):
+                raise ParameterError(f"{f.name} must be a tuple of names, not {v!r}")
+            object.__setattr__(p, f.name, tuple(v))
+
+
 _ESCAPE_NAMES = tuple(e for e in ESCAPES if e not in ("auto", "none"))
 
 
@@ -359,6 +376,7 @@ class FoldParams:
     def __post_init__(self):
         _whole_numbers(self)
         _real_numbers(self)
+        _flags_and_lists(self)
         for ok, msg in _checks(self):
             if not ok:
                 raise ParameterError(msg)

@@ -116,16 +116,25 @@ def nal(angle_path: np.ndarray, w0: np.ndarray, wf: np.ndarray) -> float:
 def run_robot_chain(start, goal, p, link=3.0, radius=1.0, sensing=None, noise_variance=0.0, seed=0,
                     max_steps=5000, goal_pose=GOAL_POSE, frame_stride=None) -> tuple[dict, object]:
     """One chain run from torsions ``start`` to ``goal`` and pose 0 → ``goal_pose``."""
+    number = (int, float, np.integer, np.floating)
+    if not (isinstance(noise_variance, number) and math.isfinite(noise_variance) and noise_variance >= 0
+            and isinstance(link, number) and math.isfinite(link) and link > 0
+            and isinstance(radius, number) and math.isfinite(radius) and radius >= 0):
+        raise ParameterError("noise_variance must be finite and ≥ 0, link finite and > 0, radius "
+                             "finite and ≥ 0")
     lengths = np.full(p - 1, link)
     radii = np.full(p, radius)
     # with noisy readings γ cannot fall below the noise floor: converged within n·σ² (deg²)
     tol = max(1.0, len(start) * math.degrees(math.sqrt(noise_variance)) ** 2)
-    run = run_chain(
-        start, goal, lengths, radii, rule=StepRule(max_steps=max_steps, gamma_tol=tol),
-        escape=EscapePolicy(strategy="none", stall_window=10**9), sensing=sensing,
-        noise_std=math.sqrt(noise_variance), start_pose=np.zeros(6), goal_pose=goal_pose,
-        frame_stride=frame_stride or max(max_steps, 1), contacts=None,
-    )
+    try:
+        run = run_chain(
+            start, goal, lengths, radii, rule=StepRule(max_steps=max_steps, gamma_tol=tol),
+            escape=EscapePolicy(strategy="none", stall_window=10**9), sensing=sensing,
+            noise_std=math.sqrt(noise_variance), start_pose=np.zeros(6), goal_pose=goal_pose,
+            frame_stride=frame_stride or max(max_steps, 1), contacts=None,
+        )
+    except (ValueError, TypeError) as e:  # the core's checks of its inputs, named for this call
+        raise ParameterError(f"run_robot_chain: {e}") from e
     x0 = G.coords_from_torsions(lengths, start[: p - 2], start[p - 2 :], np.zeros(6))
     xg = G.coords_from_torsions(lengths, goal[: p - 2], goal[p - 2 :], goal_pose)
     nt = p - 2
@@ -157,6 +166,7 @@ class ChainExperimentSpec(SweepSpec):
             raise ParameterError(f"chain experiments: tightness, noise or range (not {self.experiment!r})")
         if self.starts not in CHAIN_STARTS:
             raise ParameterError(f"chain starts must be one of {', '.join(CHAIN_STARTS)}")
+        self.check_common(least_p=5)  # a chain's torsions need five beads
 
     def figure(self) -> tuple:
         """(x label, metrics, x column) of this sweep's figure."""

@@ -181,9 +181,15 @@ def run_one(goals, start, radii, workspace_radius, sensing=np.inf, noise_varianc
             max_steps=5000, step=0.25, **readings) -> dict:
     """One run: metrics of eqs. 2.7, 2.8, 2.10, success and the smallest gaps along the path.
     ``readings``: gamma, noise_on, dt of :func:`foldpath.core.integrate.run_free_bodies`."""
-    run = run_free_bodies(start, goals, radii, workspace_radius, sensing=sensing,
-                          noise_std=math.sqrt(noise_variance), seed=seed, max_steps=max_steps,
-                          step=step, frame_stride=max(max_steps, 1), **readings)
+    if not (isinstance(noise_variance, (int, float, np.integer, np.floating))
+            and math.isfinite(noise_variance) and noise_variance >= 0):
+        raise ParameterError(f"noise_variance must be finite and ≥ 0, not {noise_variance!r}")
+    try:
+        run = run_free_bodies(start, goals, radii, workspace_radius, sensing=sensing,
+                              noise_std=math.sqrt(noise_variance), seed=seed, max_steps=max_steps,
+                              step=step, frame_stride=max(int(max_steps), 1), **readings)
+    except (ValueError, TypeError) as e:  # the core's checks of its inputs, named for this call
+        raise ParameterError(f"run_one: {e}") from e
     return {
         "status": run.status,
         "steps": run.steps,
@@ -206,6 +212,32 @@ class SweepSpec:
 
     def swept(self) -> tuple:
         return tuple(self.values) if self.values else self.DEFAULTS[self.experiment]
+
+    def check_common(self, least_p: int) -> None:
+        """The bounds every sweep shares (the command line states them alike): whole numbers
+        where counts are meant, a chain or swarm size any experiment could place, and swept
+        values that are numbers (an unlimited sensing range: inf)."""
+        def whole(v):
+            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+        checks = [
+            (whole(self.runs) and 1 <= self.runs <= 10**6, "runs must be a whole number in 1…1 000 000"),
+            (whole(self.seed) and self.seed >= 0, "seed must be a whole number ≥ 0"),
+            (whole(self.p) and least_p <= self.p <= 10**4,
+             f"p must be a whole number in {least_p}…10 000"),
+            (whole(self.max_steps) and 1 <= self.max_steps <= 10**8,
+             "max_steps must be a whole number in 1…100 000 000"),
+            (isinstance(self.base_tightness, (int, float, np.integer, np.floating))
+             and math.isfinite(self.base_tightness)
+             and self.base_tightness > 0, "base_tightness must be finite and > 0"),
+            (isinstance(self.values, (tuple, list)) and all(
+                isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+                and (0 <= v <= 1e6 or v == math.inf) for v in self.values),
+             "values must be a tuple of numbers in 0…1e6, or inf (an unlimited range)"),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ParameterError(message)
 
     def identity(self) -> dict:
         d = asdict(self)
@@ -239,8 +271,12 @@ class ExperimentSpec(SweepSpec):
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:
             raise ParameterError(f"unknown experiment {self.experiment!r} ({', '.join(EXPERIMENTS)})")
-        if self.runs < 1 or self.p < 2:
-            raise ParameterError("runs must be ≥ 1 and p ≥ 2")
+        self.check_common(least_p=2)
+        number = (int, float, np.integer, np.floating)
+        if not (isinstance(self.step, number) and math.isfinite(self.step) and self.step > 0
+                and isinstance(self.medium_noise, number) and math.isfinite(self.medium_noise)
+                and self.medium_noise >= 0):
+            raise ParameterError("step must be finite and > 0, medium_noise finite and ≥ 0")
         if (self.gamma not in ("semi-cooperative", "own") or self.noise_on not in ("others", "all")
                 or not self.dt >= 0 or self.starts not in START_READINGS):
             raise ParameterError("readings: gamma semi-cooperative|own, noise_on others|all, "
