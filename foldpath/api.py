@@ -13,6 +13,7 @@ arrays (frames × p × 3, Å), figures as ``matplotlib.figure.Figure`` objects (
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import tempfile
 import warnings
@@ -42,10 +43,23 @@ def load(path_or_id, chain: str | None = None, residues: str | None = None,
     preset : ``"thesis"``: the thesis's own regions for 1BDD and 1GB1.
     gaps : chain breaks: ``"bridge"`` (virtual link), ``"refuse"`` or ``"longest"``.
     """
+    from .errors import ParameterError
     from .protein import apply_regions, load_chain, resolve
 
+    if not isinstance(path_or_id, (str, os.PathLike)) or not str(path_or_id).strip():
+        raise ParameterError(f"load needs a file or an ID, not {path_or_id!r}")
+    for name, v in (("chain", chain), ("residues", residues), ("regions", regions),
+                    ("preset", preset)):
+        if v is not None and not isinstance(v, str):
+            raise ParameterError(f"{name} must be text (e.g. {_EXAMPLES[name]}), not {v!r}")
+    if model is not None and (isinstance(model, bool) or not isinstance(model, (int, np.integer))):
+        raise ParameterError(f"model must be a whole number (1-based), not {model!r}")
     ch = load_chain(resolve(path_or_id), chain=chain, model=model, residues=residues, gaps=gaps)
     return apply_regions(ch, regions=regions, preset=preset)
+
+
+_EXAMPLES = {"chain": '"A" or "A,B"', "residues": '"5-60"', "regions": '"a1=9-18,b1=24-30"',
+             "preset": '"thesis"'}
 
 
 def _chain(chain_or_path):
@@ -337,13 +351,22 @@ def read(folder):
     from .plot import FoldRecord
     from .protein.io import read_fold_arrays, read_fold_frames, read_summary
 
+    from .protein.io import reading
+
+    from .errors import ParameterError
+
     folder = Path(folder)
-    if (folder / "starts.csv").exists():
-        return BatchResult.from_dir(folder)
-    summary = read_summary(folder)
-    record = FoldRecord(**read_fold_arrays(folder))  # trajectory, native and figure arrays
-    return Pathway(summary, read_fold_frames(folder), record.frames, record.frame_steps,
-                   record.native, folder=folder, record=record)
+    try:
+        with reading(folder):  # a damaged file: one ParameterError naming the folder
+            if (folder / "starts.csv").exists():
+                return BatchResult.from_dir(folder)
+            summary = read_summary(folder)
+            record = FoldRecord(**read_fold_arrays(folder))  # trajectory, native, figure arrays
+            return Pathway(summary, read_fold_frames(folder), record.frames, record.frame_steps,
+                           record.native, folder=folder, record=record)
+    except FileNotFoundError as e:
+        raise ParameterError(f"{Path(e.filename).name} is missing: not a whole fold folder",
+                             str(folder)) from e
 
 
 class BatchResult:

@@ -97,3 +97,28 @@ def test_robot_runs_refuse_a_negative_step_budget_before_the_kernel():
         run_robot_chain(w, w, 6, noise_variance=-0.1)
     with pytest.raises(ParameterError, match="link finite and > 0"):
         run_robot_chain(w, w, 6, link=0.0)
+
+
+@pytest.mark.parametrize("kw, says", [
+    ({"path_or_id": None}, "load needs a file or an ID"),
+    ({"path_or_id": ""}, "load needs a file or an ID"),
+    ({"chain": 1}, "chain must be text"),
+    ({"residues": (10, 50)}, "residues must be text"),
+    ({"model": "x"}, "model must be a whole number"),
+])
+def test_load_names_an_argument_of_the_wrong_type(data_dir, kw, says):
+    with pytest.raises(ParameterError, match=says):
+        foldpath.load(**{"path_or_id": data_dir / "1BDD.pdb", **kw})
+
+
+@pytest.mark.parametrize("damage", ["json", "trajectory", "contacts"])
+def test_read_of_a_damaged_or_partial_fold_folder_is_one_error(chain, tmp_path, damage):
+    out = tmp_path / "f"
+    foldpath.fold(chain, max_steps=20).save(out)
+    if damage == "json":
+        (out / "summary.json").write_text("{not json")
+    else:
+        (out / {"trajectory": "trajectory.pdb", "contacts": "contacts.csv"}[damage]).unlink()
+    with pytest.raises(ParameterError, match="damaged|is missing") as e:
+        foldpath.read(out)
+    assert str(out) in str(e.value)
