@@ -322,7 +322,8 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
         sets = contact_residues(p, contacts, pairs)
     else:
         pairs, sets = None, nested_native_sets(p, contacts, energies, params.model_stages)
-    held = held_stages(chain, contacts, w0, sets, params.model_hold, pairs)
+    held = held_stages(chain, contacts, w0, sets, params.model_hold, pairs,
+                       energies if params.model_hold_weights == "energy" else None)
     sizes = [int(s.sum()) for s in sets]
     say(f"model stages: {' ⊂ '.join(map(str, sizes))} of {p} residues held in turn while the "
         f"chain unfolds from the native")

@@ -42,6 +42,10 @@ ROUTES = ("forward", "model-stages")
 # native with probability ≥ ½ (residues), or the contacts whose two residues are native together
 # with probability ≥ ½ (pairs; segments.nested_native_sets, nested_contact_sets; method §11)
 MODEL_SETS = ("residues", "pairs")
+# how a held stage weighs the contacts it holds: each by the model's own energy of the contact
+# (energy; mean 1 over the stage, a contact the energy table makes repulsive not held), or all
+# alike (uniform; method §11)
+MODEL_HOLD_WEIGHTS = ("energy", "uniform")
 # the fallback unfolding's per-angle weights in γ: the reciprocal of the forward flow's (an angle
 # the forward flow pulls c times harder unfolds c times slower, so read backwards the regions the
 # forward flow forms first still form first), or none (γ alone)
@@ -145,6 +149,8 @@ def _checks(p: "FoldParams") -> list:
         (p.route in ROUTES, f"route must be one of {', '.join(ROUTES)}"),
         (p.model_stages >= 1, "model_stages must be ≥ 1"),
         (p.model_sets in MODEL_SETS, f"model_sets must be one of {', '.join(MODEL_SETS)}"),
+        (p.model_hold_weights in MODEL_HOLD_WEIGHTS,
+         f"model_hold_weights must be one of {', '.join(MODEL_HOLD_WEIGHTS)}"),
         (math.isfinite(p.model_hold) and p.model_hold > 0, "model_hold must be finite and > 0"),
         (p.model_stage_work >= 1, "model_stage_work must be ≥ 1"),
         (p.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
@@ -324,6 +330,11 @@ class FoldParams:
         "native together with probability ≥ ½"), group="model", choices=MODEL_SETS)
     model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
                                      "deg²/Å²", group="model")
+    model_hold_weights: str = param("energy", (
+        "how a stage holds its contacts: energy, each in proportion to the model's energy of the "
+        "contact (mean 1 over the stage; one the energy table makes repulsive is not held), so "
+        "the weakly bound ones give way first; uniform, all alike"), group="model",
+        choices=MODEL_HOLD_WEIGHTS)
     model_stage_work: int = param(3000, "steps of one held stage at most", group="model")
     unfold_lever_power: float = param(1.0, "the fallback unfolding's direction of every second "
                                            "phase (--lever-power of the others)", group="unfolding")

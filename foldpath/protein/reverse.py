@@ -93,14 +93,16 @@ def _turns(w, w0, nt):
     return turns
 
 
-def held_stages(chain, contacts, w0, sets, hold, held=None):
+def held_stages(chain, contacts, w0, sets, hold, held=None, weights=None):
     """Stages of an unfolding that keep the residue sets ``sets`` (bool (k, p), nested, the
     smallest first) together, the largest first: (goal, tier) each, the goal's dihedrals native
     inside the set and ``w0``'s outside (every bond angle native), the tier pulling the stage's
     native contacts to their native distance (harmonic, λ = ``hold`` deg²/Å²), so that the set's
     segments stay in contact while the chain between them unfolds. The stage's contacts are
     ``held[j]`` (bool (k, c)) when given, else every contact between two of the set's
-    residues. A stage without a contact is left out."""
+    residues. ``weights`` (c,): each contact held in proportion to its weight (negative ones as
+    0: not held), scaled to mean 1 over the stage; None: all alike. A stage without a contact
+    is left out."""
     p = chain.n_residues
     nt = p - 2
     nd = np.linalg.norm(chain.coords[contacts[:, 0]] - chain.coords[contacts[:, 1]], axis=1)
@@ -117,8 +119,12 @@ def held_stages(chain, contacts, w0, sets, hold, held=None):
         goal[:nt] = chain.torsions[:nt]
         bond = np.flatnonzero(s[1:p - 2] & s[2:p - 1])  # φ_t about the bond t + 1 → t + 2
         goal[nt + bond] = chain.torsions[nt + bond]
-        out.append((goal, ContactTier(contacts[both], nd[both], np.ones(int(both.sum())),
-                                      float(hold), 0.0)))
+        eps = np.ones(int(both.sum()))
+        if weights is not None:
+            w = np.maximum(np.asarray(weights, dtype=float)[both], 0.0)
+            if w.mean() > 0:
+                eps = w / w.mean()
+        out.append((goal, ContactTier(contacts[both], nd[both], eps, float(hold), 0.0)))
     return out
 
 

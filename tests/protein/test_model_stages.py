@@ -68,6 +68,33 @@ def test_held_stages_take_given_contact_sets(chains):
             assert goal[nt + t] == want
 
 
+def test_held_stages_hold_each_contact_by_its_weight(chains):
+    """With weights, a stage's tier holds each of its contacts in proportion to its weight, scaled
+    to mean 1 over the stage, a negative weight as 0 (not held); the route passes the model's
+    energies unless --model-hold-weights uniform."""
+    ch = chains("1BDD")
+    p = ch.n_residues
+    contacts = fold(ch, FoldParams(max_steps=1, fallback="none")).contacts
+    w0 = extended_start(ch)
+    small = np.zeros(p, dtype=bool)
+    small[24:38] = True
+    big = small.copy()
+    big[40:57] = True
+    weights = np.random.default_rng(4).normal(1.0, 1.0, len(contacts))  # some negative
+    held = held_stages(ch, contacts, w0, np.array([small, big]), 50.0, weights=weights)
+    plain = held_stages(ch, contacts, w0, np.array([small, big]), 50.0)
+    for (goal, tier), (goal0, tier0), s in zip(held, plain, (big, small)):
+        inside = [k for k, (i, j) in enumerate(contacts) if s[i] and s[j]]
+        want = np.maximum(weights[inside], 0.0)
+        assert np.array_equal(goal, goal0) and np.array_equal(tier.pairs, tier0.pairs)
+        assert tier.weights == pytest.approx(want / want.mean())
+        assert tier.weights.mean() == pytest.approx(1.0) and np.all(tier.weights[want == 0] == 0)
+    assert FoldParams().model_hold_weights == "energy"
+    a = fold(ch, FoldParams(route="model-stages"))
+    b = fold(ch, FoldParams(route="model-stages", model_hold_weights="uniform"))
+    assert a.route["kind"] == b.route["kind"] == "model-stages" and a.steps != b.steps
+
+
 @pytest.fixture(scope="module")
 def staged_1gb1(data_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("stages") / "o"
