@@ -348,12 +348,9 @@ class Pathway:
 def read(folder):
     """Read a result folder back: a fold folder → :class:`Pathway`, a batch folder →
     :class:`BatchResult`."""
-    from .plot import FoldRecord
-    from .protein.io import read_fold_arrays, read_fold_frames, read_summary
-
-    from .protein.io import reading
-
     from .errors import ParameterError
+    from .plot import FoldRecord
+    from .protein.io import read_fold_arrays, read_fold_frames, read_summary, reading
 
     folder = Path(folder)
     try:

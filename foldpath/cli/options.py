@@ -44,10 +44,7 @@ def check_workers(args) -> None:
 
 def model_number(text: str) -> int:
     """A model of a multi-model file: 1-based, as the file's MODEL records count."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+    v = whole_number(text)
     if v < 1:
         raise argparse.ArgumentTypeError(f"{text!r}: models are numbered from 1")
     return v

@@ -533,14 +533,19 @@ class FreeRun:
         return self.frames[-1]
 
 
+REAL_TYPES = (int, float, np.integer, np.floating)  # what a real-valued argument may be
+
+
+def is_whole(v) -> bool:
+    """An integer argument (Python's or numpy's), not a bool and not a float."""
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
 def _check_free_inputs(radii, mu, workspace_radius, noise_std, n0, step, near_goal, tol,
                        max_steps, max_halvings, dt) -> None:
     """ValueError for an input the free-body kernel cannot take: its records are sized by
     max_steps (a negative one would write outside them), and a NaN or negative length or noise
     level would run to a meaningless status."""
-    def whole(v):
-        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-
     checks = [
         (bool(np.all(np.isfinite(radii)) and np.all(radii >= 0)), "radii must be finite and ≥ 0"),
         (not np.any(np.isnan(mu)) and bool(np.all(mu >= 0)), "sensing must be ≥ 0 (inf: unlimited)"),
@@ -551,8 +556,8 @@ def _check_free_inputs(radii, mu, workspace_radius, noise_std, n0, step, near_go
         (math.isfinite(step) and step > 0 and math.isfinite(near_goal) and near_goal > 0,
          "step and near_goal must be finite and > 0"),
         (math.isfinite(tol) and tol > 0, "tol must be finite and > 0"),
-        (whole(max_steps) and 0 <= max_steps <= 10**8, "max_steps must be a whole number in 0…1e8"),
-        (whole(max_halvings) and max_halvings >= 0, "max_halvings must be a whole number ≥ 0"),
+        (is_whole(max_steps) and 0 <= max_steps <= 10**8, "max_steps must be a whole number in 0…1e8"),
+        (is_whole(max_halvings) and max_halvings >= 0, "max_halvings must be a whole number ≥ 0"),
         (math.isfinite(dt), "dt must be finite"),
     ]
     for ok, message in checks:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.integrate import PARALLEL_FROM, tiny_chain
+from ..core.integrate import PARALLEL_FROM, REAL_TYPES, is_whole, tiny_chain
 from ..errors import ParameterError
 from ..executor import check_identity, check_rows, new_folder, read_rows, run_indexed
 from .contacts import first_reach
@@ -49,14 +49,11 @@ class BatchSpec:
     pool_fraction: float = 0.4
 
     def __post_init__(self):
-        def whole(v):
-            return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-
-        if not whole(self.starts):
+        if not is_whole(self.starts):
             raise ParameterError(f"starts must be a whole number, not {self.starts!r}")
-        if not (whole(self.seed) and 0 <= self.seed < 2**63):
+        if not (is_whole(self.seed) and 0 <= self.seed < 2**63):
             raise ParameterError(f"seed must be a whole number ≥ 0, not {self.seed!r}")
-        if not isinstance(self.magnitude, (int, float, np.integer, np.floating)):
+        if not isinstance(self.magnitude, REAL_TYPES):
             raise ParameterError(f"magnitude must be a number of radians, not {self.magnitude!r}")
         if not 1 <= self.starts <= MAX_STARTS:
             raise ParameterError(f"--starts must lie in 1…{MAX_STARTS:,} (a batch holds its "
