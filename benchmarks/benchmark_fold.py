@@ -1,8 +1,9 @@
 """Benchmark of `foldpath fold` on protein A (1BDD) from the extended start.
 
 Prints, for the thesis's step rule and for the continuous rule (the default: 1 Å bead cap and the
-swept guard) side by side: steps, wall and CPU time of the run after JIT warm-up (best of 20;
-CPU is the figure to compare on a shared machine), µs per step and the
+swept guard) side by side: steps, wall and CPU time of the run after JIT warm-up (best of 50
+rounds, the three run in turn in each round so that a slow moment of a shared machine falls on
+all three; the median CPU time beside it), µs per step and the
 largest bead move per step; then pair evaluations per second, the thesis rule in plain numpy
 (tests/reference.py) and the ratio, and the end-to-end time of the command once the JIT cache is
 warm. Asserts nothing: timings never fail CI.
@@ -30,6 +31,9 @@ from foldpath.protein import FoldParams, extended_start, load_chain, native_cont
 from foldpath.protein.fold import warm_up  # noqa: E402
 
 
+ROUNDS = 50  # interleaved rounds of the three rules: about 0.6 s
+
+
 def best_of(fn, n):
     times = []
     for _ in range(n):
@@ -39,14 +43,20 @@ def best_of(fn, n):
     return min(times), out
 
 
-def best_cpu(fn, n):
-    """Best of n in CPU seconds of this process (the figure to compare on a shared machine)."""
-    times = []
-    for _ in range(n):
-        c0 = time.process_time()
-        fn()
-        times.append(time.process_time() - c0)
-    return min(times)
+def interleaved(fns, rounds):
+    """Each of ``fns`` run once per round, in turn, ``rounds`` times: (wall, cpu, result) per
+    name, the times in seconds of every round. Interleaved so that a slow moment of a shared
+    machine falls on all of them alike, and the ratios between them hold."""
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
+    out = {}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            out[k] = fn()
+            cpu[k].append(time.process_time() - c0)
+            wall[k].append(time.perf_counter() - t0)
+    return wall, cpu, out
 
 
 def main() -> None:
@@ -59,25 +69,21 @@ def main() -> None:
     print(f"1BDD (p = {p}, {ch.n_dof} DOF) from the extended start")
     print("  (thesis rule and continuous: γ alone; default: continuous, burial-weighted γ)")
     print(f"  {'':24s}{'thesis rule':>14s}{'continuous':>14s}{'default':>14s}")
-    rows = {}
-    for name, rule in (("thesis", StepRule()), ("continuous", StepRule(bead_cap=1.0))):
-        rows[name] = best_of(lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts, rule=rule), 20)
-    # the default fold: continuous, with the default attraction's per-angle weights
-    weights = FoldParams().gamma_weights(contacts, ch.coords)
-    rows["default"] = best_of(lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts,
-                                                rule=StepRule(bead_cap=1.0),
-                                                angle_weights=weights), 20)
-    (t_run, run), (t_cont, cont), (t_def, dflt) = rows["thesis"], rows["continuous"], rows["default"]
-    cpu = {name: best_cpu(fn, 20) for name, fn in (
-        ("thesis", lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts)),
-        ("continuous", lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts,
-                                         rule=StepRule(bead_cap=1.0))),
-        ("default", lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts,
-                                      rule=StepRule(bead_cap=1.0), angle_weights=weights)))}
+    weights = FoldParams().gamma_weights(contacts, ch.coords)  # the default attraction's
+    fns = {
+        "thesis": lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts),
+        "continuous": lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts,
+                                        rule=StepRule(bead_cap=1.0)),
+        "default": lambda: run_chain(w0, goal, ch.lengths, radii, contacts=contacts,
+                                     rule=StepRule(bead_cap=1.0), angle_weights=weights),
+    }
+    wall, cpu, runs = interleaved(fns, ROUNDS)
+    run, cont, dflt = runs["thesis"], runs["continuous"], runs["default"]
+    t_run, t_cont, t_def = (min(wall[k]) for k in fns)
     print(f"  {'steps':24s}{run.steps:>14d}{cont.steps:>14d}{dflt.steps:>14d}")
-    print(f"  {'run ms (target ≤ 10)':24s}{t_run * 1e3:>14.2f}{t_cont * 1e3:>14.2f}{t_def * 1e3:>14.2f}")
-    print(f"  {'run ms CPU (≤ 5 cont.)':24s}{cpu['thesis'] * 1e3:>14.2f}{cpu['continuous'] * 1e3:>14.2f}"
-          f"{cpu['default'] * 1e3:>14.2f}")
+    print(f"  {'run ms (target ≤ 10)':24s}" + "".join(f"{min(wall[k]) * 1e3:>14.2f}" for k in fns))
+    print(f"  {'run ms CPU (≤ 5 cont.)':24s}" + "".join(f"{min(cpu[k]) * 1e3:>14.2f}" for k in fns))
+    print(f"  {'median ms CPU':24s}" + "".join(f"{np.median(cpu[k]) * 1e3:>14.2f}" for k in fns))
     print(f"  {'per step µs':24s}{t_run / run.steps * 1e6:>14.1f}{t_cont / cont.steps * 1e6:>14.1f}"
           f"{t_def / dflt.steps * 1e6:>14.1f}")
     print(f"  {'largest bead move Å':24s}{np.nanmax(run.series['max_move']):>14.2f}"
