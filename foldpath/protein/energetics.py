@@ -31,7 +31,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["CONTACT_WEIGHTS", "BURIAL_WEIGHTS", "contact_weights", "contact_energies",
-           "angle_weights", "mean_contact_energy", "model_energies", "DEFAULTS", "THESIS"]
+           "angle_weights", "mean_contact_energy", "model_energies", "helix_costs",
+           "HELIX_PROPENSITY", "DEFAULTS", "THESIS"]
 
 CONTACT_WEIGHTS = ("uniform", "burial", "loop", "mj")
 BURIAL_WEIGHTS = ("count", "mj")  # how the burial count counts a native contact
@@ -116,6 +117,43 @@ def model_energies(residue_names, contacts: np.ndarray, atom_counts=None) -> np.
     w = mj * np.asarray(atom_counts, dtype=float)
     total = w.sum()
     return w * (mj.sum() / total) if total > 0 else mj
+
+
+# intrinsic helix propensity, kcal/mol relative to alanine, for a solvent-exposed residue in the
+# middle of a helix: Pace & Scholtz, Biophys. J. 75 (1998) 422 (the abstract's nineteen values;
+# proline's from the paper's scale)
+HELIX_PROPENSITY = {"ALA": 0.0, "LEU": 0.21, "ARG": 0.21, "MET": 0.24, "LYS": 0.26, "GLN": 0.39,
+                    "GLU": 0.40, "ILE": 0.41, "TRP": 0.49, "SER": 0.50, "TYR": 0.53, "PHE": 0.54,
+                    "VAL": 0.61, "HIS": 0.61, "ASN": 0.65, "THR": 0.66, "CYS": 0.68, "ASP": 0.69,
+                    "GLY": 1.00, "PRO": 3.16}
+RT = 0.593  # kcal/mol at 298 K
+
+
+def helix_costs(residue_names, coords: np.ndarray, links=(), alpha: float = 1.0,
+                center: str = "chain") -> np.ndarray:
+    """Each residue's cost of being native beside the two-segment model's q, in kT (p,): for a
+    residue inside a helix of the C-alpha trace (``sse.assign_from_trace``), α times its helix
+    propensity ΔΔG / RT (:data:`HELIX_PROPENSITY`; a residue outside the table takes the table's
+    mean), else 0; then shifted by one constant so that the costs sum to 0 over the chain
+    (``center="chain"``: the folding midpoint stays where it was) or over the helix residues
+    (``"helices"``: only which helices are cheap changes, the others' costs stay 0)."""
+    from .sse import assign_from_trace
+
+    p = len(residue_names)
+    mean = float(np.mean(list(HELIX_PROPENSITY.values())))
+    h = np.array([HELIX_PROPENSITY.get(_ALIASES.get(n, n), mean) for n in residue_names]) / RT
+    inside = np.zeros(p, dtype=bool)
+    for kind, s, e in assign_from_trace(coords, links):
+        if kind == "a":
+            inside[s:e + 1] = True
+    costs = np.where(inside, alpha * h, 0.0)
+    if center == "chain":
+        return costs - costs.mean() if p else costs
+    if center == "helices":
+        if inside.any():
+            costs[inside] -= costs[inside].mean()
+        return costs
+    raise ValueError(f"center must be chain or helices, not {center!r}")
 
 
 def native_stiffness(coords: np.ndarray, contacts: np.ndarray) -> np.ndarray:

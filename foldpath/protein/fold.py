@@ -321,7 +321,8 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
         pairs = nested_contact_sets(p, contacts, energies, params.model_stages)
         sets = contact_residues(p, contacts, pairs)
     else:
-        pairs, sets = None, nested_native_sets(p, contacts, energies, params.model_stages)
+        pairs, sets = None, nested_native_sets(p, contacts, energies, params.model_stages,
+                                               reached=params.model_sets == "reached")
     held = held_stages(chain, contacts, w0, sets, params.model_hold, pairs,
                        energies if params.model_hold_weights == "energy" else None)
     sizes = [int(s.sum()) for s in sets]

@@ -40,8 +40,9 @@ FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next 
 ROUTES = ("forward", "model-stages")
 # how the model-stages route reads its stages from the model: every contact between residues each
 # native with probability ≥ ½ (residues), or the contacts whose two residues are native together
-# with probability ≥ ½ (pairs; segments.nested_native_sets, nested_contact_sets; method §11)
-MODEL_SETS = ("residues", "pairs")
+# with probability ≥ ½ (pairs; segments.nested_native_sets, nested_contact_sets; method §11), or
+# every contact between residues whose probability has reached ½ by the stage (reached)
+MODEL_SETS = ("residues", "pairs", "reached")
 # how a held stage weighs the contacts it holds: each by the model's own energy of the contact
 # (energy; mean 1 over the stage, a contact the energy table makes repulsive not held), or all
 # alike (uniform; method §11)
@@ -327,7 +328,9 @@ class FoldParams:
     model_sets: str = param("residues", (
         "what a stage holds: residues, every native contact between two residues the model has "
         "native with probability ≥ ½ each; pairs, the native contacts whose two residues it has "
-        "native together with probability ≥ ½"), group="model", choices=MODEL_SETS)
+        "native together with probability ≥ ½; reached, every native contact between two "
+        "residues whose probability of being native has reached ½ by the stage's number of "
+        "native residues"), group="model", choices=MODEL_SETS)
     model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
                                      "deg²/Å²", group="model")
     model_hold_weights: str = param("energy", (

@@ -33,7 +33,8 @@ import numba
 import numpy as np
 
 __all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "contact_residues",
-           "native_probabilities", "nested_contact_sets", "nested_native_sets", "segment_model",
+           "native_probabilities", "nested_contact_sets", "nested_native_sets", "residue_times",
+           "segment_model",
            "segment_unit_times"]
 
 LOOP_CLOSURE = 1.5  # kT per ln(loop length): a Gaussian chain's closure entropy
@@ -59,14 +60,15 @@ def _rect(P, a0, a1, b0, b1):
 
 
 @numba.njit(cache=True, nogil=True)
-def _free_energy(P, C, q, closure, a1, b1, a2, b2):
+def _free_energy(P, C, q, R, closure, a1, b1, a2, b2):
     """G of the state with segments [a1, b1] and, when a2 ≥ 0, [a2, b2] (P, C: prefix sums of
-    the contacts' energies and of their count, the count's exact in floating point; ``closure``:
-    the closure cost of a loop of l residues at [l])."""
+    the contacts' energies and of their count, the count's exact in floating point; R: the
+    prefix sums of the residues' own costs beside q (zeros: none); ``closure``: the closure cost
+    of a loop of l residues at [l])."""
     if a2 < 0:
-        return q * (b1 - a1 + 1) - _rect(P, a1, b1, a1, b1)
-    g = (q * (b1 - a1 + b2 - a2 + 2) - _rect(P, a1, b1, a1, b1) - _rect(P, a2, b2, a2, b2)
-         - _rect(P, a1, b1, a2, b2))
+        return q * (b1 - a1 + 1) + (R[b1 + 1] - R[a1]) - _rect(P, a1, b1, a1, b1)
+    g = (q * (b1 - a1 + b2 - a2 + 2) + (R[b1 + 1] - R[a1]) + (R[b2 + 1] - R[a2])
+         - _rect(P, a1, b1, a1, b1) - _rect(P, a2, b2, a2, b2) - _rect(P, a1, b1, a2, b2))
     if _rect(C, a1, b1, a2, b2) > 0.5:  # a contact between the segments closes the loop
         g += closure[a2 - b1 - 1]
     return g
@@ -102,21 +104,21 @@ def _state(n_native, g, PU, top, Z, share, a1, b1, a2, b2):
 
 
 @numba.njit(cache=True, nogil=True)
-def _visit(n, P, C, q, closure, top, PU, Z, share):
+def _visit(n, P, C, q, R, closure, top, PU, Z, share):
     """Every state once: Z[k] = Σ exp(−G − top[k]) over the states of k native residues and
     share[u, k] the same sum weighted by unit u's formed share."""
     for a1 in range(n):
         for b1 in range(a1, n):
-            _state(b1 - a1 + 1, _free_energy(P, C, q, closure, a1, b1, -1, -1), PU, top, Z, share,
+            _state(b1 - a1 + 1, _free_energy(P, C, q, R, closure, a1, b1, -1, -1), PU, top, Z, share,
                    a1, b1, -1, -1)
             for a2 in range(b1 + 2, n):
                 for b2 in range(a2, n):
-                    _state(b1 - a1 + b2 - a2 + 2, _free_energy(P, C, q, closure, a1, b1, a2, b2), PU,
+                    _state(b1 - a1 + b2 - a2 + 2, _free_energy(P, C, q, R, closure, a1, b1, a2, b2), PU,
                            top, Z, share, a1, b1, a2, b2)
 
 
 @numba.njit(cache=True, nogil=True)
-def _at(n, P, C, q, closure, k, top, residues, D, best):
+def _at(n, P, C, q, R, closure, k, top, residues, D, best):
     """The states of k native residues once more: each residue's weight of being native into
     ``residues``, each residue pair's weight of being native together into the 2-D difference
     array ``D`` (relative to top, the heaviest state's −G), and the heaviest state's segments
@@ -126,7 +128,7 @@ def _at(n, P, C, q, closure, k, top, residues, D, best):
         for b1 in range(a1, n):
             m = b1 - a1 + 1
             if m == k:
-                wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, -1, -1) - top)
+                wt = math.exp(-_free_energy(P, C, q, R, closure, a1, b1, -1, -1) - top)
                 _add_segment(residues, D, a1, b1, wt)
                 if wt > heaviest:
                     heaviest = wt
@@ -137,13 +139,38 @@ def _at(n, P, C, q, closure, k, top, residues, D, best):
                 b2 = a2 + k - m - 1  # the one second segment that makes k residues
                 if b2 >= n:
                     break
-                wt = math.exp(-_free_energy(P, C, q, closure, a1, b1, a2, b2) - top)
+                wt = math.exp(-_free_energy(P, C, q, R, closure, a1, b1, a2, b2) - top)
                 _add_segment(residues, D, a1, b1, wt)
                 _add_segment(residues, D, a2, b2, wt)
                 _add_block(D, a1, b1, a2, b2, wt)
                 if wt > heaviest:
                     heaviest = wt
                     best[0], best[1], best[2], best[3] = a1, b1, a2, b2
+
+
+@numba.njit(cache=True, nogil=True)
+def _residues_all(n, P, C, q, R, closure, top, D):
+    """Every state once more, for each number m of native residues: each residue's weight of
+    being native into row m of the difference array ``D`` (n + 1, n + 1), relative to top[m]."""
+    for a1 in range(n):
+        for b1 in range(a1, n):
+            m = b1 - a1 + 1
+            lw = -_free_energy(P, C, q, R, closure, a1, b1, -1, -1) - top[m]
+            if lw >= NEGLIGIBLE:
+                wt = math.exp(lw)
+                D[m, a1] += wt
+                D[m, b1 + 1] -= wt
+            for a2 in range(b1 + 2, n):
+                for b2 in range(a2, n):
+                    k = m + b2 - a2 + 1
+                    lw = -_free_energy(P, C, q, R, closure, a1, b1, a2, b2) - top[k]
+                    if lw < NEGLIGIBLE:
+                        continue
+                    wt = math.exp(lw)
+                    D[k, a1] += wt
+                    D[k, b1 + 1] -= wt
+                    D[k, a2] += wt
+                    D[k, b2 + 1] -= wt
 
 
 @numba.njit(cache=True, nogil=True)
@@ -179,18 +206,24 @@ class SegmentModel:
     top_state: tuple | None = None
 
 
-def _setup(n, contacts, energies, closure):
+def _setup(n, contacts, energies, closure, costs=None):
     contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
     w = np.asarray(energies, dtype=float)
     if contacts.shape[0] != w.shape[0] or (len(w) and np.any(contacts[:, 0] >= contacts[:, 1])):
         raise ValueError("contacts (i < j) and energies must match")
+    R = np.zeros(n + 1)
+    if costs is not None:
+        costs = np.asarray(costs, dtype=float)
+        if costs.shape != (n,) or not np.all(np.isfinite(costs)):
+            raise ValueError(f"costs must be {n} finite numbers, one per residue")
+        R[1:] = np.cumsum(costs)
     loop = np.zeros(n + 1)
     loop[1:] = closure * np.log(np.arange(1, n + 1))
     return (contacts, _prefix(n, contacts, w), _prefix(n, contacts, np.ones(len(w))),
-            float(w.sum()) / n if n else 0.0, loop)
+            float(w.sum()) / n if n else 0.0, R, loop)
 
 
-def _sums(n, contacts, P, C, q, loop, unit_contacts):
+def _sums(n, contacts, P, C, q, R, loop, unit_contacts):
     """(top (n + 1,), Z (n + 1,), shares (units, n + 1)) of one pass over every state."""
     PU = np.zeros((len(unit_contacts), n + 1, n + 1))
     for u, idx in enumerate(unit_contacts):
@@ -201,54 +234,70 @@ def _sums(n, contacts, P, C, q, loop, unit_contacts):
     top[0] = 0.0
     Z = np.zeros(n + 1)
     share = np.zeros((len(unit_contacts), n + 1))
-    _visit(n, P, C, q, loop, top, PU, Z, share)
+    _visit(n, P, C, q, R, loop, top, PU, Z, share)
     Z[0] = 1.0  # the unfolded state, G = 0 (no native residue)
     return top, Z, share
 
 
-def _native_at(n, P, C, q, loop, k, top_k, Z_k):
+def _native_at(n, P, C, q, R, loop, k, top_k, Z_k):
     residues, D, best = np.zeros(n), np.zeros((n + 1, n + 1)), np.full(4, -1, dtype=np.int64)
-    _at(n, P, C, q, loop, k, top_k, residues, D, best)
+    _at(n, P, C, q, R, loop, k, top_k, residues, D, best)
     pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z_k, 0.0, 1.0)  # rounding of the sums
     return residues / Z_k, pairs, tuple(int(v) for v in best)
 
 
 def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_contacts=(),
-                  closure: float = LOOP_CLOSURE, at_top: bool = False) -> SegmentModel:
+                  closure: float = LOOP_CLOSURE, at_top: bool = False,
+                  costs=None) -> SegmentModel:
     """The model on a chain of ``n`` residues with native ``contacts`` (c, 2), i < j, their
     energies ε_c (c,) in kT and ``unit_contacts`` a sequence of index arrays into ``contacts``,
     one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
     again for its residue and pair probabilities)."""
-    contacts, P, C, q, loop = _setup(n, contacts, energies, closure)
-    top, Z, share = _sums(n, contacts, P, C, q, loop, unit_contacts)
+    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
+    top, Z, share = _sums(n, contacts, P, C, q, R, loop, unit_contacts)
     G = -(np.log(Z) + top)
     k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
     if not at_top:
         return SegmentModel(G, share / Z, k)
-    residues, pairs, best = _native_at(n, P, C, q, loop, k, top[k], Z[k])
+    residues, pairs, best = _native_at(n, P, C, q, R, loop, k, top[k], Z[k])
     return SegmentModel(G, share / Z, k, residues, pairs, best)
 
 
 def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,
-                         closure: float = LOOP_CLOSURE) -> np.ndarray:
+                         closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
     """Each residue's probability of being native among the model's states of k native
     residues, for each k of ``ks`` (1 ≤ k ≤ n): (len(ks), n)."""
-    contacts, P, C, q, loop = _setup(n, contacts, energies, closure)
-    top, Z, _ = _sums(n, contacts, P, C, q, loop, ())
+    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
+    top, Z, _ = _sums(n, contacts, P, C, q, R, loop, ())
     out = np.zeros((len(ks), n))
     for r, k in enumerate(ks):
         if not 1 <= k <= n:
             raise ValueError(f"k must lie in 1 … {n}")
-        out[r] = _native_at(n, P, C, q, loop, int(k), top[k], Z[k])[0]
+        out[r] = _native_at(n, P, C, q, R, loop, int(k), top[k], Z[k])[0]
     return out
 
 
+def residue_times(n: int, contacts: np.ndarray, energies: np.ndarray,
+                  closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
+    """Each residue's time in the model (n,): the smallest number of native residues at which
+    its probability of being native reaches ½, read as :func:`segment_unit_times` reads a unit's
+    (a residue that never reaches it before the native state: n)."""
+    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
+    top, Z, _ = _sums(n, contacts, P, C, q, R, loop, ())
+    D = np.zeros((n + 1, n + 1))
+    _residues_all(n, P, C, q, R, loop, top, D)
+    prob = D.cumsum(1)[:, :n] / Z[:, None]
+    prob[n] = 1.0  # the native state
+    reached = prob[1:] >= 0.5
+    return np.argmax(reached, axis=0) + 1
+
+
 def segment_unit_times(n: int, contacts: np.ndarray, energies: np.ndarray,
-                       unit_contacts, closure: float = LOOP_CLOSURE) -> list[float]:
+                       unit_contacts, closure: float = LOOP_CLOSURE, costs=None) -> list[float]:
     """Each unit's time under :func:`segment_model`: the smallest number of native residues at
     which its contacts' mean formed probability reaches ½ (NaN for a unit without contacts)."""
     out = []
-    model = segment_model(n, contacts, energies, unit_contacts, closure)
+    model = segment_model(n, contacts, energies, unit_contacts, closure, costs=costs)
     for idx, row in zip(unit_contacts, model.units):
         hit = np.flatnonzero(row >= 0.5)
         out.append(float(hit[0]) if len(idx) and len(hit) else math.nan)
@@ -264,16 +313,22 @@ def _stage_ks(n: int, k: int) -> list[int]:
 
 
 def nested_native_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: int,
-                       closure: float = LOOP_CLOSURE) -> np.ndarray:
+                       closure: float = LOOP_CLOSURE, costs=None,
+                       reached: bool = False) -> np.ndarray:
     """The model's folding order as k nested sets of residues S_1 ⊆ … ⊆ S_k (bool (k, n)): S_j
     holds the residues native with probability ≥ ½ among the states of round(j·n/(k + 1))
-    native residues, and those of S_1 … S_{j−1}."""
-    prob = native_probabilities(n, contacts, energies, _stage_ks(n, k), closure)
+    native residues, and those of S_1 … S_{j−1}. ``reached``: S_j holds the residues whose
+    probability has reached ½ at any number of native residues up to round(j·n/(k + 1))
+    (:func:`residue_times`), the reading of a unit's time in :func:`segment_unit_times`."""
+    if reached:
+        t = residue_times(n, contacts, energies, closure, costs)
+        return np.array([t <= kk for kk in _stage_ks(n, k)]).reshape(-1, n)
+    prob = native_probabilities(n, contacts, energies, _stage_ks(n, k), closure, costs)
     return np.logical_or.accumulate(prob >= 0.5, axis=0)
 
 
 def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: int,
-                        closure: float = LOOP_CLOSURE) -> np.ndarray:
+                        closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
     """The model's folding order as k nested sets of native contacts H_1 ⊆ … ⊆ H_k (bool (k, c)):
     H_j holds the contacts whose two residues are native together with probability ≥ ½ among
     the states of round(j·n/(k + 1)) native residues, and those of H_1 … H_{j−1}.
@@ -282,11 +337,11 @@ def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: i
     native together in anything from none to half of them, so the contacts between the residues
     of :func:`nested_native_sets` can include pairs the model rarely forms."""
     ks = _stage_ks(n, k)
-    c, P, C, q, loop = _setup(n, contacts, energies, closure)
-    top, Z, _ = _sums(n, c, P, C, q, loop, ())
+    c, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
+    top, Z, _ = _sums(n, c, P, C, q, R, loop, ())
     held = np.zeros((len(ks), len(c)), dtype=bool)
     for r, kk in enumerate(ks):
-        pairs = _native_at(n, P, C, q, loop, kk, top[kk], Z[kk])[1]
+        pairs = _native_at(n, P, C, q, R, loop, kk, top[kk], Z[kk])[1]
         held[r] = pairs[c[:, 0], c[:, 1]] >= 0.5
     return np.logical_or.accumulate(held, axis=0)
 

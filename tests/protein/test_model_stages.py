@@ -125,12 +125,13 @@ def _first_and_outside(ch, res, params):
         held = nested_contact_sets(ch.n_residues, c, e, params.model_stages)
         sets = contact_residues(ch.n_residues, c, held)
     else:
-        sets = nested_native_sets(ch.n_residues, c, e, params.model_stages)
+        sets = nested_native_sets(ch.n_residues, c, e, params.model_stages,
+                                  reached=params.model_sets == "reached")
         held = sets[:, c[:, 0]] & sets[:, c[:, 1]]
     return held[0], ~held[-1], [int(x.sum()) for x in sets]
 
 
-@pytest.mark.parametrize("kind", ["residues", "pairs"])
+@pytest.mark.parametrize("kind", ["residues", "pairs", "reached"])
 def test_the_models_first_set_forms_first(chains, kind):
     """The contacts the first stage holds form, on average, before those no stage holds (the
     order the held stages carry), for either reading of the model's stages."""

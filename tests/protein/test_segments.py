@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 from foldpath.protein.experiments import Unit, agreement, baseline_times
+from foldpath.protein.energetics import HELIX_PROPENSITY, RT, helix_costs
 from foldpath.protein.segments import (LOOP_CLOSURE, MAX_RESIDUES, contact_residues,
                                        native_probabilities, nested_contact_sets,
-                                       nested_native_sets, segment_model, segment_unit_times)
+                                       nested_native_sets, residue_times, segment_model,
+                                       segment_unit_times)
 
 
 def _runs(bits):
@@ -25,17 +27,19 @@ def _runs(bits):
     return out
 
 
-def _states(n, contacts, energies):
+def _states(n, contacts, energies, costs=None):
     """Every state of at most two native segments, by visiting all 2^n residue states: (0/1
     tuple, native count, each contact formed or not, free energy written out from its
-    definition)."""
+    definition; ``costs``: each native residue's own cost beside q)."""
     q = sum(energies) / n
+    costs = np.zeros(n) if costs is None else costs
     for bits in itertools.product((0, 1), repeat=n):
         runs = _runs(bits)
         if len(runs) > 2:
             continue
         formed = [bool(bits[i] and bits[j]) for i, j in contacts]
-        g = q * sum(bits) - sum(e for e, f in zip(energies, formed) if f)
+        g = (q * sum(bits) + sum(c for c, b in zip(costs, bits) if b)
+             - sum(e for e, f in zip(energies, formed) if f))
         if len(runs) == 2:
             (_, b1), (a2, _) = runs
             if any(f and i <= b1 < j for (i, j), f in zip(contacts, formed)):
@@ -43,13 +47,13 @@ def _states(n, contacts, energies):
         yield bits, sum(bits), formed, g
 
 
-def _reference(n, contacts, energies, units, at=-1):
+def _reference(n, contacts, energies, units, at=-1, costs=None):
     """Z(k), each unit's mean formed probability against k and, at k = ``at``, each residue's
     probability of being native."""
     Z = np.zeros(n + 1)
     share = np.zeros((len(units), n + 1))
     residues = np.zeros(n)
-    for bits, k, formed, g in _states(n, contacts, energies):
+    for bits, k, formed, g in _states(n, contacts, energies, costs):
         wt = math.exp(-g)
         Z[k] += wt
         for u, idx in enumerate(units):
@@ -190,3 +194,79 @@ def test_nested_contact_sets_are_the_enumerated_joint_probabilities_accumulated(
         assert np.array_equal(np.flatnonzero(res[j]), np.unique(contacts[held[j]]))
     with pytest.raises(ValueError):
         nested_contact_sets(n, contacts, energies, 0)
+
+
+def test_residue_costs_and_times_against_every_state_enumerated():
+    """A residue's own cost beside q enters G as written; a residue's time is the smallest k at
+    which its enumerated probability of being native reaches ½."""
+    n = 11
+    contacts, energies = _random_chain(n, 8, size=14)
+    costs = np.random.default_rng(2).normal(0.0, 1.5, n)
+    units = [np.array([0, 1, 2]), np.arange(len(contacts))]
+    m = segment_model(n, contacts, energies, units, costs=costs)
+    cl = [tuple(c) for c in contacts]
+    Z, want, _ = _reference(n, cl, list(energies), units, costs=costs)
+    assert m.G == pytest.approx(-np.log(Z), abs=1e-10)
+    assert m.units == pytest.approx(want, abs=1e-12)
+    assert not np.allclose(m.units, segment_model(n, contacts, energies, units).units)
+    for c in (None, costs):
+        prob = np.array([_reference(n, cl, list(energies), [], k, c)[2] for k in range(1, n + 1)])
+        want_t = np.argmax(prob >= 0.5 - 1e-12, axis=0) + 1
+        assert np.array_equal(residue_times(n, contacts, energies, costs=c), want_t)
+    assert native_probabilities(n, contacts, energies, [4], costs=costs)[0] == pytest.approx(
+        _reference(n, cl, list(energies), [], 4, costs)[2], abs=1e-12)
+    with pytest.raises(ValueError, match="costs"):
+        segment_model(n, contacts, energies, costs=np.zeros(n - 1))
+    with pytest.raises(ValueError, match="costs"):
+        segment_model(n, contacts, energies, costs=np.full(n, np.nan))
+
+
+def test_zero_costs_leave_the_model_bitwise_unchanged():
+    n = 12
+    contacts, energies = _random_chain(n, 4)
+    a = segment_model(n, contacts, energies, [np.arange(5)], at_top=True)
+    b = segment_model(n, contacts, energies, [np.arange(5)], at_top=True, costs=np.zeros(n))
+    assert np.array_equal(a.G, b.G) and np.array_equal(a.units, b.units)
+    assert np.array_equal(a.residues, b.residues) and np.array_equal(a.pairs, b.pairs)
+
+
+def test_reached_sets_hold_the_residues_whose_time_has_come():
+    """S_j of the ``reached`` reading: the residues whose probability of being native has
+    reached ½ at some k ≤ round(j·n/(k + 1)) (the enumeration's probabilities)."""
+    n, k = 11, 3
+    contacts, energies = _random_chain(n, 5)
+    sets = nested_native_sets(n, contacts, energies, k, reached=True)
+    cl = [tuple(c) for c in contacts]
+    prob = np.array([_reference(n, cl, list(energies), [], kk)[2] for kk in range(1, n + 1)])
+    for j in range(1, k + 1):
+        at = round(j * n / (k + 1))
+        assert np.array_equal(sets[j - 1], np.any(prob[:at] >= 0.5 - 1e-12, axis=0))
+    # a superset of the plain reading's sets, stage by stage
+    assert np.all(sets >= nested_native_sets(n, contacts, energies, k))
+
+
+def test_helix_costs_by_hand():
+    """An ideal helix (3.8 Å C-alpha steps, 1.5 Å rise, 100° a residue) then a straight run: the
+    trace finds the helix; its residues cost their propensity / RT, the others 0, shifted to sum
+    0 over the chain (or over the helix residues alone)."""
+    t = np.arange(14)
+    r = 2.3
+    helix = np.stack([r * np.cos(np.radians(100 * t)), r * np.sin(np.radians(100 * t)), 1.5 * t], 1)
+    step = np.array([0.0, 0.0, 3.8])
+    tail = helix[-1] + step * np.arange(1, 7)[:, None]
+    coords = np.vstack([helix, tail])
+    names = ["ALA", "LEU", "GLY", "GLU", "LYS"] * 4
+    c = helix_costs(names, coords)
+    from foldpath.protein.sse import assign_from_trace
+    inside = np.zeros(20, dtype=bool)
+    for kind, a, b in assign_from_trace(coords):
+        if kind == "a":
+            inside[a:b + 1] = True
+    assert inside[2:12].all() and not inside[-3:].any()
+    raw = np.where(inside, [HELIX_PROPENSITY[x] / RT for x in names], 0.0)
+    assert c == pytest.approx(raw - raw.mean(), abs=1e-12)
+    h = helix_costs(names, coords, alpha=2.0, center="helices")
+    want = np.where(inside, 2 * raw - (2 * raw[inside]).mean(), 0.0)
+    assert h == pytest.approx(want, abs=1e-12)
+    with pytest.raises(ValueError, match="center"):
+        helix_costs(names, coords, center="sideways")
