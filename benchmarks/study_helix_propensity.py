@@ -6,8 +6,9 @@ residue inside a helix of the C-alpha trace (``sse.assign_from_trace``) is charg
 α · ΔΔG_i / RT, ΔΔG_i its helix propensity relative to alanine (Pace & Scholtz, Biophys. J. 75
 (1998) 422, kcal/mol; ``energetics.HELIX_PROPENSITY``), RT = 0.593 kcal/mol, the costs then
 shifted by one constant so that they sum to 0 over the chain (the folding midpoint stays where
-it was). ``--center helices`` shifts them over the helix residues alone (a helix's mean cost is
-then q; only which helices are cheap changes). Prints per protein the agreement scores of
+it was). ``--center helices`` shifts them over the helix residues alone (their mean cost is
+then q; only which helix residues are cheap changes). Contacts as `fold` reads them on a chain
+without breaks (C-alpha within 7 Å, |i − j| ≥ 3). Prints per protein the agreement scores of
 size-first and of the model at each α (α 0: the model as the package has it), and the scores
 pooled over pairs. Asserts nothing.
 

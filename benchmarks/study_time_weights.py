@@ -12,7 +12,7 @@ wrapping ``reverse.run_chain`` (``held``) or ``FoldParams.unfold_angle_weights``
 Prints the route's score on an experiments file from the extended start, overall and per
 protein beside the route's own and the two-segment model's. Asserts nothing.
 
-    python benchmarks/study_time_weights.py [--where held|unfold] [--power 1 2]
+    python benchmarks/study_time_weights.py [--where held|unfold] [--power B]
         [--experiments FILE]
 """
 

@@ -7,15 +7,16 @@ Ising-like models of the Wako–Saitô–Muñoz–Eaton kind). A native contact 
 residues are native and lie in one segment, or one in each (the loop between the segments then
 closes). In units of kT, a state's free energy is
 
-    G = q · (native residues) − Σ ε_c (formed contacts) + (3/2) ln(loop length)  [two segments
-                                                                                   in contact]
+    G = q · (native residues) + Σ r_i (native residues) − Σ ε_c (formed contacts)
+        + (3/2) ln(loop length)  [two segments in contact]
 
 with ε_c the contact's energy (``compare``'s two-segment baseline and the model-stages route read
 it as :func:`.energetics.model_energies`: the energy −e_ij of Miyazawa & Jernigan, in RT as their
 Table III gives it, times the pair's native heavy-atom contacts, scaled to the −e_ij total; the Φ
 reading of a pathway's files, which hold no side chains, as −e_ij alone), q = Σ ε_c / N so that the native state and the
-unfolded one have the same G (the folding midpoint), and (3/2) ln l the closure entropy of a Gaussian loop
-of l residues. Along n, the number of native residues, the states are weighed by exp(−G); a
+unfolded one have the same G (the folding midpoint), (3/2) ln l the closure entropy of a Gaussian loop
+of l residues, and r_i a residue's own cost of being native (``costs``; 0 unless given, e.g.
+:func:`.energetics.helix_costs`). Along n, the number of native residues, the states are weighed by exp(−G); a
 contact's probability of being formed at n is its weighted share of the states with n native
 residues. A unit (:mod:`.experiments`) forms at the smallest n at which the mean probability of
 its native contacts reaches ½.
@@ -252,7 +253,8 @@ def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_conta
     """The model on a chain of ``n`` residues with native ``contacts`` (c, 2), i < j, their
     energies ε_c (c,) in kT and ``unit_contacts`` a sequence of index arrays into ``contacts``,
     one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
-    again for its residue and pair probabilities)."""
+    again for its residue and pair probabilities). ``costs`` (n,): each residue's own cost r_i
+    in kT, added to G while it is native (None: none); the same in the functions below."""
     contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
     top, Z, share = _sums(n, contacts, P, C, q, R, loop, unit_contacts)
     G = -(np.log(Z) + top)
@@ -282,12 +284,13 @@ def residue_times(n: int, contacts: np.ndarray, energies: np.ndarray,
     """Each residue's time in the model (n,): the smallest number of native residues at which
     its probability of being native reaches ½, read as :func:`segment_unit_times` reads a unit's
     (a residue that never reaches it before the native state: n)."""
+    if n < 1:
+        raise ValueError("the model needs a chain of at least one residue")
     contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
     top, Z, _ = _sums(n, contacts, P, C, q, R, loop, ())
     D = np.zeros((n + 1, n + 1))
     _residues_all(n, P, C, q, R, loop, top, D)
     prob = D.cumsum(1)[:, :n] / Z[:, None]
-    prob[n] = 1.0  # the native state
     reached = prob[1:] >= 0.5
     return np.argmax(reached, axis=0) + 1
 
@@ -321,14 +324,15 @@ def nested_native_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: in
     probability has reached ½ at any number of native residues up to round(j·n/(k + 1))
     (:func:`residue_times`), the reading of a unit's time in :func:`segment_unit_times`."""
     if reached:
+        ks = _stage_ks(n, k)
         t = residue_times(n, contacts, energies, closure, costs)
-        return np.array([t <= kk for kk in _stage_ks(n, k)]).reshape(-1, n)
+        return np.array([t <= kk for kk in ks]).reshape(-1, n)
     prob = native_probabilities(n, contacts, energies, _stage_ks(n, k), closure, costs)
     return np.logical_or.accumulate(prob >= 0.5, axis=0)
 
 
 def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: int,
-                        closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
+                        closure: float = LOOP_CLOSURE) -> np.ndarray:
     """The model's folding order as k nested sets of native contacts H_1 ⊆ … ⊆ H_k (bool (k, c)):
     H_j holds the contacts whose two residues are native together with probability ≥ ½ among
     the states of round(j·n/(k + 1)) native residues, and those of H_1 … H_{j−1}.
@@ -337,7 +341,7 @@ def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: i
     native together in anything from none to half of them, so the contacts between the residues
     of :func:`nested_native_sets` can include pairs the model rarely forms."""
     ks = _stage_ks(n, k)
-    c, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
+    c, P, C, q, R, loop = _setup(n, contacts, energies, closure)
     top, Z, _ = _sums(n, c, P, C, q, R, loop, ())
     held = np.zeros((len(ks), len(c)), dtype=bool)
     for r, kk in enumerate(ks):

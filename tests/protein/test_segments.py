@@ -221,28 +221,34 @@ def test_residue_costs_and_times_against_every_state_enumerated():
         segment_model(n, contacts, energies, costs=np.full(n, np.nan))
 
 
-def test_zero_costs_leave_the_model_bitwise_unchanged():
-    n = 12
+def test_a_uniform_cost_shifts_g_by_k_and_leaves_the_order():
+    """One cost c for every residue adds c·k to every state of k native residues: G(k) moves by
+    c·k and nothing read at a fixed k changes."""
+    n, c = 12, 0.7
     contacts, energies = _random_chain(n, 4)
-    a = segment_model(n, contacts, energies, [np.arange(5)], at_top=True)
-    b = segment_model(n, contacts, energies, [np.arange(5)], at_top=True, costs=np.zeros(n))
-    assert np.array_equal(a.G, b.G) and np.array_equal(a.units, b.units)
-    assert np.array_equal(a.residues, b.residues) and np.array_equal(a.pairs, b.pairs)
+    a = segment_model(n, contacts, energies, [np.arange(5)])
+    b = segment_model(n, contacts, energies, [np.arange(5)], costs=np.full(n, c))
+    assert b.G == pytest.approx(a.G + c * np.arange(n + 1), abs=1e-10)
+    assert b.units == pytest.approx(a.units, abs=1e-12)
+    assert np.array_equal(residue_times(n, contacts, energies, costs=np.full(n, c)),
+                          residue_times(n, contacts, energies))
 
 
 def test_reached_sets_hold_the_residues_whose_time_has_come():
     """S_j of the ``reached`` reading: the residues whose probability of being native has
     reached ½ at some k ≤ round(j·n/(k + 1)) (the enumeration's probabilities)."""
     n, k = 11, 3
-    contacts, energies = _random_chain(n, 5)
+    contacts, energies = _random_chain(n, 2)
     sets = nested_native_sets(n, contacts, energies, k, reached=True)
+    plain = nested_native_sets(n, contacts, energies, k)
+    assert not np.array_equal(sets, plain)  # a chain on which the two readings differ
     cl = [tuple(c) for c in contacts]
     prob = np.array([_reference(n, cl, list(energies), [], kk)[2] for kk in range(1, n + 1)])
     for j in range(1, k + 1):
         at = round(j * n / (k + 1))
         assert np.array_equal(sets[j - 1], np.any(prob[:at] >= 0.5 - 1e-12, axis=0))
     # a superset of the plain reading's sets, stage by stage
-    assert np.all(sets >= nested_native_sets(n, contacts, energies, k))
+    assert np.all(sets >= plain)
 
 
 def test_helix_costs_by_hand():
@@ -263,6 +269,9 @@ def test_helix_costs_by_hand():
         if kind == "a":
             inside[a:b + 1] = True
     assert inside[2:12].all() and not inside[-3:].any()
+    # the scale as Pace & Scholtz (1998) give it, kcal/mol relative to alanine
+    assert [HELIX_PROPENSITY[x] for x in ("ALA", "LEU", "GLU", "LYS", "GLY", "PRO")] == [
+        0.0, 0.21, 0.40, 0.26, 1.00, 3.16]
     raw = np.where(inside, [HELIX_PROPENSITY[x] / RT for x in names], 0.0)
     assert c == pytest.approx(raw - raw.mean(), abs=1e-12)
     h = helix_costs(names, coords, alpha=2.0, center="helices")
