@@ -28,6 +28,7 @@ the contact energies (about 1 s at 160 residues). ``MAX_RESIDUES`` bounds the ch
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numba
@@ -43,6 +44,17 @@ MAX_RESIDUES = 250  # longer chains: no model (O(N⁴) states; about 10 s at 250
 # a state weighing less than e^NEGLIGIBLE times the heaviest one seen of its n is left out of the
 # sums (each changes them by less than 1e-26 of that state's weight)
 NEGLIGIBLE = -60.0
+
+# what a state's free energy is read from (the kernels' one argument for it, unpacked before their
+# loops): P, C, the 2-D
+# prefix sums of the contacts' energies and of their count (the count's exact in floating
+# point); q, the cost of a native residue; R, the prefix sums of the residues' own costs beside q
+# (zeros: none); closure, the closure cost of a loop of l residues at [l]
+Energies = namedtuple("Energies", "P C q R closure")
+# the sums of one pass over the states, per number k of native residues, relative to the
+# heaviest state seen of k (top[k], its −G): Z[k] and share[u, k], unit u's formed share
+# weighted alike; PU[u], unit u's prefix sums (1 / its contact count per contact)
+Sums = namedtuple("Sums", "PU top Z share")
 
 
 def _prefix(n: int, contacts: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -62,10 +74,9 @@ def _rect(P, a0, a1, b0, b1):
 
 @numba.njit(cache=True, nogil=True)
 def _free_energy(P, C, q, R, closure, a1, b1, a2, b2):
-    """G of the state with segments [a1, b1] and, when a2 ≥ 0, [a2, b2] (P, C: prefix sums of
-    the contacts' energies and of their count, the count's exact in floating point; R: the
-    prefix sums of the residues' own costs beside q (zeros: none); ``closure``: the closure cost
-    of a loop of l residues at [l])."""
+    """G of the state with segments [a1, b1] and, when a2 ≥ 0, [a2, b2] (the fields of
+    :data:`Energies`, unpacked by the kernels that call it: passed apart, the inner loops run
+    about 10 % faster than on the tuple)."""
     if a2 < 0:
         return q * (b1 - a1 + 1) + (R[b1 + 1] - R[a1]) - _rect(P, a1, b1, a1, b1)
     g = (q * (b1 - a1 + b2 - a2 + 2) + (R[b1 + 1] - R[a1]) + (R[b2 + 1] - R[a2])
@@ -86,8 +97,9 @@ def _formed(PU, u, a1, b1, a2, b2):
 
 @numba.njit(cache=True, nogil=True)
 def _state(n_native, g, PU, top, Z, share, a1, b1, a2, b2):
-    """Add one state to the sums of its number of native residues, which are held relative to
-    the heaviest state seen so far (top[k], its −G): a heavier one rescales them."""
+    """Add one state to the sums (the fields of :data:`Sums`) of its number of native residues,
+    which are held relative to the heaviest state seen so far (top[k], its −G): a heavier one
+    rescales them."""
     lw = -g - top[n_native]
     if lw > 0.0:
         f = math.exp(-lw)
@@ -105,25 +117,28 @@ def _state(n_native, g, PU, top, Z, share, a1, b1, a2, b2):
 
 
 @numba.njit(cache=True, nogil=True)
-def _visit(n, P, C, q, R, closure, top, PU, Z, share):
-    """Every state once: Z[k] = Σ exp(−G − top[k]) over the states of k native residues and
-    share[u, k] the same sum weighted by unit u's formed share."""
+def _visit(n, E, S):
+    """Every state once: S.Z[k] = Σ exp(−G − top[k]) over the states of k native residues and
+    S.share[u, k] the same sum weighted by unit u's formed share."""
+    P, C, q, R, closure = E
+    PU, top, Z, share = S
     for a1 in range(n):
         for b1 in range(a1, n):
-            _state(b1 - a1 + 1, _free_energy(P, C, q, R, closure, a1, b1, -1, -1), PU, top, Z, share,
-                   a1, b1, -1, -1)
+            _state(b1 - a1 + 1, _free_energy(P, C, q, R, closure, a1, b1, -1, -1), PU, top, Z,
+                   share, a1, b1, -1, -1)
             for a2 in range(b1 + 2, n):
                 for b2 in range(a2, n):
-                    _state(b1 - a1 + b2 - a2 + 2, _free_energy(P, C, q, R, closure, a1, b1, a2, b2), PU,
-                           top, Z, share, a1, b1, a2, b2)
+                    _state(b1 - a1 + b2 - a2 + 2, _free_energy(P, C, q, R, closure, a1, b1, a2, b2),
+                           PU, top, Z, share, a1, b1, a2, b2)
 
 
 @numba.njit(cache=True, nogil=True)
-def _at(n, P, C, q, R, closure, k, top, residues, D, best):
+def _at(n, E, k, top, residues, D, best):
     """The states of k native residues once more: each residue's weight of being native into
     ``residues``, each residue pair's weight of being native together into the 2-D difference
     array ``D`` (relative to top, the heaviest state's −G), and the heaviest state's segments
     into ``best`` (a1, b1, a2, b2; a2 = b2 = −1 for one segment)."""
+    P, C, q, R, closure = E
     heaviest = -1.0
     for a1 in range(n):
         for b1 in range(a1, n):
@@ -150,9 +165,10 @@ def _at(n, P, C, q, R, closure, k, top, residues, D, best):
 
 
 @numba.njit(cache=True, nogil=True)
-def _residues_all(n, P, C, q, R, closure, top, D):
+def _residues_all(n, E, top, D):
     """Every state once more, for each number m of native residues: each residue's weight of
     being native into row m of the difference array ``D`` (n + 1, n + 1), relative to top[m]."""
+    P, C, q, R, closure = E
     for a1 in range(n):
         for b1 in range(a1, n):
             m = b1 - a1 + 1
@@ -208,6 +224,7 @@ class SegmentModel:
 
 
 def _setup(n, contacts, energies, closure, costs=None):
+    """(contacts as (c, 2) int64, :data:`Energies`) of the model's input."""
     contacts = np.asarray(contacts, dtype=np.int64).reshape(-1, 2)
     w = np.asarray(energies, dtype=float)
     if contacts.shape[0] != w.shape[0] or (len(w) and np.any(contacts[:, 0] >= contacts[:, 1])):
@@ -220,11 +237,11 @@ def _setup(n, contacts, energies, closure, costs=None):
         R[1:] = np.cumsum(costs)
     loop = np.zeros(n + 1)
     loop[1:] = closure * np.log(np.arange(1, n + 1))
-    return (contacts, _prefix(n, contacts, w), _prefix(n, contacts, np.ones(len(w))),
-            float(w.sum()) / n if n else 0.0, R, loop)
+    return contacts, Energies(_prefix(n, contacts, w), _prefix(n, contacts, np.ones(len(w))),
+                              float(w.sum()) / n if n else 0.0, R, loop)
 
 
-def _sums(n, contacts, P, C, q, R, loop, unit_contacts):
+def _sums(n, contacts, E, unit_contacts):
     """(top (n + 1,), Z (n + 1,), shares (units, n + 1)) of one pass over every state."""
     PU = np.zeros((len(unit_contacts), n + 1, n + 1))
     for u, idx in enumerate(unit_contacts):
@@ -235,14 +252,14 @@ def _sums(n, contacts, P, C, q, R, loop, unit_contacts):
     top[0] = 0.0
     Z = np.zeros(n + 1)
     share = np.zeros((len(unit_contacts), n + 1))
-    _visit(n, P, C, q, R, loop, top, PU, Z, share)
+    _visit(n, E, Sums(PU, top, Z, share))
     Z[0] = 1.0  # the unfolded state, G = 0 (no native residue)
     return top, Z, share
 
 
-def _native_at(n, P, C, q, R, loop, k, top_k, Z_k):
+def _native_at(n, E, k, top_k, Z_k):
     residues, D, best = np.zeros(n), np.zeros((n + 1, n + 1)), np.full(4, -1, dtype=np.int64)
-    _at(n, P, C, q, R, loop, k, top_k, residues, D, best)
+    _at(n, E, k, top_k, residues, D, best)
     pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z_k, 0.0, 1.0)  # rounding of the sums
     return residues / Z_k, pairs, tuple(int(v) for v in best)
 
@@ -255,13 +272,13 @@ def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_conta
     one per unit (:class:`SegmentModel`; ``at_top`` also visits the transition state's states
     again for its residue and pair probabilities). ``costs`` (n,): each residue's own cost r_i
     in kT, added to G while it is native (None: none); the same in the functions below."""
-    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
-    top, Z, share = _sums(n, contacts, P, C, q, R, loop, unit_contacts)
+    contacts, E = _setup(n, contacts, energies, closure, costs)
+    top, Z, share = _sums(n, contacts, E, unit_contacts)
     G = -(np.log(Z) + top)
     k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
     if not at_top:
         return SegmentModel(G, share / Z, k)
-    residues, pairs, best = _native_at(n, P, C, q, R, loop, k, top[k], Z[k])
+    residues, pairs, best = _native_at(n, E, k, top[k], Z[k])
     return SegmentModel(G, share / Z, k, residues, pairs, best)
 
 
@@ -269,13 +286,13 @@ def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,
                          closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
     """Each residue's probability of being native among the model's states of k native
     residues, for each k of ``ks`` (1 ≤ k ≤ n): (len(ks), n)."""
-    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
-    top, Z, _ = _sums(n, contacts, P, C, q, R, loop, ())
+    contacts, E = _setup(n, contacts, energies, closure, costs)
+    top, Z, _ = _sums(n, contacts, E, ())
     out = np.zeros((len(ks), n))
     for r, k in enumerate(ks):
         if not 1 <= k <= n:
             raise ValueError(f"k must lie in 1 … {n}")
-        out[r] = _native_at(n, P, C, q, R, loop, int(k), top[k], Z[k])[0]
+        out[r] = _native_at(n, E, int(k), top[k], Z[k])[0]
     return out
 
 
@@ -286,10 +303,10 @@ def residue_times(n: int, contacts: np.ndarray, energies: np.ndarray,
     (a residue that never reaches it before the native state: n)."""
     if n < 1:
         raise ValueError("the model needs a chain of at least one residue")
-    contacts, P, C, q, R, loop = _setup(n, contacts, energies, closure, costs)
-    top, Z, _ = _sums(n, contacts, P, C, q, R, loop, ())
+    contacts, E = _setup(n, contacts, energies, closure, costs)
+    top, Z, _ = _sums(n, contacts, E, ())
     D = np.zeros((n + 1, n + 1))
-    _residues_all(n, P, C, q, R, loop, top, D)
+    _residues_all(n, E, top, D)
     prob = D.cumsum(1)[:, :n] / Z[:, None]
     reached = prob[1:] >= 0.5
     return np.argmax(reached, axis=0) + 1
@@ -341,11 +358,11 @@ def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: i
     native together in anything from none to half of them, so the contacts between the residues
     of :func:`nested_native_sets` can include pairs the model rarely forms."""
     ks = _stage_ks(n, k)
-    c, P, C, q, R, loop = _setup(n, contacts, energies, closure)
-    top, Z, _ = _sums(n, c, P, C, q, R, loop, ())
+    c, E = _setup(n, contacts, energies, closure)
+    top, Z, _ = _sums(n, c, E, ())
     held = np.zeros((len(ks), len(c)), dtype=bool)
     for r, kk in enumerate(ks):
-        pairs = _native_at(n, P, C, q, R, loop, kk, top[kk], Z[kk])[1]
+        pairs = _native_at(n, E, kk, top[kk], Z[kk])[1]
         held[r] = pairs[c[:, 0], c[:, 1]] >= 0.5
     return np.logical_or.accumulate(held, axis=0)
 
