@@ -22,7 +22,9 @@ residues. A unit (:mod:`.experiments`) forms at the smallest n at which the mean
 its native contacts reaches ½.
 
 The enumeration visits every state once: O(N⁴ / 24) states, each in O(1) by 2-D prefix sums of
-the contact energies (about 1 s at 160 residues). ``MAX_RESIDUES`` bounds the chains it is run on.
+the contact energies (about 3 s at 153 residues). What is read at a few numbers k of native
+residues (the route's nested sets, the transition state's residues) visits only the states of
+those k, O(N³) each (0.1 s for three k at 153). ``MAX_RESIDUES`` bounds the chains it is run on.
 """
 
 from __future__ import annotations
@@ -133,18 +135,42 @@ def _visit(n, E, S):
 
 
 @numba.njit(cache=True, nogil=True)
+def _top_of(n, E, k):
+    """The largest −G among the states of k native residues (O(n³) states: the second segment's
+    end is fixed by k)."""
+    P, C, q, R, closure = E
+    top = -np.inf
+    for a1 in range(n):
+        for b1 in range(a1, n):
+            m = b1 - a1 + 1
+            if m == k:
+                top = max(top, -_free_energy(P, C, q, R, closure, a1, b1, -1, -1))
+            if m >= k:
+                continue
+            for a2 in range(b1 + 2, n):
+                b2 = a2 + k - m - 1
+                if b2 >= n:
+                    break
+                top = max(top, -_free_energy(P, C, q, R, closure, a1, b1, a2, b2))
+    return top
+
+
+@numba.njit(cache=True, nogil=True)
 def _at(n, E, k, top, residues, D, best):
-    """The states of k native residues once more: each residue's weight of being native into
+    """The states of k native residues: each residue's weight of being native into
     ``residues``, each residue pair's weight of being native together into the 2-D difference
     array ``D`` (relative to top, the heaviest state's −G), and the heaviest state's segments
-    into ``best`` (a1, b1, a2, b2; a2 = b2 = −1 for one segment)."""
+    into ``best`` (a1, b1, a2, b2; a2 = b2 = −1 for one segment). Returns the states' total
+    weight, relative to top."""
     P, C, q, R, closure = E
     heaviest = -1.0
+    total = 0.0
     for a1 in range(n):
         for b1 in range(a1, n):
             m = b1 - a1 + 1
             if m == k:
                 wt = math.exp(-_free_energy(P, C, q, R, closure, a1, b1, -1, -1) - top)
+                total += wt
                 _add_segment(residues, D, a1, b1, wt)
                 if wt > heaviest:
                     heaviest = wt
@@ -156,12 +182,14 @@ def _at(n, E, k, top, residues, D, best):
                 if b2 >= n:
                     break
                 wt = math.exp(-_free_energy(P, C, q, R, closure, a1, b1, a2, b2) - top)
+                total += wt
                 _add_segment(residues, D, a1, b1, wt)
                 _add_segment(residues, D, a2, b2, wt)
                 _add_block(D, a1, b1, a2, b2, wt)
                 if wt > heaviest:
                     heaviest = wt
                     best[0], best[1], best[2], best[3] = a1, b1, a2, b2
+    return total
 
 
 @numba.njit(cache=True, nogil=True)
@@ -257,9 +285,12 @@ def _sums(n, contacts, E, unit_contacts):
     return top, Z, share
 
 
-def _native_at(n, E, k, top_k, Z_k):
+def _native_at(n, E, k):
+    """(each residue's probability of being native, each residue pair's of being native
+    together, the heaviest state's segments) among the states of k native residues: two passes
+    over those states alone, O(n³), not over all of them."""
     residues, D, best = np.zeros(n), np.zeros((n + 1, n + 1)), np.full(4, -1, dtype=np.int64)
-    _at(n, E, k, top_k, residues, D, best)
+    Z_k = _at(n, E, k, _top_of(n, E, k), residues, D, best)
     pairs = np.clip(D.cumsum(0).cumsum(1)[:n, :n] / Z_k, 0.0, 1.0)  # rounding of the sums
     return residues / Z_k, pairs, tuple(int(v) for v in best)
 
@@ -278,7 +309,7 @@ def segment_model(n: int, contacts: np.ndarray, energies: np.ndarray, unit_conta
     k = int(np.argmax(G[1:n])) + 1 if n > 1 else n
     if not at_top:
         return SegmentModel(G, share / Z, k)
-    residues, pairs, best = _native_at(n, E, k, top[k], Z[k])
+    residues, pairs, best = _native_at(n, E, k)
     return SegmentModel(G, share / Z, k, residues, pairs, best)
 
 
@@ -287,12 +318,11 @@ def native_probabilities(n: int, contacts: np.ndarray, energies: np.ndarray, ks,
     """Each residue's probability of being native among the model's states of k native
     residues, for each k of ``ks`` (1 ≤ k ≤ n): (len(ks), n)."""
     contacts, E = _setup(n, contacts, energies, closure, costs)
-    top, Z, _ = _sums(n, contacts, E, ())
     out = np.zeros((len(ks), n))
     for r, k in enumerate(ks):
         if not 1 <= k <= n:
             raise ValueError(f"k must lie in 1 … {n}")
-        out[r] = _native_at(n, E, int(k), top[k], Z[k])[0]
+        out[r] = _native_at(n, E, int(k))[0]
     return out
 
 
@@ -359,10 +389,9 @@ def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: i
     of :func:`nested_native_sets` can include pairs the model rarely forms."""
     ks = _stage_ks(n, k)
     c, E = _setup(n, contacts, energies, closure)
-    top, Z, _ = _sums(n, c, E, ())
     held = np.zeros((len(ks), len(c)), dtype=bool)
     for r, kk in enumerate(ks):
-        pairs = _native_at(n, E, kk, top[kk], Z[kk])[1]
+        pairs = _native_at(n, E, kk)[1]
         held[r] = pairs[c[:, 0], c[:, 1]] >= 0.5
     return np.logical_or.accumulate(held, axis=0)
 
