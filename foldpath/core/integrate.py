@@ -536,6 +536,11 @@ class FreeRun:
 REAL_TYPES = (int, float, np.integer, np.floating)  # what a real-valued argument may be
 
 
+def is_real(v) -> bool:
+    """A finite real argument (Python's or numpy's number)."""
+    return isinstance(v, REAL_TYPES) and math.isfinite(v)
+
+
 def is_whole(v) -> bool:
     """An integer argument (Python's or numpy's), not a bool and not a float."""
     return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import geometry as G
-from ..core.integrate import (PARALLEL_FROM, REAL_TYPES, EscapePolicy, StepRule, compile_drivers,
+from ..core.integrate import (PARALLEL_FROM, EscapePolicy, StepRule, compile_drivers, is_real,
                               run_chain)
 from ..errors import ParameterError
 from .independent import SweepSpec, nrc, run_sweep, summary_table, tightness
@@ -117,9 +117,8 @@ def nal(angle_path: np.ndarray, w0: np.ndarray, wf: np.ndarray) -> float:
 def run_robot_chain(start, goal, p, link=3.0, radius=1.0, sensing=None, noise_variance=0.0, seed=0,
                     max_steps=5000, goal_pose=GOAL_POSE, frame_stride=None) -> tuple[dict, object]:
     """One chain run from torsions ``start`` to ``goal`` and pose 0 → ``goal_pose``."""
-    if not (isinstance(noise_variance, REAL_TYPES) and math.isfinite(noise_variance)
-            and noise_variance >= 0 and isinstance(link, REAL_TYPES) and math.isfinite(link)
-            and link > 0 and isinstance(radius, REAL_TYPES) and math.isfinite(radius) and radius >= 0):
+    if not (is_real(noise_variance) and noise_variance >= 0 and is_real(link) and link > 0
+            and is_real(radius) and radius >= 0):
         raise ParameterError("noise_variance must be finite and ≥ 0, link finite and > 0, radius "
                              "finite and ≥ 0")
     lengths = np.full(p - 1, link)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.integrate import REAL_TYPES, compile_free_bodies, is_whole, run_free_bodies
+from ..core.integrate import REAL_TYPES, compile_free_bodies, is_real, is_whole, run_free_bodies
 from ..errors import ParameterError
 
 __all__ = [
@@ -181,8 +181,7 @@ def run_one(goals, start, radii, workspace_radius, sensing=np.inf, noise_varianc
             max_steps=5000, step=0.25, **readings) -> dict:
     """One run: metrics of eqs. 2.7, 2.8, 2.10, success and the smallest gaps along the path.
     ``readings``: gamma, noise_on, dt of :func:`foldpath.core.integrate.run_free_bodies`."""
-    if not (isinstance(noise_variance, REAL_TYPES)
-            and math.isfinite(noise_variance) and noise_variance >= 0):
+    if not (is_real(noise_variance) and noise_variance >= 0):
         raise ParameterError(f"noise_variance must be finite and ≥ 0, not {noise_variance!r}")
     try:
         run = run_free_bodies(start, goals, radii, workspace_radius, sensing=sensing,
@@ -224,9 +223,8 @@ class SweepSpec:
              f"p must be a whole number in {least_p}…10 000"),
             (is_whole(self.max_steps) and 1 <= self.max_steps <= 10**8,
              "max_steps must be a whole number in 1…100 000 000"),
-            (isinstance(self.base_tightness, REAL_TYPES)
-             and math.isfinite(self.base_tightness)
-             and self.base_tightness > 0, "base_tightness must be finite and > 0"),
+            (is_real(self.base_tightness) and self.base_tightness > 0,
+             "base_tightness must be finite and > 0"),
             (isinstance(self.values, (tuple, list)) and all(
                 isinstance(v, REAL_TYPES) and not isinstance(v, bool)
                 and (0 <= v <= 1e6 or v == math.inf) for v in self.values),
@@ -269,9 +267,8 @@ class ExperimentSpec(SweepSpec):
         if self.experiment not in EXPERIMENTS:
             raise ParameterError(f"unknown experiment {self.experiment!r} ({', '.join(EXPERIMENTS)})")
         self.check_common(least_p=2)
-        if not (isinstance(self.step, REAL_TYPES) and math.isfinite(self.step) and self.step > 0
-                and isinstance(self.medium_noise, REAL_TYPES) and math.isfinite(self.medium_noise)
-                and self.medium_noise >= 0):
+        if not (is_real(self.step) and self.step > 0
+                and is_real(self.medium_noise) and self.medium_noise >= 0):
             raise ParameterError("step must be finite and > 0, medium_noise finite and ≥ 0")
         if (self.gamma not in ("semi-cooperative", "own") or self.noise_on not in ("others", "all")
                 or not self.dt >= 0 or self.starts not in START_READINGS):
