@@ -18,7 +18,8 @@ from .params import FALLBACKS, UNFOLD_FACTOR, WORK_FACTOR, FoldParams  # noqa: F
 from .alongside import side_by_side
 from .energetics import model_energies
 from .reverse import held_stages, reversed_unfolding
-from .segments import MAX_RESIDUES, contact_residues, nested_contact_sets, nested_native_sets
+from .segments import (MAX_RESIDUES, contact_residues, nested_contact_sets, nested_contact_times,
+                       nested_native_sets)
 from .structure import Chain, closest_nonbonded
 
 __all__ = ["FoldResult", "fold", "extended_start", "warm_up"]  # FoldParams: params.py
@@ -305,9 +306,9 @@ def fold(
 
 def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
     """The model-stages route (``params.route``): the unfolding from the native held in the
-    two-segment model's nested sets (``params.model_sets``: ``segments.nested_contact_sets`` or
-    ``nested_native_sets``; ``reverse.held_stages``), then unfolded to the start, read
-    backwards. Returns (run, route record, stride), or None when the route cannot be taken (a
+    two-segment model's nested sets (``params.model_sets``: ``segments.nested_native_sets``,
+    ``nested_contact_sets`` or ``nested_contact_times``; ``reverse.held_stages``), then unfolded
+    to the start, read backwards. Returns (run, route record, stride), or None when the route cannot be taken (a
     chain the model does not take, or an unfolding that does not reach the start; said in the
     notes): the fold then takes the forward route."""
     p = chain.n_residues
@@ -317,12 +318,7 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
         notes.append(f"route model-stages not taken ({why}): the forward route instead")
         return None
     energies = model_energies(chain.residue_names, contacts, chain.heavy_atom_counts(contacts))
-    if params.model_sets == "pairs":
-        pairs = nested_contact_sets(p, contacts, energies, params.model_stages)
-        sets = contact_residues(p, contacts, pairs)
-    else:
-        pairs, sets = None, nested_native_sets(p, contacts, energies, params.model_stages,
-                                               reached=params.model_sets == "reached")
+    pairs, sets = _stage_sets(p, contacts, energies, params)
     held = held_stages(chain, contacts, w0, sets, params.model_hold, pairs,
                        energies if params.model_hold_weights == "energy" else None)
     sizes = [int(s.sum()) for s in sets]
@@ -344,6 +340,18 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
              "unfolding": _unfolding_record(un, phases, params.unfolding_work()),
              "join_steps": join}
     return path, route, path_stride(path.steps)
+
+
+def _stage_sets(p, contacts, energies, params):
+    """(the contacts each stage holds (bool (k, c)) or None for every contact between its
+    residues, the stages' residues (bool (k, p))) of ``params.model_sets``."""
+    k = params.model_stages
+    if params.model_sets in ("pairs", "contacts"):
+        read = nested_contact_sets if params.model_sets == "pairs" else nested_contact_times
+        held = read(p, contacts, energies, k)
+        return held, contact_residues(p, contacts, held)
+    return None, nested_native_sets(p, contacts, energies, k,
+                                    reached=params.model_sets == "reached")
 
 
 def _unfolding_record(un, phases, budget):

@@ -41,8 +41,10 @@ ROUTES = ("forward", "model-stages")
 # how the model-stages route reads its stages from the model: every contact between residues each
 # native with probability ≥ ½ (residues), or the contacts whose two residues are native together
 # with probability ≥ ½ (pairs; segments.nested_native_sets, nested_contact_sets; method §11), or
-# every contact between residues whose probability has reached ½ by the stage (reached)
-MODEL_SETS = ("residues", "pairs", "reached")
+# every contact between residues whose probability has reached ½ by the stage (reached), or the
+# contacts whose probability of being formed has reached ½ by the stage (contacts;
+# segments.nested_contact_times)
+MODEL_SETS = ("residues", "pairs", "reached", "contacts")
 # how a held stage weighs the contacts it holds: each by the model's own energy of the contact
 # (energy; mean 1 over the stage, a contact the energy table makes repulsive not held), or all
 # alike (uniform; method §11)
@@ -330,7 +332,9 @@ class FoldParams:
         "native with probability ≥ ½ each; pairs, the native contacts whose two residues it has "
         "native together with probability ≥ ½; reached, every native contact between two "
         "residues whose probability of being native has reached ½ by the stage's number of "
-        "native residues"), group="model", choices=MODEL_SETS)
+        "native residues; contacts, the native contacts whose probability of being formed has "
+        "reached ½ by then (the model's reading of a unit's time, contact by contact)"),
+        group="model", choices=MODEL_SETS)
     model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
                                      "deg²/Å²", group="model")
     model_hold_weights: str = param("energy", (

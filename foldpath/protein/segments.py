@@ -24,7 +24,9 @@ its native contacts reaches ½.
 The enumeration visits every state once: O(N⁴ / 24) states, each in O(1) by 2-D prefix sums of
 the contact energies (about 3 s at 153 residues). What is read at a few numbers k of native
 residues (the route's nested sets, the transition state's residues) visits only the states of
-those k, O(N³) each (0.1 s for three k at 153). ``MAX_RESIDUES`` bounds the chains it is run on.
+those k, O(N³) each (0.1 s for three k at 153). Each contact's time (the smallest k at which
+it is formed with probability ≥ ½) takes one more pass over every state. ``MAX_RESIDUES``
+bounds the chains it is run on.
 """
 
 from __future__ import annotations
@@ -36,10 +38,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "contact_residues",
-           "native_probabilities", "nested_contact_sets", "nested_native_sets", "residue_times",
-           "segment_model",
-           "segment_unit_times"]
+__all__ = ["LOOP_CLOSURE", "MAX_RESIDUES", "SegmentModel", "contact_residues", "contact_times",
+           "native_probabilities", "nested_contact_sets", "nested_contact_times",
+           "nested_native_sets", "residue_times", "segment_model", "segment_unit_times"]
 
 LOOP_CLOSURE = 1.5  # kT per ln(loop length): a Gaussian chain's closure entropy
 MAX_RESIDUES = 250  # longer chains: no model (O(N⁴) states; about 10 s at 250)
@@ -219,6 +220,38 @@ def _residues_all(n, E, top, D):
 
 
 @numba.njit(cache=True, nogil=True)
+def _pairs_all(n, E, top, D):
+    """Every state once more, for each number m of native residues: each residue pair's weight
+    of being native together into the 2-D difference array ``D[m]`` (D: (n + 1)³), relative to
+    top[m]."""
+    P, C, q, R, closure = E
+    for a1 in range(n):
+        for b1 in range(a1, n):
+            m = b1 - a1 + 1
+            lw = -_free_energy(P, C, q, R, closure, a1, b1, -1, -1) - top[m]
+            if lw >= NEGLIGIBLE:
+                _add_block3(D, m, a1, b1, a1, b1, math.exp(lw))
+            for a2 in range(b1 + 2, n):
+                for b2 in range(a2, n):
+                    k = m + b2 - a2 + 1
+                    lw = -_free_energy(P, C, q, R, closure, a1, b1, a2, b2) - top[k]
+                    if lw < NEGLIGIBLE:
+                        continue
+                    wt = math.exp(lw)
+                    _add_block3(D, k, a1, b1, a1, b1, wt)
+                    _add_block3(D, k, a2, b2, a2, b2, wt)
+                    _add_block3(D, k, a1, b1, a2, b2, wt)
+
+
+@numba.njit(cache=True, nogil=True)
+def _add_block3(D, k, r0, r1, c0, c1, wt):
+    D[k, r0, c0] += wt
+    D[k, r0, c1 + 1] -= wt
+    D[k, r1 + 1, c0] -= wt
+    D[k, r1 + 1, c1 + 1] += wt
+
+
+@numba.njit(cache=True, nogil=True)
 def _add_block(D, r0, r1, c0, c1, wt):
     D[r0, c0] += wt
     D[r0, c1 + 1] -= wt
@@ -394,6 +427,44 @@ def nested_contact_sets(n: int, contacts: np.ndarray, energies: np.ndarray, k: i
         pairs = _native_at(n, E, kk)[1]
         held[r] = pairs[c[:, 0], c[:, 1]] >= 0.5
     return np.logical_or.accumulate(held, axis=0)
+
+
+def contact_times(n: int, contacts: np.ndarray, energies: np.ndarray,
+                  closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
+    """Each contact's time in the model (c,): the smallest number of native residues at which
+    it is formed (its two residues native together) with probability ≥ ½, read as
+    :func:`segment_unit_times` reads a unit's mean (a contact that never reaches it before the
+    native state: n). One pass over every state, O(n⁴ / 24), and (n + 1)³ numbers of memory;
+    the last few answers are kept, since every perturbed start of a batch asks the same."""
+    if n < 1:
+        raise ValueError("the model needs a chain of at least one residue")
+    c, E = _setup(n, contacts, energies, closure, costs)
+    key = (n, c.tobytes(), np.asarray(energies, dtype=float).tobytes(), float(closure),
+           None if costs is None else np.asarray(costs, dtype=float).tobytes())
+    if key not in _TIMES:
+        top, Z, _ = _sums(n, c, E, ())
+        D = np.zeros((n + 1, n + 1, n + 1))
+        _pairs_all(n, E, top, D)
+        formed = D.cumsum(1).cumsum(2)[1:, c[:, 0], c[:, 1]] / Z[1:, None]  # (n, c): k = 1 … n
+        reached = formed >= 0.5
+        reached[-1] = True  # the native state holds every contact (whatever the rounding)
+        while len(_TIMES) >= 8:
+            _TIMES.pop(next(iter(_TIMES)))
+        _TIMES[key] = np.argmax(reached, axis=0) + 1
+    return _TIMES[key].copy()
+
+
+_TIMES: dict = {}  # contact_times' last answers, by their input
+
+
+def nested_contact_times(n: int, contacts: np.ndarray, energies: np.ndarray, k: int,
+                         closure: float = LOOP_CLOSURE, costs=None) -> np.ndarray:
+    """The model's folding order as k nested sets of native contacts (bool (k, c)): set j holds
+    the contacts whose time (:func:`contact_times`) is at most round(j·n/(k + 1)) native
+    residues, the reading of a unit's time in :func:`segment_unit_times` applied to each
+    contact."""
+    t = contact_times(n, contacts, energies, closure, costs)
+    return np.array([t <= kk for kk in _stage_ks(n, k)]).reshape(-1, len(t))
 
 
 def contact_residues(n: int, contacts: np.ndarray, held: np.ndarray) -> np.ndarray:

@@ -16,7 +16,8 @@ from foldpath.protein import FoldParams, fold
 from foldpath.protein.energetics import model_energies
 from foldpath.protein.fold import extended_start
 from foldpath.protein.reverse import held_stages
-from foldpath.protein.segments import contact_residues, nested_contact_sets, nested_native_sets
+from foldpath.protein.segments import (contact_residues, nested_contact_sets, nested_contact_times,
+                                       nested_native_sets)
 
 
 def test_held_stages_hold_each_sets_contacts_and_unfold_the_rest(chains):
@@ -121,8 +122,9 @@ def _first_and_outside(ch, res, params):
     """The contacts of the route's first stage and those of none, as its model reads them."""
     c = res.contacts
     e = model_energies(ch.residue_names, c, ch.heavy_atom_counts(c))
-    if params.model_sets == "pairs":
-        held = nested_contact_sets(ch.n_residues, c, e, params.model_stages)
+    if params.model_sets in ("pairs", "contacts"):
+        read = nested_contact_sets if params.model_sets == "pairs" else nested_contact_times
+        held = read(ch.n_residues, c, e, params.model_stages)
         sets = contact_residues(ch.n_residues, c, held)
     else:
         sets = nested_native_sets(ch.n_residues, c, e, params.model_stages,
@@ -131,7 +133,7 @@ def _first_and_outside(ch, res, params):
     return held[0], ~held[-1], [int(x.sum()) for x in sets]
 
 
-@pytest.mark.parametrize("kind", ["residues", "pairs", "reached"])
+@pytest.mark.parametrize("kind", ["residues", "pairs", "reached", "contacts"])
 def test_the_models_first_set_forms_first(chains, kind):
     """The contacts the first stage holds form, on average, before those no stage holds (the
     order the held stages carry), for either reading of the model's stages."""

@@ -10,7 +10,8 @@ import pytest
 from foldpath.protein.experiments import Unit, agreement, baseline_times
 from foldpath.protein.energetics import HELIX_PROPENSITY, RT, helix_costs
 from foldpath.protein.segments import (LOOP_CLOSURE, MAX_RESIDUES, contact_residues,
-                                       native_probabilities, nested_contact_sets,
+                                       contact_times, native_probabilities,
+                                       nested_contact_sets, nested_contact_times,
                                        nested_native_sets, residue_times, segment_model,
                                        segment_unit_times)
 
@@ -249,6 +250,42 @@ def test_reached_sets_hold_the_residues_whose_time_has_come():
         assert np.array_equal(sets[j - 1], np.any(prob[:at] >= 0.5 - 1e-12, axis=0))
     # a superset of the plain reading's sets, stage by stage
     assert np.all(sets >= plain)
+
+
+def test_contact_times_are_the_enumerated_joint_probabilities_first_reaching_a_half():
+    """A contact's time: the smallest k at which its two residues are native together with
+    probability ≥ ½ in the plain enumeration (n when only the native state has it); the
+    ``contacts`` sets hold the contacts whose time is at most the stage's k."""
+    n, k = 11, 3
+    for seed in (8, 2):
+        contacts, energies = _random_chain(n, seed, size=14)
+        cl = [tuple(c) for c in contacts]
+        joint = np.array([[_joint(n, cl, list(energies), kk, a, b) for a, b in cl]
+                          for kk in range(1, n + 1)])
+        want = np.argmax(joint >= 0.5 - 1e-12, axis=0) + 1
+        t = contact_times(n, contacts, energies)
+        assert np.array_equal(t, want)
+        assert len(set(t)) > 2  # contacts that form at different k: the draw is not degenerate
+        held = nested_contact_times(n, contacts, energies, k)
+        for j in range(1, k + 1):
+            assert np.array_equal(held[j - 1], want <= round(j * n / (k + 1)))
+    # one pass with a residue cost agrees with the cost's enumeration too
+    costs = np.random.default_rng(4).normal(0.0, 1.5, n)
+    joint = np.array([[_joint_costs(n, cl, list(energies), kk, a, b, costs) for a, b in cl]
+                      for kk in range(1, n + 1)])
+    assert np.array_equal(contact_times(n, contacts, energies, costs=costs),
+                          np.argmax(joint >= 0.5 - 1e-12, axis=0) + 1)
+    with pytest.raises(ValueError):
+        contact_times(0, contacts[:0], energies[:0])
+
+
+def _joint_costs(n, contacts, energies, k, i, j, costs):
+    num = den = 0.0
+    for bits, kk, _, g in _states(n, contacts, energies, costs):
+        if kk == k:
+            den += math.exp(-g)
+            num += math.exp(-g) * (bits[i] and bits[j])
+    return num / den
 
 
 def test_helix_costs_by_hand():
