@@ -112,7 +112,7 @@ def closest(x):
 def main(ids):
     for pid in ids:
         ch = load_chain(resolve(pid))
-        params = FoldParams(route="model-stages")
+        params = FoldParams(route="model-stages", model_sets="residues", model_stages=3)
         r = fold(ch, params)
         c = r.contacts
         e = model_energies(ch.residue_names, c, ch.heavy_atom_counts(c))
@@ -141,7 +141,7 @@ def projected_route_score(pdb, chain_id, units, units_sets=False):
     from foldpath.protein.experiments import agreement, unit_times
 
     ch = load_chain(resolve(pdb), chain=chain_id)
-    params = FoldParams(route="model-stages")
+    params = FoldParams(route="model-stages", model_sets="residues", model_stages=3)
     ref = fold(ch, params)
     if ref.route["kind"] != "model-stages":
         return ("route not taken", 0, float("nan"))

@@ -39,7 +39,7 @@ def pairs_of(pdb, chain_id, units):
     ch = load_chain(resolve(pdb), chain=chain_id)
     if ch.n_residues > MAX_RESIDUES:
         return []
-    params = FoldParams(route="model-stages")
+    params = FoldParams(route="model-stages", model_sets="residues", model_stages=3)
     res = fold(ch, params)
     c = res.contacts
     sets = nested_native_sets(ch.n_residues, c,

@@ -89,7 +89,7 @@ def main() -> None:
     ap.add_argument("--power", type=float, default=1.0)
     args = ap.parse_args()
     units = read_experiments(args.experiments)
-    params = params_module.FoldParams(route="model-stages")
+    params = params_module.FoldParams(route="model-stages", model_sets="residues", model_stages=3)
     targets = experiment_targets(units)
     plain = compare_proteins(targets, params, units=units, workers=1)
     install(args.where, args.power)

@@ -38,13 +38,13 @@ FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next 
 # how a fold makes its pathway: the forward flow (with its fallback), or the unfolding held in
 # the two-segment model's stages, read backwards (reverse.held_stages; method §11)
 ROUTES = ("forward", "model-stages")
-# how the model-stages route reads its stages from the model: every contact between residues each
-# native with probability ≥ ½ (residues), or the contacts whose two residues are native together
-# with probability ≥ ½ (pairs; segments.nested_native_sets, nested_contact_sets; method §11), or
-# every contact between residues whose probability has reached ½ by the stage (reached), or the
-# contacts whose probability of being formed has reached ½ by the stage (contacts;
-# segments.nested_contact_times)
-MODEL_SETS = ("residues", "pairs", "reached", "contacts")
+# how the model-stages route reads its stages from the model: the contacts whose probability of
+# being formed has reached ½ by the stage (contacts; segments.nested_contact_times), every contact
+# between residues each native with probability ≥ ½ (residues), the contacts whose two residues
+# are native together with probability ≥ ½ (pairs; segments.nested_native_sets,
+# nested_contact_sets; method §11), or every contact between residues whose probability has
+# reached ½ by the stage (reached)
+MODEL_SETS = ("contacts", "residues", "pairs", "reached")
 # how a held stage weighs the contacts it holds: each by the model's own energy of the contact
 # (energy; mean 1 over the stage, a contact the energy table makes repulsive not held), or all
 # alike (uniform; method §11)
@@ -322,18 +322,18 @@ class FoldParams:
     route: str = param("forward", (
         "forward: the APF flow from the start to the native (and its fallback); model-stages: "
         "the unfolding from the native held in the stages of the two-segment model's folding "
-        "order (--model-stages nested sets of residues, each kept in contact while the chain "
-        "around it unfolds), read backwards, so that the model's early residues form first "
+        "order (--model-stages nested sets of native contacts, each kept formed while the chain "
+        "around it unfolds), read backwards, so that the model's early contacts form first "
         "(chains of up to 250 residues; longer ones take the forward route, with a note)"),
         choices=ROUTES)
-    model_stages: int = param(3, "the model-stages route's nested sets", group="model")
-    model_sets: str = param("residues", (
-        "what a stage holds: residues, every native contact between two residues the model has "
-        "native with probability ≥ ½ each; pairs, the native contacts whose two residues it has "
-        "native together with probability ≥ ½; reached, every native contact between two "
-        "residues whose probability of being native has reached ½ by the stage's number of "
-        "native residues; contacts, the native contacts whose probability of being formed has "
-        "reached ½ by then (the model's reading of a unit's time, contact by contact)"),
+    model_stages: int = param(6, "the model-stages route's nested sets", group="model")
+    model_sets: str = param("contacts", (
+        "what a stage holds: contacts, the native contacts whose probability of being formed has "
+        "reached ½ by the stage's number of native residues (the model's reading of a unit's "
+        "time, contact by contact); residues, every native contact between two residues the "
+        "model has native with probability ≥ ½ each there; pairs, the native contacts whose two "
+        "residues it has native together with probability ≥ ½; reached, every native contact "
+        "between two residues whose probability of being native has reached ½ by then"),
         group="model", choices=MODEL_SETS)
     model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
                                      "deg²/Å²", group="model")

@@ -445,7 +445,9 @@ def contact_times(n: int, contacts: np.ndarray, energies: np.ndarray,
         top, Z, _ = _sums(n, c, E, ())
         D = np.zeros((n + 1, n + 1, n + 1))
         _pairs_all(n, E, top, D)
-        formed = D.cumsum(1).cumsum(2)[1:, c[:, 0], c[:, 1]] / Z[1:, None]  # (n, c): k = 1 … n
+        np.cumsum(D, axis=1, out=D)  # in place: at 250 residues D alone is 126 MB
+        np.cumsum(D, axis=2, out=D)
+        formed = D[1:, c[:, 0], c[:, 1]] / Z[1:, None]  # (n, c): k = 1 … n
         reached = formed >= 0.5
         reached[-1] = True  # the native state holds every contact (whatever the rounding)
         while len(_TIMES) >= 8:

@@ -108,7 +108,9 @@ def test_the_route_is_a_motion_from_the_start_to_the_native(staged_1gb1, chains)
     s, out = staged_1gb1
     assert s["status"] == "converged" and s["route"]["kind"] == "model-stages"
     phases = s["route"]["unfolding"]["phases"]
-    assert [ph["kind"] for ph in phases[:s["route"]["held_stages"]]] == ["held"] * 3
+    stages = s["parameters"]["model_stages"]
+    assert s["route"]["held_stages"] == stages == len(s["route"]["sets"])
+    assert [ph["kind"] for ph in phases[:stages]] == ["held"] * stages
     assert phases[-1]["kind"] == "unfold" and phases[-1]["status"] == "converged"
     models = read_models(out / "trajectory.pdb")
     assert len(models) == s["steps"] + 1
@@ -136,9 +138,10 @@ def _first_and_outside(ch, res, params):
 @pytest.mark.parametrize("kind", ["residues", "pairs", "reached", "contacts"])
 def test_the_models_first_set_forms_first(chains, kind):
     """The contacts the first stage holds form, on average, before those no stage holds (the
-    order the held stages carry), for either reading of the model's stages."""
+    order the held stages carry), for each reading of the model's stages (three of them: the
+    last of the default six holds every contact of protein G)."""
     ch = chains("1GB1")
-    params = FoldParams(route="model-stages", model_sets=kind)
+    params = FoldParams(route="model-stages", model_sets=kind, model_stages=3)
     res = fold(ch, params)
     first = res.run.first_step
     assert np.all(first >= 0)
