@@ -308,9 +308,9 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
     """The model-stages route (``params.route``): the unfolding from the native held in the
     two-segment model's nested sets (``params.model_sets``: ``segments.nested_native_sets``,
     ``nested_contact_sets`` or ``nested_contact_times``; ``reverse.held_stages``), then unfolded
-    to the start, read backwards. Returns (run, route record, stride), or None when the route cannot be taken (a
-    chain the model does not take, or an unfolding that does not reach the start; said in the
-    notes): the fold then takes the forward route."""
+    to the start, read backwards. Returns (run, route record, stride), or None when the route
+    cannot be taken (a chain the model does not take, or an unfolding that does not reach the
+    start; said in the notes): the fold then takes the forward route."""
     p = chain.n_residues
     if p > MAX_RESIDUES or params.bead_cap <= 0:
         why = (f"the two-segment model takes chains of up to {MAX_RESIDUES} residues"

@@ -38,12 +38,12 @@ FALLBACKS = ("unfold", "none")  # what a fold whose forward flow jams does next 
 # how a fold makes its pathway: the forward flow (with its fallback), or the unfolding held in
 # the two-segment model's stages, read backwards (reverse.held_stages; method §11)
 ROUTES = ("forward", "model-stages")
-# how the model-stages route reads its stages from the model: the contacts whose probability of
-# being formed has reached ½ by the stage (contacts; segments.nested_contact_times), every contact
-# between residues each native with probability ≥ ½ (residues), the contacts whose two residues
-# are native together with probability ≥ ½ (pairs; segments.nested_native_sets,
-# nested_contact_sets; method §11), or every contact between residues whose probability has
-# reached ½ by the stage (reached)
+# how the model-stages route reads its stages from the model (method §11): the contacts whose
+# probability of being formed has reached ½ by the stage (contacts; segments.nested_contact_times),
+# every contact between residues each native with probability ≥ ½ (residues;
+# segments.nested_native_sets), the contacts whose two residues are native together with
+# probability ≥ ½ (pairs; segments.nested_contact_sets), or every contact between residues whose
+# probability has reached ½ by the stage (reached; nested_native_sets(reached=True))
 MODEL_SETS = ("contacts", "residues", "pairs", "reached")
 # how a held stage weighs the contacts it holds: each by the model's own energy of the contact
 # (energy; mean 1 over the stage, a contact the energy table makes repulsive not held), or all
@@ -331,9 +331,10 @@ class FoldParams:
         "what a stage holds: contacts, the native contacts whose probability of being formed has "
         "reached ½ by the stage's number of native residues (the model's reading of a unit's "
         "time, contact by contact); residues, every native contact between two residues the "
-        "model has native with probability ≥ ½ each there; pairs, the native contacts whose two "
-        "residues it has native together with probability ≥ ½; reached, every native contact "
-        "between two residues whose probability of being native has reached ½ by then"),
+        "model has native with probability ≥ ½ each at the stage's number of native residues; "
+        "pairs, the native contacts whose two residues it has native together with probability "
+        "≥ ½ there; reached, every native contact between two residues whose probability of "
+        "being native has reached ½ by the stage's number of native residues"),
         group="model", choices=MODEL_SETS)
     model_hold: float = param(50.0, "λ of the harmonic contact tier holding a stage's contacts, "
                                      "deg²/Å²", group="model")

@@ -25,7 +25,7 @@ The enumeration visits every state once: O(N⁴ / 24) states, each in O(1) by 2-
 the contact energies (about 3 s at 153 residues). What is read at a few numbers k of native
 residues (the route's nested sets, the transition state's residues) visits only the states of
 those k, O(N³) each (0.1 s for three k at 153). Each contact's time (the smallest k at which
-it is formed with probability ≥ ½) takes one more pass over every state. ``MAX_RESIDUES``
+it is formed with probability ≥ ½) takes two passes over every state. ``MAX_RESIDUES``
 bounds the chains it is run on.
 """
 
@@ -230,7 +230,7 @@ def _pairs_all(n, E, top, D):
             m = b1 - a1 + 1
             lw = -_free_energy(P, C, q, R, closure, a1, b1, -1, -1) - top[m]
             if lw >= NEGLIGIBLE:
-                _add_block3(D, m, a1, b1, a1, b1, math.exp(lw))
+                _add_block(D[m], a1, b1, a1, b1, math.exp(lw))
             for a2 in range(b1 + 2, n):
                 for b2 in range(a2, n):
                     k = m + b2 - a2 + 1
@@ -238,17 +238,10 @@ def _pairs_all(n, E, top, D):
                     if lw < NEGLIGIBLE:
                         continue
                     wt = math.exp(lw)
-                    _add_block3(D, k, a1, b1, a1, b1, wt)
-                    _add_block3(D, k, a2, b2, a2, b2, wt)
-                    _add_block3(D, k, a1, b1, a2, b2, wt)
-
-
-@numba.njit(cache=True, nogil=True)
-def _add_block3(D, k, r0, r1, c0, c1, wt):
-    D[k, r0, c0] += wt
-    D[k, r0, c1 + 1] -= wt
-    D[k, r1 + 1, c0] -= wt
-    D[k, r1 + 1, c1 + 1] += wt
+                    Dk = D[k]
+                    _add_block(Dk, a1, b1, a1, b1, wt)
+                    _add_block(Dk, a2, b2, a2, b2, wt)
+                    _add_block(Dk, a1, b1, a2, b2, wt)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -434,7 +427,8 @@ def contact_times(n: int, contacts: np.ndarray, energies: np.ndarray,
     """Each contact's time in the model (c,): the smallest number of native residues at which
     it is formed (its two residues native together) with probability ≥ ½, read as
     :func:`segment_unit_times` reads a unit's mean (a contact that never reaches it before the
-    native state: n). One pass over every state, O(n⁴ / 24), and (n + 1)³ numbers of memory;
+    native state: n). Two passes over every state (the sums of :func:`segment_model`, then
+    the pair weights), O(n⁴ / 24) each, and (n + 1)³ numbers of memory;
     the last few answers are kept, since every perturbed start of a batch asks the same."""
     if n < 1:
         raise ValueError("the model needs a chain of at least one residue")
@@ -448,8 +442,7 @@ def contact_times(n: int, contacts: np.ndarray, energies: np.ndarray,
         np.cumsum(D, axis=1, out=D)  # in place: at 250 residues D alone is 126 MB
         np.cumsum(D, axis=2, out=D)
         formed = D[1:, c[:, 0], c[:, 1]] / Z[1:, None]  # (n, c): k = 1 … n
-        reached = formed >= 0.5
-        reached[-1] = True  # the native state holds every contact (whatever the rounding)
+        reached = formed >= 0.5  # at k = n only the native state: every contact, exactly 1
         while len(_TIMES) >= 8:
             _TIMES.pop(next(iter(_TIMES)))
         _TIMES[key] = np.argmax(reached, axis=0) + 1
@@ -466,7 +459,8 @@ def nested_contact_times(n: int, contacts: np.ndarray, energies: np.ndarray, k: 
     residues, the reading of a unit's time in :func:`segment_unit_times` applied to each
     contact."""
     t = contact_times(n, contacts, energies, closure, costs)
-    return np.array([t <= kk for kk in _stage_ks(n, k)]).reshape(-1, len(t))
+    ks = _stage_ks(n, k)
+    return np.array([t <= kk for kk in ks], dtype=bool).reshape(len(ks), len(t))
 
 
 def contact_residues(n: int, contacts: np.ndarray, held: np.ndarray) -> np.ndarray:

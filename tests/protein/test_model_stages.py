@@ -162,6 +162,15 @@ def test_the_route_falls_back_where_the_model_does_not_apply(chains, monkeypatch
     assert res.route["kind"] == "forward"
 
 
+def test_a_chain_whose_contacts_no_stage_holds_still_takes_the_route(chains):
+    """A cutoff under which protein A has no native contact: every reading's stages are empty,
+    and the route is the free unfolding read backwards."""
+    for kind in ("contacts", "pairs"):
+        res = fold(chains("1BDD"), FoldParams(route="model-stages", model_sets=kind, cutoff=4.0))
+        assert len(res.contacts) == 0 and res.route["kind"] == "model-stages"
+        assert res.route["held_stages"] == 0 and res.status == "converged"
+
+
 def test_route_parameters_are_checked(tmp_path, data_dir, capsys):
     args = ["fold", str(data_dir / "1BDD.pdb"), "--out", str(tmp_path / "o")]
     for choice in (["--route", "sideways"], ["--model-sets", "sideways"]):

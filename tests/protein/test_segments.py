@@ -277,6 +277,7 @@ def test_contact_times_are_the_enumerated_joint_probabilities_first_reaching_a_h
                           np.argmax(joint >= 0.5 - 1e-12, axis=0) + 1)
     with pytest.raises(ValueError):
         contact_times(0, contacts[:0], energies[:0])
+    assert nested_contact_times(n, contacts[:0], energies[:0], k).shape == (k, 0)  # no contact
 
 
 def _joint_costs(n, contacts, energies, k, i, j, costs):
