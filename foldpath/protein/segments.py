@@ -223,7 +223,9 @@ def _residues_all(n, E, top, D):
 def _pairs_all(n, E, top, D):
     """Every state once more, for each number m of native residues: each residue pair's weight
     of being native together into the 2-D difference array ``D[m]`` (D: (n + 1)³), relative to
-    top[m]."""
+    top[m]. The loop of :func:`_residues_all`, written again: one loop taking what it adds as a
+    function argument is compiled anew in every process (numba's cache does not keep it), about
+    3 s before each worker's first model."""
     P, C, q, R, closure = E
     for a1 in range(n):
         for b1 in range(a1, n):
