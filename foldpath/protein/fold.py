@@ -17,7 +17,7 @@ from .jams import describe, threading
 from .params import FALLBACKS, UNFOLD_FACTOR, WORK_FACTOR, FoldParams  # noqa: F401 (re-exported)
 from .alongside import side_by_side
 from .energetics import model_energies
-from .reverse import held_stages, reversed_unfolding
+from .reverse import close_gaps, held_stages, reversed_unfolding
 from .segments import (MAX_RESIDUES, contact_residues, nested_contact_sets, nested_contact_times,
                        nested_native_sets)
 from .structure import Chain, closest_nonbonded
@@ -344,12 +344,13 @@ def _model_stages(chain, params, w0, radius, contacts, path_stride, notes, say):
 
 def _stage_sets(p, contacts, energies, params):
     """(the contacts each stage holds (bool (k, c)) or None for every contact between its
-    residues, the stages' residues (bool (k, p))) of ``params.model_sets``."""
+    residues, the stages' residues (bool (k, p))) of ``params.model_sets``; a reading of
+    contacts fills the gaps of at most ``params.model_fill`` residues between its residues."""
     k = params.model_stages
     if params.model_sets in ("pairs", "contacts"):
         read = nested_contact_sets if params.model_sets == "pairs" else nested_contact_times
         held = read(p, contacts, energies, k)
-        return held, contact_residues(p, contacts, held)
+        return held, close_gaps(contact_residues(p, contacts, held), params.model_fill)
     return None, nested_native_sets(p, contacts, energies, k,
                                     reached=params.model_sets == "reached")
 

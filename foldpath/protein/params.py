@@ -156,6 +156,7 @@ def _checks(p: "FoldParams") -> list:
          f"model_hold_weights must be one of {', '.join(MODEL_HOLD_WEIGHTS)}"),
         (math.isfinite(p.model_hold) and p.model_hold > 0, "model_hold must be finite and > 0"),
         (p.model_stage_work >= 1, "model_stage_work must be ≥ 1"),
+        (p.model_fill >= 0, "model_fill must be ≥ 0"),
         (p.unfold_lever_power >= 0, "unfold_lever_power must be ≥ 0"),
         (p.unfold_phase_work >= 1, "unfold_phase_work must be ≥ 1"),
         (p.unfold_work >= 0, "unfold_work must be ≥ 0 (0: automatic)"),
@@ -344,6 +345,10 @@ class FoldParams:
         "the weakly bound ones give way first; uniform, all alike"), group="model",
         choices=MODEL_HOLD_WEIGHTS)
     model_stage_work: int = param(3000, "steps of one held stage at most", group="model")
+    model_fill: int = param(0, (
+        "a stage read on contacts (contacts, pairs) keeps native the dihedrals across every gap "
+        "of at most this many residues between two of its contacts' residues, as the model's "
+        "contiguous segments have them (0: only those between two of them)"), group="model")
     unfold_lever_power: float = param(1.0, "the fallback unfolding's direction of every second "
                                            "phase (--lever-power of the others)", group="unfolding")
     unfold_phase_work: int = param(5000, "work steps of one unfolding phase", group="unfolding")

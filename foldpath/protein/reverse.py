@@ -93,6 +93,19 @@ def _turns(w, w0, nt):
     return turns
 
 
+def close_gaps(sets, width: int) -> np.ndarray:
+    """The residue sets ``sets`` (bool (k, p)) with every gap of at most ``width`` residues
+    between two of a set's residues filled: a held stage's goal then keeps the dihedrals across
+    it native, as the model's contiguous segments have them (0: the sets as they are)."""
+    out = np.array(sets, dtype=bool, copy=True)
+    for s in out:
+        idx = np.flatnonzero(s)
+        for a, b in zip(idx[:-1], idx[1:]):
+            if 1 < b - a <= width + 1:
+                s[a:b] = True
+    return out
+
+
 def held_stages(chain, contacts, w0, sets, hold, held=None, weights=None):
     """Stages of an unfolding that keep the residue sets ``sets`` (bool (k, p), nested, the
     smallest first) together, the largest first: (goal, tier) each, the goal's dihedrals native

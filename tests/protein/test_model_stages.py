@@ -15,7 +15,7 @@ from foldpath.cli import main
 from foldpath.protein import FoldParams, fold
 from foldpath.protein.energetics import model_energies
 from foldpath.protein.fold import extended_start
-from foldpath.protein.reverse import held_stages
+from foldpath.protein.reverse import close_gaps, held_stages
 from foldpath.protein.segments import (contact_residues, nested_contact_sets, nested_contact_times,
                                        nested_native_sets)
 
@@ -127,7 +127,7 @@ def _first_and_outside(ch, res, params):
     if params.model_sets in ("pairs", "contacts"):
         read = nested_contact_sets if params.model_sets == "pairs" else nested_contact_times
         held = read(ch.n_residues, c, e, params.model_stages)
-        sets = contact_residues(ch.n_residues, c, held)
+        sets = close_gaps(contact_residues(ch.n_residues, c, held), params.model_fill)
     else:
         sets = nested_native_sets(ch.n_residues, c, e, params.model_stages,
                                   reached=params.model_sets == "reached")
@@ -162,6 +162,19 @@ def test_the_route_falls_back_where_the_model_does_not_apply(chains, monkeypatch
     assert res.route["kind"] == "forward"
 
 
+def test_close_gaps_fills_only_the_short_gaps_inside_a_set():
+    sets = np.zeros((2, 12), dtype=bool)
+    sets[0, [1, 3, 7, 8, 11]] = True  # gaps of 1 (residue 2), 3 (4-6) and 2 (9-10)
+    sets[1, [0, 5]] = True            # a gap of 4
+    got = close_gaps(sets, 2)
+    want = sets.copy()
+    want[0, [2, 9, 10]] = True
+    assert np.array_equal(got, want)
+    assert np.array_equal(close_gaps(sets, 0), sets) and close_gaps(sets, 4)[1, :6].all()
+    assert not got[0, 0] and not got[1, 6:].any()  # nothing before the first or after the last
+    assert sets[0].sum() == 5  # the input is left as it was
+
+
 def test_a_chain_whose_contacts_no_stage_holds_still_takes_the_route(chains):
     """A cutoff under which protein A has no native contact: every reading's stages are empty,
     and the route is the free unfolding read backwards."""
@@ -178,7 +191,8 @@ def test_route_parameters_are_checked(tmp_path, data_dir, capsys):
             main([*args, *choice])
         assert info.value.code == 2
         assert "invalid choice" in capsys.readouterr().err
-    for bad in (["--model-stages", "0"], ["--model-hold", "0"], ["--model-stage-work", "0"]):
+    for bad in (["--model-stages", "0"], ["--model-hold", "0"], ["--model-stage-work", "0"],
+                ["--model-fill", "-1"]):
         assert main([*args, *bad]) == 2
         assert not (tmp_path / "o").exists()
         assert "--model-" in capsys.readouterr().err
