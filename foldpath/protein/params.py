@@ -345,10 +345,11 @@ class FoldParams:
         "the weakly bound ones give way first; uniform, all alike"), group="model",
         choices=MODEL_HOLD_WEIGHTS)
     model_stage_work: int = param(3000, "steps of one held stage at most", group="model")
-    model_fill: int = param(0, (
+    model_fill: int = param(3, (
         "a stage read on contacts (contacts, pairs) keeps native the dihedrals across every gap "
         "of at most this many residues between two of its contacts' residues, as the model's "
-        "contiguous segments have them (0: only those between two of them)"), group="model")
+        "contiguous segments have them (3: the residues an i → i + 4 helical hydrogen bond "
+        "spans; 0: only the dihedrals between two of them)"), group="model")
     unfold_lever_power: float = param(1.0, "the fallback unfolding's direction of every second "
                                            "phase (--lever-power of the others)", group="unfolding")
     unfold_phase_work: int = param(5000, "work steps of one unfolding phase", group="unfolding")
